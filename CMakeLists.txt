@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.20)
+project(whirl VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Non-linear stability analysis of friction-induced vibration")
+
+include(GNUInstallDirs)
+
+option(WHIRL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(WHIRL_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(WHIRL_BUILD_EXAMPLES "Build the examples" ON)
+option(WHIRL_BUILD_PYTHON "Build the pybind11 module" OFF)
+option(WHIRL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(SUNDIALS REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(Threads REQUIRED)
+
+# Warnings and sanitizers live on an interface target, never as global flags.
+add_library(whirl_warnings INTERFACE)
+target_compile_options(whirl_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wconversion -Wno-sign-conversion>)
+if(WHIRL_SANITIZE)
+  target_compile_options(whirl_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(whirl_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+add_subdirectory(apps)
+
+if(WHIRL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(WHIRL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(WHIRL_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(WHIRL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# Installable, exported package: find_package(whirl) gives whirl::whirl.
+install(DIRECTORY include/whirl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/whirl/models FILES_MATCHING PATTERN "*.toml")
+install(TARGETS whirl whirl_warnings EXPORT whirlTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT whirlTargets NAMESPACE whirl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/whirl)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/whirlConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/whirlConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/whirl)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/whirlConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/whirlConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/whirlConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/whirl)

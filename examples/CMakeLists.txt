@@ -1,0 +1,1 @@
+# Examples, one idea per file.

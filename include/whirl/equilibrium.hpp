@@ -1,0 +1,44 @@
+#pragma once
+/// \file equilibrium.hpp
+/// Static equilibrium (method.md section 2, paper eq. 14): solve
+/// R(q0) = K q0 - F - f_nl(q0) = 0 by Newton with the analytic tangent
+/// K - d f_nl/dq, a backtracking line search, and load stepping when a direct
+/// Newton from the start fails.
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "whirl/model.hpp"
+#include "whirl/status.hpp"
+
+namespace whirl {
+
+/// Options of solve_equilibrium (inline defaults; validate() throws std::invalid_argument).
+struct EquilibriumOptions {
+  /// Converged when ||R|| <= residual_tolerance * (||F|| + ||f_nl(q)|| + ||K q||): relative to the forces at play.
+  double residual_tolerance = 1e-12;
+  int max_iterations = 50;    ///< Newton iterations per load step
+  int max_load_steps = 256;   ///< bound on the number of load increments when stepping
+  std::optional<Eigen::VectorXd> initial_guess;  ///< default: the unloaded state q = 0
+  void validate() const;
+};
+
+/// The result of solve_equilibrium.
+struct EquilibriumResult {
+  Status status = Status::InvalidInput;
+  std::string message;
+  Eigen::VectorXd q;          ///< the equilibrium displacements (SI, per DOF)
+  double residual_norm = 0.0; ///< ||R(q)|| (N, N m mixed: the 2-norm of the residual vector)
+  int iterations = 0;         ///< Newton iterations in total
+  int load_steps = 0;         ///< 0: direct Newton; otherwise the number of increments used
+  [[nodiscard]] bool ok() const { return status == Status::Converged; }
+  /// One line per DOF plus the solver summary.
+  [[nodiscard]] std::string report(const MechanicalSystem& system) const;
+};
+
+/// Solve the static equilibrium of `system`.
+[[nodiscard]] EquilibriumResult solve_equilibrium(const MechanicalSystem& system,
+                                                  const EquilibriumOptions& options = {});
+
+}  // namespace whirl

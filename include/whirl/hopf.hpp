@@ -1,0 +1,66 @@
+#pragma once
+/// \file hopf.hpp
+/// Hopf bifurcation of the equilibrium (method.md section 4, paper eq. 29): the
+/// parameter value p0 where one pair lambda = +- i omega0 crosses the imaginary
+/// axis transversally while every other eigenvalue stays off it.
+
+#include <Eigen/Core>
+#include <complex>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "whirl/model.hpp"
+#include "whirl/status.hpp"
+
+namespace whirl {
+
+/// Options of find_hopf (inline defaults; validate() throws std::invalid_argument).
+struct HopfOptions {
+  std::string parameter = "mu";  ///< any base parameter of the model
+  /// Search range. Unset: [0.05, 1.5] for "mu", otherwise [value / 2, 2 value] about the current value.
+  std::optional<double> from, to;
+  int scan_steps = 24;                 ///< bracketing scan points over the range (>= 2)
+  double parameter_tolerance = 1e-14;  ///< relative tolerance of the refined p0
+  int max_iterations = 200;            ///< Brent iterations
+  void validate() const;
+};
+
+/// The Hopf point and what characterises it.
+struct HopfResult {
+  Status status = Status::InvalidInput;
+  std::string message;
+  std::string parameter;
+  double critical_value = 0.0;    ///< p0
+  double omega_rad_s = 0.0;       ///< omega0 (rad/s)
+  double frequency_hz = 0.0;      ///< omega0 / (2 pi)
+  /// d sigma / dp at p0 = Re(psi^H (dA/dp) phi / psi^H phi), dA/dp the total
+  /// derivative along the equilibrium branch (units 1/s per unit of p).
+  double transversality = 0.0;
+  /// "stable-to-unstable" when sigma grows with p (unstable above p0), else "unstable-to-stable".
+  std::string direction;
+  double margin = 0.0;            ///< min |Re lambda| over the other eigenvalues (1/s)
+  std::complex<double> nearest_other_eigenvalue;  ///< the eigenvalue that sets the margin
+  Eigen::VectorXcd right_eigenvector;  ///< phi: A phi = i omega0 phi (state space), normalised (method.md pitfall 1)
+  Eigen::VectorXcd left_eigenvector;   ///< psi: psi^H A = i omega0 psi^H, scaled so psi^H phi = 1
+  Eigen::VectorXd equilibrium;         ///< q0 at p0
+  std::vector<std::string> dof_names;
+  std::vector<std::pair<std::string, double>> dominant_dofs;  ///< of the critical mode
+  double range_from = 0.0, range_to = 0.0;
+  int evaluations = 0;   ///< eigenvalue problems solved
+  int iterations = 0;    ///< Brent iterations
+  [[nodiscard]] bool ok() const { return status == Status::Converged; }
+  [[nodiscard]] std::string report() const;
+};
+
+/// Bracket the first crossing of the imaginary axis on a scan of the range, refine
+/// it to full precision by Brent's method on the largest real part, then
+/// characterise it. A crossing by a real eigenvalue (static divergence) is
+/// reported as NotFound with a message, not as a Hopf point.
+[[nodiscard]] HopfResult find_hopf(Model model, const HopfOptions& options = {});
+
+/// Largest real part of the state matrix eigenvalues at the model's current
+/// parameters (the equilibrium warm-started from `guess`, updated on return).
+[[nodiscard]] double max_real_part(const Model& model, std::optional<Eigen::VectorXd>& guess);
+
+}  // namespace whirl

@@ -1,0 +1,169 @@
+#pragma once
+/// \file model.hpp
+/// Models as data (issue 2, model.md): a TOML file declares named parameters,
+/// degrees of freedom, linear elements, polynomial contacts and springs, and
+/// static loads. `Model` holds that definition with the current parameter values;
+/// `Model::assemble()` turns it into the numbers of
+///
+///     M q'' + C q' + K q = F + f_nl(q)          (method.md eq. of section 1, paper eq. 13)
+///
+/// as a `MechanicalSystem`. All quantities are SI.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "whirl/polynomial_system.hpp"
+#include "whirl/system.hpp"
+
+namespace whirl {
+
+/// A malformed or inconsistent model: the message names the file, line and item.
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A named model parameter (SI units).
+struct Parameter {
+  std::string name;
+  double value = 0.0;
+  std::string unit;
+  std::string description;
+  bool derived = false;     ///< computed from other parameters (cannot be --set)
+  std::string expression;   ///< for derived parameters, the formula
+};
+
+/// A degree of freedom: a name, its inertia (kg or kg m^2) and a description.
+struct Dof {
+  std::string name;
+  std::string unit;  ///< of the coordinate: "m" or "rad"
+  std::string description;
+};
+
+/// One quadrature point (or one spring) of a polynomial force element:
+/// it contributes weight * N(a . q) * b to the generalised forces, N the element's
+/// polynomial law. For the annular contact, a . q is the interpenetration
+/// x(r, theta) of eq. 4 at the point and b = -a + mu r e_phi (eqs. 5-8 by virtual work).
+struct ForcePoint {
+  double weight = 0.0;
+  SparseVector a;
+  SparseVector b;
+};
+
+/// A polynomial force element: N(g) = sum_{k >= 1} law[k-1] g^k, applied at
+/// quadrature points that make the annulus integrals exact (model.md "Contact").
+struct PolynomialElement {
+  std::string name;
+  std::vector<double> law;  ///< coefficients of g, g^2, ..., g^D
+  std::vector<ForcePoint> points;
+  /// For an annular contact: radii (m) and the gap functional as a function of
+  /// (r, theta), used to check contact (N >= 0) over the annulus; empty otherwise.
+  bool is_contact = false;
+  double inner_radius = 0.0, outer_radius = 0.0;
+  Eigen::Index x_stator = -1, theta_stator = -1, psi_stator = -1, x_rotor = -1, theta_rotor = -1, psi_rotor = -1;
+
+  [[nodiscard]] int degree() const { return static_cast<int>(law.size()); }
+  /// N(g) and its derivatives: N^(order)(g).
+  [[nodiscard]] double law_derivative(double g, int order) const;
+};
+
+/// The numbers of one model at one set of parameter values.
+class MechanicalSystem {
+ public:
+  std::shared_ptr<const std::vector<Dof>> dofs;
+  Eigen::VectorXd mass;     ///< diagonal of M (kg, kg m^2)
+  Eigen::MatrixXd damping;  ///< C (N s/m, N m s/rad)
+  Eigen::MatrixXd stiffness;  ///< K: structure + rods (N/m, N m/rad)
+  Eigen::VectorXd load;     ///< F, static loads (N, N m)
+  std::vector<PolynomialElement> elements;
+
+  [[nodiscard]] Eigen::Index size() const { return mass.size(); }
+  /// Index of a DOF by name; throws std::invalid_argument listing the DOFs.
+  [[nodiscard]] Eigen::Index dof_index(const std::string& name) const;
+  [[nodiscard]] std::vector<std::string> dof_names() const;
+
+  /// f_nl(q): the polynomial (contact, spring) generalised forces.
+  [[nodiscard]] Eigen::VectorXd nonlinear_force(const Eigen::VectorXd& q) const;
+  /// d f_nl / dq, analytic.
+  [[nodiscard]] Eigen::MatrixXd nonlinear_jacobian(const Eigen::VectorXd& q) const;
+  /// R(q) = K q - F - f_nl(q): zero at a static equilibrium (method.md section 2).
+  [[nodiscard]] Eigen::VectorXd static_residual(const Eigen::VectorXd& q) const;
+  /// K_t(q) = K - d f_nl/dq, the tangent stiffness (method.md section 3).
+  [[nodiscard]] Eigen::MatrixXd tangent_stiffness(const Eigen::VectorXd& q) const;
+  /// A = [[0, I], [-M^-1 K_t, -M^-1 C]], the state matrix at q (eq. 43).
+  [[nodiscard]] Eigen::MatrixXd state_matrix(const Eigen::VectorXd& q) const;
+  /// The polynomial form about the equilibrium q0 (eqs. 41-45): A plus exact
+  /// rank-one quadratic, cubic, ... terms in y = (q - q0, q').
+  [[nodiscard]] PolynomialSystem expand(const Eigen::VectorXd& q0) const;
+  /// Smallest contact stress N (Pa) over every contact annulus at q (a 2-D grid
+  /// over r and theta, exact at the extremes in r); +infinity without contacts.
+  [[nodiscard]] double min_contact_stress(const Eigen::VectorXd& q) const;
+  /// Contact stress N (Pa) averaged over every contact annulus at q (the static
+  /// reference for contact margins); 0 without contacts.
+  [[nodiscard]] double mean_contact_stress(const Eigen::VectorXd& q) const;
+  [[nodiscard]] bool has_contact() const;
+};
+
+/// y' = f(y) with y = (q, q'), f = (q', M^-1 (F + f_nl(q) - K q - C q')).
+/// Allocation-free rhs and analytic Jacobian; safe to share across threads.
+class StateSpaceSystem final : public FirstOrderSystem {
+ public:
+  explicit StateSpaceSystem(MechanicalSystem system);
+  [[nodiscard]] Eigen::Index dimension() const override { return 2 * system_.size(); }
+  void rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const override;
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> jac) const override;
+  [[nodiscard]] const MechanicalSystem& mechanics() const { return system_; }
+
+ private:
+  MechanicalSystem system_;
+  Eigen::VectorXd inverse_mass_;
+};
+
+/// A model definition with current parameter values (cheap to copy).
+class Model {
+ public:
+  /// Read a model file; throws ModelError naming the file and line.
+  static Model from_file(const std::filesystem::path& path);
+  /// Parse model text; `origin` names it in error messages.
+  static Model from_string(const std::string& text, const std::string& origin = "<string>");
+
+  [[nodiscard]] const std::string& name() const;
+  [[nodiscard]] const std::string& description() const;
+  [[nodiscard]] const std::string& origin() const;
+  [[nodiscard]] const std::vector<Dof>& dofs() const;
+  /// All parameters, base then derived, with values at the current settings.
+  [[nodiscard]] std::vector<Parameter> parameters() const;
+  [[nodiscard]] bool has_parameter(const std::string& name) const;
+  /// Current value of a base or derived parameter; throws std::invalid_argument for an unknown name.
+  [[nodiscard]] double parameter(const std::string& name) const;
+  /// Change a base parameter; throws std::invalid_argument for an unknown or derived name or a non-finite value.
+  void set(const std::string& name, double value);
+  /// Apply "name=value" (the CLI's --set); throws std::invalid_argument on malformed text.
+  void set_from_string(const std::string& assignment);
+  /// The numbers at the current parameter values; throws ModelError for a
+  /// non-physical result (non-positive inertia, inner radius >= outer, NaN).
+  [[nodiscard]] MechanicalSystem assemble() const;
+
+  struct Definition;  ///< the parsed file (internal)
+
+ private:
+  std::shared_ptr<const Definition> definition_;
+  std::vector<double> values_;  ///< base parameters then derived, in definition order
+  void update_derived();
+};
+
+/// Directories searched for bundled models: $WHIRL_MODEL_PATH (colon-separated),
+/// the source tree's models/ (build tree) and the installed share/whirl/models.
+[[nodiscard]] std::vector<std::filesystem::path> model_search_path();
+/// Resolve a bundled model name ("brake-sinou2004") or a file path.
+[[nodiscard]] std::filesystem::path find_model(const std::string& name_or_path);
+/// `Model::from_file(find_model(name_or_path))`.
+[[nodiscard]] Model load_model(const std::string& name_or_path);
+/// The bundled paper brake.
+inline constexpr const char* kDefaultModel = "brake-sinou2004";
+
+}  // namespace whirl

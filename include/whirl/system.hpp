@@ -1,0 +1,32 @@
+#pragma once
+/// \file system.hpp
+/// The one abstraction every solver downstream of the model works on: an
+/// autonomous first-order system y' = f(y) (method.md section 1, state-space form).
+
+#include <Eigen/Core>
+
+namespace whirl {
+
+/// An autonomous first-order system y' = f(y), y in R^n.
+///
+/// Integrators, harmonic balance and Floquet analysis take a `const
+/// FirstOrderSystem&`; the brake model, the reduced centre-manifold system and
+/// the Pade form all implement it. Implementations must not allocate in `rhs`
+/// and must be safe to call concurrently from several threads on one object.
+class FirstOrderSystem {
+ public:
+  virtual ~FirstOrderSystem() = default;
+
+  /// Number of state variables n.
+  [[nodiscard]] virtual Eigen::Index dimension() const = 0;
+
+  /// dydt = f(y). Both vectors have size dimension().
+  virtual void rhs(const Eigen::Ref<const Eigen::VectorXd>& y,
+                   Eigen::Ref<Eigen::VectorXd> dydt) const = 0;
+
+  /// jac = df/dy at y, an n x n matrix (analytic where the system knows it).
+  virtual void jacobian(const Eigen::Ref<const Eigen::VectorXd>& y,
+                        Eigen::Ref<Eigen::MatrixXd> jac) const = 0;
+};
+
+}  // namespace whirl

@@ -1,0 +1,215 @@
+#include "whirl/eigen.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace whirl {
+
+OperatingPoint linearise(const Model& model, const std::optional<Eigen::VectorXd>& initial_guess) {
+  OperatingPoint p{model.assemble(), {}, {}};
+  EquilibriumOptions eo;
+  eo.initial_guess = initial_guess;
+  p.equilibrium = solve_equilibrium(p.system, eo);
+  if (!p.equilibrium.ok()) throw std::runtime_error(p.equilibrium.message);
+  p.state_matrix = p.system.state_matrix(p.equilibrium.q);
+  return p;
+}
+
+EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
+  // Parlett-Reinsch balancing: scale row/column pairs by powers of two until the
+  // off-diagonal row and column norms match (as LAPACK's dgebal, without permutation).
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd B = A;
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
+  for (bool converged = false; !converged;) {
+    converged = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double c = B.col(i).cwiseAbs().sum() - std::abs(B(i, i));
+      const double r = B.row(i).cwiseAbs().sum() - std::abs(B(i, i));
+      if (c == 0.0 || r == 0.0) continue;
+      double f = 1.0;
+      const double s = c + r;
+      double cc = c, rr = r;
+      while (cc < rr / 2.0) { cc *= 2.0; rr /= 2.0; f *= 2.0; }
+      while (cc >= rr * 2.0) { cc /= 2.0; rr *= 2.0; f /= 2.0; }
+      if ((cc + rr) < 0.95 * s) {
+        converged = false;
+        d[i] *= f;
+        B.row(i) /= f;
+        B.col(i) *= f;
+      }
+    }
+  }
+  Eigen::EigenSolver<Eigen::MatrixXd> es(B, vectors);
+  if (es.info() != Eigen::Success) throw std::runtime_error("eigen_decompose: the QR iteration did not converge");
+  EigenDecomposition out{es.eigenvalues(), {}};
+  if (vectors) out.vectors = d.asDiagonal() * es.eigenvectors();
+  return out;
+}
+
+Eigen::VectorXcd normalise_eigenvector(const Eigen::VectorXcd& v) {
+  Eigen::Index k = 0;
+  v.cwiseAbs().maxCoeff(&k);
+  const std::complex<double> phase = std::abs(v[k]) > 0 ? std::conj(v[k]) / std::abs(v[k]) : 1.0;
+  return (v * phase) / v.norm();
+}
+
+namespace {
+
+Mode make_mode(std::complex<double> lambda, const Eigen::VectorXcd& vector, const std::vector<Dof>& dofs) {
+  Mode m;
+  m.eigenvalue = lambda;
+  m.real_part = lambda.real();
+  m.frequency_hz = std::abs(lambda.imag()) / (2.0 * std::numbers::pi);
+  m.damping_ratio = std::abs(lambda) > 0 ? -lambda.real() / std::abs(lambda) : 0.0;
+  m.state_vector = normalise_eigenvector(vector);
+  const auto n = static_cast<Eigen::Index>(dofs.size());
+  const Eigen::VectorXd share = m.state_vector.head(n).cwiseAbs2();
+  const double total = share.sum();
+  for (Eigen::Index i = 0; i < n; ++i)
+    m.dominant_dofs.emplace_back(dofs[static_cast<std::size_t>(i)].name, total > 0 ? share[i] / total : 0.0);
+  std::sort(m.dominant_dofs.begin(), m.dominant_dofs.end(), [](auto& a, auto& b) { return a.second > b.second; });
+  return m;
+}
+
+}  // namespace
+
+StabilityResult analyse_stability(const OperatingPoint& point) {
+  StabilityResult r;
+  r.equilibrium = point.equilibrium;
+  const EigenDecomposition es = eigen_decompose(point.state_matrix, true);
+  const auto& dofs = *point.system.dofs;
+  for (Eigen::Index k = 0; k < es.values.size(); ++k) {
+    const auto lambda = es.values[k];
+    if (lambda.imag() < 0) continue;
+    r.modes.push_back(make_mode(lambda, es.vectors.col(k), dofs));
+  }
+  std::sort(r.modes.begin(), r.modes.end(), [](const Mode& a, const Mode& b) {
+    return a.frequency_hz != b.frequency_hz ? a.frequency_hz < b.frequency_hz : a.real_part < b.real_part;
+  });
+  r.max_real_part = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < r.modes.size(); ++i) {
+    if (r.modes[i].real_part > r.max_real_part) {
+      r.max_real_part = r.modes[i].real_part;
+      r.least_stable = i;
+    }
+    if (r.modes[i].real_part > 0) ++r.unstable_modes;
+  }
+  r.stable = r.unstable_modes == 0;
+  r.status = Status::Converged;
+  r.message = r.stable ? "stable" : std::to_string(r.unstable_modes) + " unstable mode(s)";
+  return r;
+}
+
+StabilityResult analyse_stability(const Model& model) { return analyse_stability(linearise(model)); }
+
+std::string StabilityResult::report(std::size_t max_modes) const {
+  std::ostringstream os;
+  os << "linear stability: " << message << " (max real part " << std::scientific << std::setprecision(4)
+     << max_real_part << " 1/s)\n";
+  os << "  mode  frequency_hz   real_part_1/s  damping_ratio  dominant DOFs\n";
+  const std::size_t count = max_modes ? std::min(max_modes, modes.size()) : modes.size();
+  for (std::size_t i = 0; i < count; ++i) {
+    const Mode& m = modes[i];
+    os << "  " << std::setw(4) << i + 1 << std::fixed << std::setprecision(3) << std::setw(12) << m.frequency_hz
+       << std::scientific << std::setprecision(4) << std::setw(15) << m.real_part << std::fixed << std::setprecision(5)
+       << std::setw(14) << m.damping_ratio << "   ";
+    for (std::size_t k = 0; k < 3 && k < m.dominant_dofs.size(); ++k)
+      os << m.dominant_dofs[k].first << ' ' << std::setprecision(0) << 100 * m.dominant_dofs[k].second << "% ";
+    os << (m.real_part > 0 ? " UNSTABLE" : "") << (i == least_stable ? " <- least stable" : "") << '\n';
+  }
+  return os.str();
+}
+
+// ---------------------------------------------------------------- sweep
+
+void SweepOptions::validate() const {
+  if (steps < 2) throw std::invalid_argument("SweepOptions::steps must be >= 2, got " + std::to_string(steps));
+  if (!std::isfinite(from) || !std::isfinite(to) || from == to)
+    throw std::invalid_argument("SweepOptions: the range [" + std::to_string(from) + ", " + std::to_string(to) +
+                                "] must be finite and non-empty");
+}
+
+SweepResult sweep(Model model, const SweepOptions& options) {
+  options.validate();
+  (void)model.parameter(options.parameter);  // unknown name -> invalid_argument
+  SweepResult out;
+  out.parameter = options.parameter;
+  std::optional<Eigen::VectorXd> guess;
+  Eigen::MatrixXcd previous_vectors;  // columns: branches
+  std::vector<std::complex<double>> previous_values;
+  for (int k = 0; k < options.steps; ++k) {
+    const double p = options.from + (options.to - options.from) * k / (options.steps - 1);
+    model.set(options.parameter, p);
+    OperatingPoint op;
+    try {
+      op = linearise(model, guess);
+    } catch (const std::exception& e) {
+      out.status = Status::NotFound;
+      out.message = options.parameter + " = " + std::to_string(p) + ": " + e.what();
+      return out;
+    }
+    guess = op.equilibrium.q;
+    const EigenDecomposition es = eigen_decompose(op.state_matrix, true);
+    const Eigen::VectorXcd& values = es.values;
+    Eigen::MatrixXcd vectors = es.vectors;
+    for (Eigen::Index c = 0; c < vectors.cols(); ++c) vectors.col(c).normalize();
+    std::vector<std::complex<double>> row;
+    Eigen::MatrixXcd row_vectors;
+    if (k == 0) {
+      std::vector<Eigen::Index> order;
+      for (Eigen::Index c = 0; c < values.size(); ++c)
+        if (values[c].imag() >= 0) order.push_back(c);
+      std::sort(order.begin(), order.end(), [&](auto a, auto b) { return values[a].imag() < values[b].imag(); });
+      row_vectors.resize(vectors.rows(), static_cast<Eigen::Index>(order.size()));
+      for (std::size_t b = 0; b < order.size(); ++b) {
+        row.push_back(values[order[b]]);
+        row_vectors.col(static_cast<Eigen::Index>(b)) = vectors.col(order[b]);
+        const Mode m = make_mode(values[order[b]], vectors.col(order[b]), *op.system.dofs);
+        std::vector<std::string> names;
+        for (std::size_t t = 0; t < 2 && t < m.dominant_dofs.size(); ++t) names.push_back(m.dominant_dofs[t].first);
+        out.branch_dofs.push_back(names);
+      }
+    } else {
+      // Greedy assignment on MAC (|v_prev^H v| for unit vectors) with a penalty on the
+      // eigenvalue jump, so that crossing and coalescing modes keep their identity.
+      const auto nb = static_cast<Eigen::Index>(previous_values.size());
+      const Eigen::MatrixXd mac = (previous_vectors.adjoint() * vectors).cwiseAbs2();
+      double scale = 0.0;
+      for (const auto& v : previous_values) scale = std::max(scale, std::abs(v));
+      std::vector<std::tuple<double, Eigen::Index, Eigen::Index>> candidates;
+      for (Eigen::Index b = 0; b < nb; ++b)
+        for (Eigen::Index c = 0; c < values.size(); ++c)
+          candidates.emplace_back(1.0 - mac(b, c) + std::abs(values[c] - previous_values[static_cast<std::size_t>(b)]) / scale,
+                                  b, c);
+      std::sort(candidates.begin(), candidates.end());
+      std::vector<Eigen::Index> assigned(static_cast<std::size_t>(nb), -1);
+      std::vector<bool> used(static_cast<std::size_t>(values.size()), false);
+      for (const auto& [cost, b, c] : candidates) {
+        if (assigned[static_cast<std::size_t>(b)] >= 0 || used[static_cast<std::size_t>(c)]) continue;
+        assigned[static_cast<std::size_t>(b)] = c;
+        used[static_cast<std::size_t>(c)] = true;
+      }
+      row_vectors.resize(vectors.rows(), nb);
+      for (Eigen::Index b = 0; b < nb; ++b) {
+        row.push_back(values[assigned[static_cast<std::size_t>(b)]]);
+        row_vectors.col(b) = vectors.col(assigned[static_cast<std::size_t>(b)]);
+      }
+    }
+    out.values.push_back(p);
+    out.eigenvalues.push_back(row);
+    previous_values = row;
+    previous_vectors = row_vectors;
+    if (options.progress) options.progress(k + 1, options.steps);
+  }
+  out.status = Status::Converged;
+  out.message = "swept " + std::to_string(options.steps) + " values of " + options.parameter;
+  return out;
+}
+
+}  // namespace whirl

@@ -1,0 +1,133 @@
+#include "whirl/equilibrium.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace whirl {
+
+void EquilibriumOptions::validate() const {
+  if (!(residual_tolerance > 0.0))
+    throw std::invalid_argument("EquilibriumOptions::residual_tolerance must be > 0, got " +
+                                std::to_string(residual_tolerance));
+  if (max_iterations < 1)
+    throw std::invalid_argument("EquilibriumOptions::max_iterations must be >= 1, got " + std::to_string(max_iterations));
+  if (max_load_steps < 1)
+    throw std::invalid_argument("EquilibriumOptions::max_load_steps must be >= 1, got " + std::to_string(max_load_steps));
+}
+
+namespace {
+
+struct Newton {
+  const MechanicalSystem& s;
+  const EquilibriumOptions& o;
+  int iterations = 0;
+
+  Eigen::VectorXd residual(const Eigen::VectorXd& q, double load_factor) const {
+    return s.stiffness * q - load_factor * s.load - s.nonlinear_force(q);
+  }
+  double scale(const Eigen::VectorXd& q, double load_factor) const {
+    return load_factor * s.load.norm() + s.nonlinear_force(q).norm() + (s.stiffness * q).norm() +
+           std::numeric_limits<double>::min();
+  }
+
+  /// Newton with backtracking on ||R||; returns true when converged (q updated in place).
+  bool solve(Eigen::VectorXd& q, double load_factor) {
+    Eigen::VectorXd R = residual(q, load_factor);
+    double norm = R.norm();
+    for (int it = 0; it < o.max_iterations; ++it) {
+      if (!std::isfinite(norm)) return false;
+      if (norm <= o.residual_tolerance * scale(q, load_factor)) return true;
+      ++iterations;
+      Eigen::PartialPivLU<Eigen::MatrixXd> lu(s.tangent_stiffness(q));
+      const Eigen::VectorXd dq = lu.solve(-R);
+      if (!dq.allFinite()) return false;
+      // Backtracking line search (Armijo on ||R||^2 / 2).
+      double t = 1.0;
+      Eigen::VectorXd trial;
+      double trial_norm = 0.0;
+      for (int k = 0; k < 30; ++k, t *= 0.5) {
+        trial = q + t * dq;
+        trial_norm = residual(trial, load_factor).norm();
+        if (std::isfinite(trial_norm) && trial_norm <= (1.0 - 1e-4 * t) * norm) break;
+      }
+      if (!(trial_norm < norm)) {
+        // No decrease: converged to round-off if the step is negligible, else failed.
+        return (t * dq).norm() <= 1e-14 * (q.norm() + 1e-300) && norm <= 1e3 * o.residual_tolerance * scale(q, load_factor);
+      }
+      q = trial;
+      R = residual(q, load_factor);
+      norm = R.norm();
+    }
+    return norm <= o.residual_tolerance * scale(q, load_factor);
+  }
+};
+
+}  // namespace
+
+EquilibriumResult solve_equilibrium(const MechanicalSystem& system, const EquilibriumOptions& options) {
+  options.validate();
+  EquilibriumResult out;
+  const Eigen::Index n = system.size();
+  Eigen::VectorXd q = options.initial_guess.value_or(Eigen::VectorXd::Zero(n));
+  if (q.size() != n)
+    throw std::invalid_argument("solve_equilibrium: initial guess has " + std::to_string(q.size()) +
+                                " entries, the model has " + std::to_string(n) + " DOFs");
+  Newton newton{system, options};
+  const Eigen::VectorXd start = q;
+  bool ok = newton.solve(q, 1.0);
+  if (!ok) {
+    // Load stepping: ramp F from 0 to its value, halving the increment on failure.
+    q = start;
+    double lambda = 0.0, step = 0.125;
+    int steps = 0;
+    ok = true;
+    while (lambda < 1.0) {
+      if (++steps > options.max_load_steps || step < 1e-8) {
+        ok = false;
+        break;
+      }
+      const double target = std::min(1.0, lambda + step);
+      Eigen::VectorXd trial = q;
+      if (newton.solve(trial, target)) {
+        q = trial;
+        lambda = target;
+        step *= 2.0;
+      } else {
+        step *= 0.5;
+      }
+    }
+    out.load_steps = steps;
+    if (ok) ok = newton.solve(q, 1.0);
+  }
+  out.q = q;
+  out.iterations = newton.iterations;
+  out.residual_norm = system.static_residual(q).norm();
+  if (ok && q.allFinite()) {
+    out.status = Status::Converged;
+    out.message = "converged";
+  } else {
+    out.status = q.allFinite() ? Status::MaxIterations : Status::Diverged;
+    std::ostringstream os;
+    os << "static equilibrium not found: Newton with load stepping stopped at residual " << out.residual_norm
+       << " after " << out.iterations << " iterations";
+    out.message = os.str();
+  }
+  return out;
+}
+
+std::string EquilibriumResult::report(const MechanicalSystem& system) const {
+  std::ostringstream os;
+  os << "static equilibrium: " << message << " (" << iterations << " Newton iterations"
+     << (load_steps ? ", " + std::to_string(load_steps) + " load steps" : std::string()) << ", |R| = "
+     << std::scientific << std::setprecision(2) << residual_norm << ")\n";
+  const auto& dofs = *system.dofs;
+  for (std::size_t i = 0; i < dofs.size(); ++i)
+    os << "  " << std::left << std::setw(6) << dofs[i].name << std::right << std::setw(14) << std::setprecision(6)
+       << q[static_cast<Eigen::Index>(i)] << ' ' << dofs[i].unit << '\n';
+  return os.str();
+}
+
+}  // namespace whirl

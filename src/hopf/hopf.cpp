@@ -1,0 +1,218 @@
+#include "whirl/hopf.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "whirl/eigen.hpp"
+
+namespace whirl {
+
+void HopfOptions::validate() const {
+  if (parameter.empty()) throw std::invalid_argument("HopfOptions::parameter must name a model parameter");
+  if (scan_steps < 2) throw std::invalid_argument("HopfOptions::scan_steps must be >= 2, got " + std::to_string(scan_steps));
+  if (!(parameter_tolerance > 0.0)) throw std::invalid_argument("HopfOptions::parameter_tolerance must be > 0");
+  if (max_iterations < 1) throw std::invalid_argument("HopfOptions::max_iterations must be >= 1");
+  if (from && to && !(std::isfinite(*from) && std::isfinite(*to) && *from < *to))
+    throw std::invalid_argument("HopfOptions: the range [" + std::to_string(*from) + ", " + std::to_string(*to) +
+                                "] must be finite with from < to");
+}
+
+double max_real_part(const Model& model, std::optional<Eigen::VectorXd>& guess) {
+  const OperatingPoint op = linearise(model, guess);
+  guess = op.equilibrium.q;
+  const EigenDecomposition es = eigen_decompose(op.state_matrix, false);
+  return es.values.real().maxCoeff();
+}
+
+namespace {
+
+/// Brent's method on f over [a, b] with f(a) f(b) < 0 (Brent 1973, "zero").
+template <typename F>
+double brent(F&& f, double a, double b, double fa, double fb, double rtol, int max_iterations, int& iterations) {
+  double c = a, fc = fa, d = b - a, e = d;
+  for (iterations = 0; iterations < max_iterations; ++iterations) {
+    if ((fb > 0) == (fc > 0)) { c = a; fc = fa; d = e = b - a; }
+    if (std::abs(fc) < std::abs(fb)) { a = b; b = c; c = a; fa = fb; fb = fc; fc = fa; }
+    const double tol = 2.0 * std::numeric_limits<double>::epsilon() * std::abs(b) + 0.5 * rtol * std::abs(b) + 1e-300;
+    const double m = 0.5 * (c - b);
+    if (std::abs(m) <= tol || fb == 0.0) return b;
+    if (std::abs(e) >= tol && std::abs(fa) > std::abs(fb)) {
+      double p, q, r;
+      const double s = fb / fa;
+      if (a == c) { p = 2.0 * m * s; q = 1.0 - s; }
+      else { q = fa / fc; r = fb / fc; p = s * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0)); q = (q - 1.0) * (r - 1.0) * (s - 1.0); }
+      if (p > 0) q = -q; else p = -p;
+      if (2.0 * p < std::min(3.0 * m * q - std::abs(tol * q), std::abs(e * q))) { e = d; d = p / q; }
+      else { d = m; e = m; }
+    } else { d = m; e = m; }
+    a = b; fa = fb;
+    b += std::abs(d) > tol ? d : (m > 0 ? tol : -tol);
+    fb = f(b);
+  }
+  return b;
+}
+
+}  // namespace
+
+HopfResult find_hopf(Model model, const HopfOptions& options) {
+  options.validate();
+  HopfResult out;
+  out.parameter = options.parameter;
+  const double current = model.parameter(options.parameter);  // throws for unknown names
+  double lo, hi;
+  if (options.from && options.to) {
+    lo = *options.from;
+    hi = *options.to;
+  } else if (options.parameter == "mu") {
+    lo = options.from.value_or(0.05);
+    hi = options.to.value_or(1.5);
+  } else {
+    lo = options.from.value_or(current / 2);
+    hi = options.to.value_or(current * 2);
+    if (lo > hi) std::swap(lo, hi);
+  }
+  if (!(lo < hi)) throw std::invalid_argument("find_hopf: empty search range for '" + options.parameter + "'");
+  out.range_from = lo;
+  out.range_to = hi;
+
+  std::optional<Eigen::VectorXd> guess;
+  auto sigma = [&](double p) {
+    model.set(options.parameter, p);
+    ++out.evaluations;
+    return max_real_part(model, guess);
+  };
+
+  // Scan for the first sign change of the largest real part.
+  double a = lo, fa = 0.0, b = lo, fb = 0.0;
+  bool bracketed = false;
+  double smin = std::numeric_limits<double>::infinity(), smax = -smin;
+  try {
+    for (int k = 0; k < options.scan_steps; ++k) {
+      const double p = lo + (hi - lo) * k / (options.scan_steps - 1);
+      const double s = sigma(p);
+      smin = std::min(smin, s);
+      smax = std::max(smax, s);
+      if (k > 0 && (s > 0) != (fb > 0)) {
+        a = b; fa = fb; b = p; fb = s;
+        bracketed = true;
+        break;
+      }
+      b = p;
+      fb = s;
+    }
+  } catch (const std::exception& e) {
+    out.status = Status::NotFound;
+    out.message = std::string("while scanning ") + options.parameter + ": " + e.what();
+    return out;
+  }
+  if (!bracketed) {
+    std::ostringstream os;
+    os << "no crossing of the imaginary axis for " << options.parameter << " in [" << lo << ", " << hi
+       << "]: the largest real part stays " << (smax < 0 ? "negative" : "positive") << " (between " << smin << " and "
+       << smax << " 1/s)";
+    out.status = Status::NotFound;
+    out.message = os.str();
+    return out;
+  }
+  // Warm start the refinement from the bracket's left end.
+  model.set(options.parameter, a);
+  guess.reset();
+  (void)max_real_part(model, guess);
+  const double p0 = brent(sigma, a, b, fa, fb, options.parameter_tolerance, options.max_iterations, out.iterations);
+
+  // Characterise the crossing at p0.
+  model.set(options.parameter, p0);
+  const OperatingPoint op = linearise(model, guess);
+  const EigenDecomposition right = eigen_decompose(op.state_matrix, true);
+  Eigen::Index k = 0;
+  right.values.real().maxCoeff(&k);
+  std::complex<double> lambda = right.values[k];
+  if (lambda.imag() < 0) {
+    // take the member of the pair with positive imaginary part
+    for (Eigen::Index j = 0; j < right.values.size(); ++j)
+      if (std::abs(right.values[j] - std::conj(lambda)) < 1e-9 * std::abs(lambda) + 1e-12) { k = j; break; }
+    lambda = right.values[k];
+  }
+  if (std::abs(lambda.imag()) <= 1e-9 * std::max(1.0, std::abs(lambda))) {
+    out.status = Status::NotFound;
+    std::ostringstream os;
+    os << "the crossing at " << options.parameter << " = " << p0
+       << " is by a real eigenvalue (static divergence), not a Hopf bifurcation";
+    out.message = os.str();
+    out.critical_value = p0;
+    return out;
+  }
+  const Eigen::VectorXcd phi = normalise_eigenvector(right.vectors.col(k));
+  // Left eigenvector: A^T w = lambda w, so psi^H = w^T.
+  const EigenDecomposition left = eigen_decompose(op.state_matrix.transpose(), true);
+  Eigen::Index kl = 0;
+  (left.values.array() - lambda).abs().minCoeff(&kl);
+  Eigen::VectorXcd w = left.vectors.col(kl);
+  w /= (w.transpose() * phi).value();  // w^T phi = 1
+  // Total derivative of A along the equilibrium branch, central differences.
+  const double h = 1e-6 * std::max(std::abs(p0), 1e-3);
+  model.set(options.parameter, p0 + h);
+  const Eigen::MatrixXd A_plus = linearise(model, op.equilibrium.q).state_matrix;
+  model.set(options.parameter, p0 - h);
+  const Eigen::MatrixXd A_minus = linearise(model, op.equilibrium.q).state_matrix;
+  out.evaluations += 2;
+  const Eigen::MatrixXd dA = (A_plus - A_minus) / (2.0 * h);
+  out.transversality = (w.transpose() * dA * phi).value().real();
+
+  out.critical_value = p0;
+  out.omega_rad_s = lambda.imag();
+  out.frequency_hz = lambda.imag() / (2.0 * std::numbers::pi);
+  out.direction = out.transversality > 0 ? "stable-to-unstable" : "unstable-to-stable";
+  out.right_eigenvector = phi;
+  out.left_eigenvector = w.conjugate();
+  out.equilibrium = op.equilibrium.q;
+  out.dof_names = op.system.dof_names();
+  out.margin = std::numeric_limits<double>::infinity();
+  for (Eigen::Index j = 0; j < right.values.size(); ++j) {
+    const auto v = right.values[j];
+    if (std::abs(v - lambda) < 1e-6 * std::abs(lambda) || std::abs(v - std::conj(lambda)) < 1e-6 * std::abs(lambda))
+      continue;
+    if (std::abs(v.real()) < out.margin) {
+      out.margin = std::abs(v.real());
+      out.nearest_other_eigenvalue = v;
+    }
+  }
+  const auto n = op.system.size();
+  const Eigen::VectorXd share = phi.head(n).cwiseAbs2();
+  for (Eigen::Index i = 0; i < n; ++i)
+    out.dominant_dofs.emplace_back(out.dof_names[static_cast<std::size_t>(i)], share[i] / share.sum());
+  std::sort(out.dominant_dofs.begin(), out.dominant_dofs.end(), [](auto& x, auto& y) { return x.second > y.second; });
+  out.status = Status::Converged;
+  std::ostringstream os;
+  os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
+  out.message = os.str();
+  return out;
+}
+
+std::string HopfResult::report() const {
+  std::ostringstream os;
+  if (!ok()) {
+    os << "Hopf search: " << message << '\n';
+    return os.str();
+  }
+  os << std::setprecision(10);
+  os << "Hopf bifurcation (" << evaluations << " eigenvalue problems, " << iterations << " Brent iterations)\n"
+     << "  " << parameter << "0 = " << critical_value << "   (searched [" << range_from << ", " << range_to << "])\n"
+     << "  frequency = " << std::setprecision(7) << frequency_hz << " Hz  (omega0 = " << omega_rad_s << " rad/s)\n"
+     << "  transversality d(sigma)/d" << parameter << " = " << transversality << " 1/s  -> " << direction
+     << " with increasing " << parameter << "\n"
+     << "  margin to the other eigenvalues = " << margin << " 1/s  (nearest: " << nearest_other_eigenvalue.real()
+     << (nearest_other_eigenvalue.imag() < 0 ? " - " : " + ") << std::abs(nearest_other_eigenvalue.imag()) << "i)\n"
+     << "  critical mode, dominant DOFs:";
+  for (std::size_t k = 0; k < 4 && k < dominant_dofs.size(); ++k)
+    os << ' ' << dominant_dofs[k].first << ' ' << std::setprecision(3) << 100 * dominant_dofs[k].second << '%';
+  os << '\n';
+  return os.str();
+}
+
+}  // namespace whirl

@@ -1,0 +1,1 @@
+target_sources(whirl PRIVATE expression.cpp model.cpp mechanical_system.cpp)

@@ -1,0 +1,212 @@
+// Forces, tangents, the state-space form and the exact polynomial expansion of a
+// MechanicalSystem (model.md "Equations"; method.md sections 2, 3, 5).
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "whirl/model.hpp"
+
+namespace whirl {
+namespace {
+
+double dot(const SparseVector& a, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  double s = 0.0;
+  for (const auto& [i, v] : a) s += v * q[i];
+  return s;
+}
+
+/// Horner evaluation of N(g) = sum_{k>=1} law[k-1] g^k.
+double law_value(const std::vector<double>& law, double g) {
+  double s = 0.0;
+  for (auto it = law.rbegin(); it != law.rend(); ++it) s = (s + *it) * g;
+  return s;
+}
+
+double law_slope(const std::vector<double>& law, double g) {
+  double s = 0.0;
+  for (std::size_t k = law.size(); k >= 1; --k) s = s * g + static_cast<double>(k) * law[k - 1];
+  return s;
+}
+
+/// Adds f_nl(q) into out (out += f_nl).
+void add_nonlinear_force(const std::vector<PolynomialElement>& elements, const Eigen::Ref<const Eigen::VectorXd>& q,
+                         Eigen::Ref<Eigen::VectorXd> out) {
+  for (const auto& el : elements)
+    for (const auto& p : el.points) {
+      const double f = p.weight * law_value(el.law, dot(p.a, q));
+      for (const auto& [i, v] : p.b) out[i] += f * v;
+    }
+}
+
+/// Adds scale * d f_nl/dq into the block out (rows and columns offset by the caller).
+template <typename Block>
+void add_nonlinear_jacobian(const std::vector<PolynomialElement>& elements, const Eigen::Ref<const Eigen::VectorXd>& q,
+                            double scale, const Eigen::VectorXd* row_scale, Block&& out) {
+  for (const auto& el : elements)
+    for (const auto& p : el.points) {
+      const double k = scale * p.weight * law_slope(el.law, dot(p.a, q));
+      for (const auto& [i, bv] : p.b) {
+        const double ki = k * bv * (row_scale ? (*row_scale)[i] : 1.0);
+        for (const auto& [j, av] : p.a) out(i, j) += ki * av;
+      }
+    }
+}
+
+}  // namespace
+
+double PolynomialElement::law_derivative(double g, int order) const {
+  // d^order/dg^order of sum law[k-1] g^k.
+  double s = 0.0;
+  for (int k = degree(); k >= 1; --k) {
+    if (k < order) break;
+    double falling = 1.0;
+    for (int t = 0; t < order; ++t) falling *= k - t;
+    s += law[static_cast<std::size_t>(k - 1)] * falling * std::pow(g, k - order);
+  }
+  return s;
+}
+
+Eigen::Index MechanicalSystem::dof_index(const std::string& name) const {
+  for (std::size_t i = 0; i < dofs->size(); ++i)
+    if ((*dofs)[i].name == name) return static_cast<Eigen::Index>(i);
+  std::string list;
+  for (const auto& d : *dofs) list += (list.empty() ? "" : ", ") + d.name;
+  throw std::invalid_argument("unknown DOF '" + name + "' (DOFs: " + list + ")");
+}
+
+std::vector<std::string> MechanicalSystem::dof_names() const {
+  std::vector<std::string> out;
+  for (const auto& d : *dofs) out.push_back(d.name);
+  return out;
+}
+
+Eigen::VectorXd MechanicalSystem::nonlinear_force(const Eigen::VectorXd& q) const {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(size());
+  add_nonlinear_force(elements, q, f);
+  return f;
+}
+
+Eigen::MatrixXd MechanicalSystem::nonlinear_jacobian(const Eigen::VectorXd& q) const {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(size(), size());
+  add_nonlinear_jacobian(elements, q, 1.0, nullptr, J);
+  return J;
+}
+
+Eigen::VectorXd MechanicalSystem::static_residual(const Eigen::VectorXd& q) const {
+  return stiffness * q - load - nonlinear_force(q);
+}
+
+Eigen::MatrixXd MechanicalSystem::tangent_stiffness(const Eigen::VectorXd& q) const {
+  return stiffness - nonlinear_jacobian(q);
+}
+
+Eigen::MatrixXd MechanicalSystem::state_matrix(const Eigen::VectorXd& q) const {
+  const Eigen::Index n = size();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  A.topRightCorner(n, n).setIdentity();
+  const Eigen::VectorXd inv_m = mass.cwiseInverse();
+  A.bottomLeftCorner(n, n) = -(inv_m.asDiagonal() * tangent_stiffness(q));
+  A.bottomRightCorner(n, n) = -(inv_m.asDiagonal() * damping);
+  return A;
+}
+
+PolynomialSystem MechanicalSystem::expand(const Eigen::VectorXd& q0) const {
+  PolynomialSystem ps;
+  ps.linear = state_matrix(q0);
+  const Eigen::Index n = size();
+  for (const auto& el : elements)
+    for (const auto& p : el.points) {
+      const double g0 = dot(p.a, q0);
+      double factorial = 1.0;
+      for (int d = 2; d <= el.degree(); ++d) {
+        factorial *= d;
+        const double c = p.weight * el.law_derivative(g0, d) / factorial;
+        if (c == 0.0) continue;
+        PolynomialTerm t;
+        t.degree = d;
+        t.coefficient = c;
+        t.a = p.a;  // displacement part of y
+        for (const auto& [i, v] : p.b) t.b.emplace_back(n + i, v / mass[i]);  // velocity rows: M^-1 q_d
+        ps.terms.push_back(std::move(t));
+      }
+    }
+  return ps;
+}
+
+bool MechanicalSystem::has_contact() const {
+  for (const auto& el : elements)
+    if (el.is_contact) return true;
+  return false;
+}
+
+namespace {
+// Samples of the annulus for contact checks: N is monotonic in the gap for the usual
+// laws, and the gap is affine in r at fixed theta, so the extremes sit on the rims;
+// interior radii are sampled as well for non-monotonic laws.
+constexpr int kContactRadii = 9;
+constexpr int kContactAngles = 72;
+
+template <typename F>
+void for_each_contact_sample(const MechanicalSystem& s, const Eigen::VectorXd& q, F&& f) {
+  for (const auto& el : s.elements) {
+    if (!el.is_contact) continue;
+    const double u = q[el.x_stator] - q[el.x_rotor];
+    const double a = q[el.theta_stator] - q[el.theta_rotor];
+    const double b = q[el.psi_stator] - q[el.psi_rotor];
+    for (int i = 0; i < kContactRadii; ++i) {
+      const double r = el.inner_radius + (el.outer_radius - el.inner_radius) * i / (kContactRadii - 1);
+      for (int k = 0; k < kContactAngles; ++k) {
+        const double th = 2.0 * std::numbers::pi * k / kContactAngles;
+        f(law_value(el.law, u - r * std::sin(th) * a - r * std::cos(th) * b), r);
+      }
+    }
+  }
+}
+}  // namespace
+
+double MechanicalSystem::min_contact_stress(const Eigen::VectorXd& q) const {
+  double m = std::numeric_limits<double>::infinity();
+  for_each_contact_sample(*this, q, [&](double N, double) { m = std::min(m, N); });
+  return m;
+}
+
+double MechanicalSystem::mean_contact_stress(const Eigen::VectorXd& q) const {
+  double sum = 0.0, weight = 0.0;
+  for_each_contact_sample(*this, q, [&](double N, double r) {
+    sum += N * r;
+    weight += r;
+  });
+  return weight > 0.0 ? sum / weight : 0.0;
+}
+
+// ---------------------------------------------------------------- state space
+
+StateSpaceSystem::StateSpaceSystem(MechanicalSystem system)
+    : system_(std::move(system)), inverse_mass_(system_.mass.cwiseInverse()) {}
+
+void StateSpaceSystem::rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const {
+  const Eigen::Index n = system_.size();
+  const auto q = y.head(n);
+  const auto v = y.tail(n);
+  dydt.head(n) = v;
+  auto acc = dydt.tail(n);
+  acc = system_.load;
+  acc.noalias() -= system_.stiffness * q;
+  acc.noalias() -= system_.damping * v;
+  add_nonlinear_force(system_.elements, q, acc);
+  acc.array() *= inverse_mass_.array();
+}
+
+void StateSpaceSystem::jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> jac) const {
+  const Eigen::Index n = system_.size();
+  jac.setZero();
+  jac.topRightCorner(n, n).setIdentity();
+  jac.bottomLeftCorner(n, n) = -(inverse_mass_.asDiagonal() * system_.stiffness);
+  jac.bottomRightCorner(n, n) = -(inverse_mass_.asDiagonal() * system_.damping);
+  auto block = jac.bottomLeftCorner(n, n);
+  add_nonlinear_jacobian(system_.elements, y.head(n), 1.0, &inverse_mass_, block);
+}
+
+}  // namespace whirl

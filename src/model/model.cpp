@@ -1,0 +1,593 @@
+// Model files (TOML) -> Model definition -> MechanicalSystem at given parameter values.
+
+#include <toml++/toml.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "expression.hpp"
+#include "whirl/model.hpp"
+
+namespace whirl {
+
+using detail::Expression;
+
+namespace {
+
+enum class Matrix { Stiffness, Damping };
+
+struct MatrixEntry {
+  Matrix matrix;
+  Eigen::Index row, col;
+  Expression value;
+  double sign;
+};
+
+struct RodDef {
+  Expression stiffness;
+  std::vector<std::pair<Eigen::Index, Expression>> elongation;
+};
+
+struct LoadDef {
+  Eigen::Index dof;
+  Expression value;
+};
+
+struct ContactDef {
+  std::string name;
+  int line = 0;
+  Expression inner_radius, outer_radius, friction;
+  std::vector<Expression> law;
+  Eigen::Index xs = -1, ths = -1, pss = -1, phis = -1, xr = -1, thr = -1, psr = -1;
+};
+
+struct SpringLawDef {
+  std::string name;
+  Eigen::Index i = -1, j = -1;
+  std::vector<Expression> law;
+};
+
+}  // namespace
+
+struct Model::Definition {
+  std::string name, description, origin;
+  std::vector<Parameter> parameters;  // base then derived (metadata; values live in Model)
+  std::size_t base_count = 0;
+  std::vector<std::size_t> derived_order;  // indices into parameters, dependencies first
+  std::vector<Expression> derived_expressions;  // parallel to parameters[base_count..]
+  std::vector<Dof> dofs;
+  std::vector<Expression> inertia;
+  std::vector<int> dof_lines;
+  std::vector<MatrixEntry> entries;
+  std::vector<RodDef> rods;
+  std::vector<LoadDef> loads;
+  std::vector<ContactDef> contacts;
+  std::vector<SpringLawDef> springs;
+
+  [[nodiscard]] int symbol(std::string_view n) const {
+    for (std::size_t i = 0; i < parameters.size(); ++i)
+      if (parameters[i].name == n) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+namespace {
+
+// ---------------------------------------------------------------- parsing helpers
+
+class Reader {
+ public:
+  explicit Reader(Model::Definition& def) : def_(def) {}
+
+  [[noreturn]] void fail(const toml::node* node, const std::string& what) const {
+    std::ostringstream os;
+    os << def_.origin;
+    if (node && node->source().begin.line > 0) os << ':' << node->source().begin.line;
+    os << ": " << what;
+    throw ModelError(os.str());
+  }
+
+  std::string string_field(const toml::table& t, std::string_view key, const std::string& where,
+                           bool required = true, std::string fallback = {}) const {
+    const toml::node* n = t.get(key);
+    if (!n) {
+      if (required) fail(&t, where + ": missing key '" + std::string(key) + "'");
+      return fallback;
+    }
+    if (!n->is_string()) fail(n, where + ": '" + std::string(key) + "' must be a string");
+    return std::string(*n->value<std::string>());
+  }
+
+  /// A number, or a string holding an expression of the parameters.
+  Expression expression(const toml::node* n, const std::string& where) const {
+    if (!n) fail(nullptr, where + ": missing value");
+    if (auto v = n->value<double>(); v && !n->is_string()) return Expression::constant(*v);
+    if (n->is_string()) {
+      try {
+        return Expression::compile(*n->value<std::string>(), [&](std::string_view s) { return def_.symbol(s); });
+      } catch (const std::invalid_argument& e) {
+        fail(n, where + ": " + e.what());
+      }
+    }
+    fail(n, where + ": expected a number or an expression string");
+  }
+
+  Expression expression_field(const toml::table& t, std::string_view key, const std::string& where) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(&t, where + ": missing key '" + std::string(key) + "'");
+    return expression(n, where + " '" + std::string(key) + "'");
+  }
+
+  Eigen::Index dof(const toml::node* n, const std::string& where) const {
+    if (!n || !n->is_string()) fail(n, where + ": expected a DOF name");
+    const std::string name(*n->value<std::string>());
+    for (std::size_t i = 0; i < def_.dofs.size(); ++i)
+      if (def_.dofs[i].name == name) return static_cast<Eigen::Index>(i);
+    std::string list;
+    for (const auto& d : def_.dofs) list += (list.empty() ? "" : ", ") + d.name;
+    fail(n, where + ": unknown DOF '" + name + "' (DOFs: " + list + ")");
+  }
+
+  /// "dofs = ["a"]" (to ground) or "dofs = ["a", "b"]" (between two DOFs).
+  std::pair<Eigen::Index, Eigen::Index> dof_pair(const toml::table& t, const std::string& where,
+                                                 bool allow_ground = true) const {
+    const toml::array* a = t["dofs"].as_array();
+    if (!a || a->empty() || a->size() > 2) fail(&t, where + ": 'dofs' must list one or two DOF names");
+    if (!allow_ground && a->size() != 2) fail(&t, where + ": 'dofs' must list exactly two DOF names");
+    const Eigen::Index i = dof(a->get(0), where);
+    const Eigen::Index j = a->size() == 2 ? dof(a->get(1), where) : -1;
+    if (i == j) fail(&t, where + ": the two DOFs must differ");
+    return {i, j};
+  }
+
+  std::vector<Expression> law(const toml::table& t, const std::string& where) const {
+    const toml::array* a = t["law"].as_array();
+    if (!a || a->empty()) fail(&t, where + ": 'law' must be a non-empty array of coefficients of g, g^2, ...");
+    std::vector<Expression> out;
+    for (std::size_t k = 0; k < a->size(); ++k)
+      out.push_back(expression(a->get(k), where + " law[" + std::to_string(k) + "]"));
+    return out;
+  }
+
+  Model::Definition& def_;
+};
+
+void parse_definition(const toml::table& root, Model::Definition& def) {
+  Reader rd(def);
+
+  if (const toml::table* m = root["model"].as_table()) {
+    def.name = rd.string_field(*m, "name", "[model]", false, def.name);
+    def.description = rd.string_field(*m, "description", "[model]", false);
+  }
+
+  // Parameters: register every name first so that expressions may refer to any of them.
+  const toml::table* params = root["parameters"].as_table();
+  if (!params) rd.fail(&root, "missing [parameters] table");
+  std::vector<const toml::node*> base_nodes;
+  for (const auto& [key, node] : *params) {
+    Parameter p;
+    p.name = std::string(key.str());
+    if (const toml::table* t = node.as_table()) {
+      const toml::node* v = t->get("value");
+      if (!v || !v->is_number()) rd.fail(&node, "parameter '" + p.name + "': 'value' must be a number");
+      p.value = *v->value<double>();
+      p.unit = rd.string_field(*t, "unit", "parameter '" + p.name + "'", false);
+      p.description = rd.string_field(*t, "description", "parameter '" + p.name + "'", false);
+    } else if (node.is_number()) {
+      p.value = *node.value<double>();
+    } else {
+      rd.fail(&node, "parameter '" + p.name + "': expected a number or { value = ..., unit = ..., description = ... }");
+    }
+    if (!std::isfinite(p.value)) rd.fail(&node, "parameter '" + p.name + "' is not finite");
+    def.parameters.push_back(p);
+  }
+  def.base_count = def.parameters.size();
+
+  std::vector<const toml::node*> derived_nodes;
+  if (const toml::table* derived = root["derived"].as_table()) {
+    for (const auto& [key, node] : *derived) {
+      Parameter p;
+      p.name = std::string(key.str());
+      p.derived = true;
+      if (def.symbol(p.name) >= 0) rd.fail(&node, "derived quantity '" + p.name + "' is also a parameter");
+      if (const toml::table* t = node.as_table()) {
+        p.expression = rd.string_field(*t, "expression", "derived '" + p.name + "'");
+        p.unit = rd.string_field(*t, "unit", "derived '" + p.name + "'", false);
+        p.description = rd.string_field(*t, "description", "derived '" + p.name + "'", false);
+      } else if (node.is_string()) {
+        p.expression = *node.value<std::string>();
+      } else {
+        rd.fail(&node, "derived '" + p.name + "': expected an expression string or { expression = ... }");
+      }
+      def.parameters.push_back(p);
+      derived_nodes.push_back(&node);
+    }
+  }
+  for (std::size_t i = def.base_count; i < def.parameters.size(); ++i) {
+    try {
+      def.derived_expressions.push_back(Expression::compile(
+          def.parameters[i].expression, [&](std::string_view s) { return def.symbol(s); }));
+    } catch (const std::invalid_argument& e) {
+      rd.fail(derived_nodes[i - def.base_count], "derived '" + def.parameters[i].name + "': " + e.what());
+    }
+  }
+  // Topological order of the derived quantities (depth-first, cycle detection).
+  {
+    const std::size_t nd = def.derived_expressions.size();
+    std::vector<int> state(nd, 0);
+    std::function<void(std::size_t)> visit = [&](std::size_t k) {
+      if (state[k] == 2) return;
+      if (state[k] == 1)
+        rd.fail(derived_nodes[k], "derived '" + def.parameters[def.base_count + k].name + "' depends on itself");
+      state[k] = 1;
+      for (int d : def.derived_expressions[k].dependencies())
+        if (static_cast<std::size_t>(d) >= def.base_count) visit(static_cast<std::size_t>(d) - def.base_count);
+      state[k] = 2;
+      def.derived_order.push_back(k);
+    };
+    for (std::size_t k = 0; k < nd; ++k) visit(k);
+  }
+
+  // Degrees of freedom.
+  const toml::array* dofs = root["dofs"].as_array();
+  if (!dofs || dofs->empty()) rd.fail(&root, "missing 'dofs' array");
+  for (const toml::node& node : *dofs) {
+    const toml::table* t = node.as_table();
+    if (!t) rd.fail(&node, "each entry of 'dofs' must be a table { name = ..., inertia = ... }");
+    Dof d;
+    d.name = rd.string_field(*t, "name", "dof");
+    for (const auto& other : def.dofs)
+      if (other.name == d.name) rd.fail(&node, "duplicate DOF '" + d.name + "'");
+    d.unit = rd.string_field(*t, "unit", "dof '" + d.name + "'", false, "m");
+    d.description = rd.string_field(*t, "description", "dof '" + d.name + "'", false);
+    def.inertia.push_back(rd.expression_field(*t, "inertia", "dof '" + d.name + "'"));
+    def.dof_lines.push_back(static_cast<int>(node.source().begin.line));
+    def.dofs.push_back(d);
+  }
+
+  auto tables = [&](std::string_view key) {
+    std::vector<const toml::table*> out;
+    if (const toml::node* n = root.get(key)) {
+      const toml::array* a = n->as_array();
+      if (!a) rd.fail(n, "'" + std::string(key) + "' must be an array of tables ([[" + std::string(key) + "]])");
+      for (const toml::node& e : *a) {
+        if (!e.as_table()) rd.fail(&e, "each '" + std::string(key) + "' entry must be a table");
+        out.push_back(e.as_table());
+      }
+    }
+    return out;
+  };
+
+  // [[spring]]: linear spring and/or damper to ground or between two DOFs.
+  for (const toml::table* t : tables("spring")) {
+    const std::string where = "spring";
+    auto [i, j] = rd.dof_pair(*t, where);
+    bool any = false;
+    for (auto [key, matrix] : {std::pair{"stiffness", Matrix::Stiffness}, std::pair{"damping", Matrix::Damping}}) {
+      if (!t->get(key)) continue;
+      any = true;
+      const Expression e = rd.expression_field(*t, key, where);
+      def.entries.push_back({matrix, i, i, e, 1.0});
+      if (j >= 0) {
+        def.entries.push_back({matrix, j, j, e, 1.0});
+        def.entries.push_back({matrix, i, j, e, -1.0});
+        def.entries.push_back({matrix, j, i, e, -1.0});
+      }
+    }
+    if (!any) rd.fail(t, where + ": give 'stiffness' and/or 'damping'");
+  }
+
+  // [[block]]: a 2 x 2 stiffness (and optionally damping) block on two DOFs; may be non-symmetric.
+  for (const toml::table* t : tables("block")) {
+    const std::string where = "block";
+    auto [i, j] = rd.dof_pair(*t, where, false);
+    bool any = false;
+    for (auto [key, matrix] : {std::pair{"stiffness", Matrix::Stiffness}, std::pair{"damping", Matrix::Damping}}) {
+      const toml::node* n = t->get(key);
+      if (!n) continue;
+      any = true;
+      const toml::array* rows = n->as_array();
+      if (!rows || rows->size() != 2) rd.fail(n, where + ": '" + std::string(key) + "' must be [[a, b], [c, d]]");
+      const Eigen::Index idx[2] = {i, j};
+      for (std::size_t r = 0; r < 2; ++r) {
+        const toml::array* row = rows->get(r)->as_array();
+        if (!row || row->size() != 2) rd.fail(n, where + ": '" + std::string(key) + "' must be [[a, b], [c, d]]");
+        for (std::size_t c = 0; c < 2; ++c)
+          def.entries.push_back({matrix, idx[r], idx[c],
+                                 rd.expression(row->get(c), where + " " + std::string(key)), 1.0});
+      }
+    }
+    if (!any) rd.fail(t, where + ": give 'stiffness' and/or 'damping'");
+  }
+
+  // [[rod]]: linear rod K_rod g g^T, elongation delta = g . q (from a potential, symmetric).
+  for (const toml::table* t : tables("rod")) {
+    RodDef rod{rd.expression_field(*t, "stiffness", "rod"), {}};
+    const toml::table* el = (*t)["elongation"].as_table();
+    if (!el || el->empty()) rd.fail(t, "rod: 'elongation' must be a table { dof = coefficient, ... }");
+    for (const auto& [key, node] : *el) {
+      Eigen::Index k = -1;
+      for (std::size_t d = 0; d < def.dofs.size(); ++d)
+        if (def.dofs[d].name == key.str()) k = static_cast<Eigen::Index>(d);
+      if (k < 0) rd.fail(&node, "rod elongation: unknown DOF '" + std::string(key.str()) + "'");
+      rod.elongation.emplace_back(k, rd.expression(&node, "rod elongation '" + std::string(key.str()) + "'"));
+    }
+    def.rods.push_back(std::move(rod));
+  }
+
+  // [[load]]: static generalised force on one DOF.
+  for (const toml::table* t : tables("load"))
+    def.loads.push_back({rd.dof(t->get("dof"), "load"), rd.expression_field(*t, "value", "load")});
+
+  // [[contact]]: annular polynomial friction contact between a stator and a rotor body.
+  for (const toml::table* t : tables("contact")) {
+    ContactDef c;
+    c.name = rd.string_field(*t, "name", "contact", false, "contact");
+    const std::string where = "contact '" + c.name + "'";
+    c.line = static_cast<int>(t->source().begin.line);
+    const std::string type = rd.string_field(*t, "type", where, false, "annular");
+    if (type != "annular") rd.fail(t, where + ": unknown type '" + type + "' (supported: annular)");
+    c.inner_radius = rd.expression_field(*t, "inner_radius", where);
+    c.outer_radius = rd.expression_field(*t, "outer_radius", where);
+    c.friction = t->get("friction") ? rd.expression_field(*t, "friction", where) : Expression::constant(0.0);
+    c.law = rd.law(*t, where);
+    const toml::table* s = (*t)["stator"].as_table();
+    const toml::table* r = (*t)["rotor"].as_table();
+    if (!s || !r) rd.fail(t, where + ": needs 'stator' and 'rotor' tables naming the DOFs x, theta, psi (and phi on the stator)");
+    c.xs = rd.dof(s->get("x"), where + " stator.x");
+    c.ths = rd.dof(s->get("theta"), where + " stator.theta");
+    c.pss = rd.dof(s->get("psi"), where + " stator.psi");
+    if (s->get("phi")) c.phis = rd.dof(s->get("phi"), where + " stator.phi");
+    else if (t->get("friction")) rd.fail(t, where + ": friction needs the torsion DOF stator.phi");
+    c.xr = rd.dof(r->get("x"), where + " rotor.x");
+    c.thr = rd.dof(r->get("theta"), where + " rotor.theta");
+    c.psr = rd.dof(r->get("psi"), where + " rotor.psi");
+    def.contacts.push_back(std::move(c));
+  }
+
+  // [[polynomial_spring]]: restoring force N(g), g = q_i - q_j (or q_i to ground).
+  for (const toml::table* t : tables("polynomial_spring")) {
+    SpringLawDef s;
+    s.name = rd.string_field(*t, "name", "polynomial_spring", false, "polynomial spring");
+    std::tie(s.i, s.j) = rd.dof_pair(*t, "polynomial_spring '" + s.name + "'");
+    s.law = rd.law(*t, "polynomial_spring '" + s.name + "'");
+    def.springs.push_back(std::move(s));
+  }
+
+  for (const auto& [key, node] : root) {
+    static const char* known[] = {"model", "parameters", "derived", "dofs", "spring", "block",
+                                  "rod", "load", "contact", "polynomial_spring"};
+    if (std::none_of(std::begin(known), std::end(known), [&](const char* k) { return key.str() == k; }))
+      rd.fail(&node, "unknown section '" + std::string(key.str()) + "'");
+  }
+}
+
+/// Gauss-Legendre nodes and weights on [-1, 1] (Golub-Welsch).
+std::pair<Eigen::VectorXd, Eigen::VectorXd> gauss_legendre(int n) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 1; k < n; ++k) {
+    const double b = k / std::sqrt(4.0 * k * k - 1.0);
+    J(k, k - 1) = J(k - 1, k) = b;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(J);
+  Eigen::VectorXd w = 2.0 * es.eigenvectors().row(0).transpose().array().square();
+  return {es.eigenvalues(), w};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- Model
+
+Model Model::from_string(const std::string& text, const std::string& origin) {
+  auto def = std::make_shared<Definition>();
+  def->origin = origin;
+  def->name = std::filesystem::path(origin).stem().string();
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << origin << ':' << e.source().begin.line << ':' << e.source().begin.column << ": " << e.description();
+    throw ModelError(os.str());
+  }
+  parse_definition(root, *def);
+  Model m;
+  m.values_.resize(def->parameters.size());
+  for (std::size_t i = 0; i < def->base_count; ++i) m.values_[i] = def->parameters[i].value;
+  m.definition_ = std::move(def);
+  m.update_derived();
+  return m;
+}
+
+Model Model::from_file(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ModelError(path.string() + ": cannot open model file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return from_string(buffer.str(), path.string());
+}
+
+void Model::update_derived() {
+  for (std::size_t k : definition_->derived_order)
+    values_[definition_->base_count + k] = definition_->derived_expressions[k].evaluate(values_);
+}
+
+const std::string& Model::name() const { return definition_->name; }
+const std::string& Model::description() const { return definition_->description; }
+const std::string& Model::origin() const { return definition_->origin; }
+const std::vector<Dof>& Model::dofs() const { return definition_->dofs; }
+
+std::vector<Parameter> Model::parameters() const {
+  std::vector<Parameter> out = definition_->parameters;
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].value = values_[i];
+  return out;
+}
+
+bool Model::has_parameter(const std::string& name) const { return definition_->symbol(name) >= 0; }
+
+double Model::parameter(const std::string& name) const {
+  const int i = definition_->symbol(name);
+  if (i < 0) {
+    std::string list;
+    for (const auto& p : definition_->parameters) list += (list.empty() ? "" : ", ") + p.name;
+    throw std::invalid_argument("unknown parameter '" + name + "' in model '" + definition_->name +
+                                "' (parameters: " + list + ")");
+  }
+  return values_[static_cast<std::size_t>(i)];
+}
+
+void Model::set(const std::string& name, double value) {
+  const int i = definition_->symbol(name);
+  if (i < 0) (void)parameter(name);  // throws with the list of names
+  const auto& p = definition_->parameters[static_cast<std::size_t>(i)];
+  if (p.derived)
+    throw std::invalid_argument("parameter '" + name + "' is derived (" + p.expression +
+                                "); set the parameters it is computed from instead");
+  if (!std::isfinite(value)) throw std::invalid_argument("parameter '" + name + "' must be finite");
+  values_[static_cast<std::size_t>(i)] = value;
+  update_derived();
+}
+
+void Model::set_from_string(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == assignment.size())
+    throw std::invalid_argument("--set expects name=value, got '" + assignment + "'");
+  const std::string name = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0')
+    throw std::invalid_argument("--set " + name + ": '" + text + "' is not a number");
+  set(name, v);
+}
+
+MechanicalSystem Model::assemble() const {
+  const Definition& d = *definition_;
+  const auto n = static_cast<Eigen::Index>(d.dofs.size());
+  MechanicalSystem s;
+  s.dofs = std::shared_ptr<const std::vector<Dof>>(definition_, &definition_->dofs);
+  s.mass.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double m = d.inertia[static_cast<std::size_t>(i)].evaluate(values_);
+    if (!std::isfinite(m) || m <= 0.0) {
+      std::ostringstream os;
+      os << d.origin << ':' << d.dof_lines[static_cast<std::size_t>(i)] << ": DOF '" << d.dofs[static_cast<std::size_t>(i)].name
+         << "': inertia " << d.inertia[static_cast<std::size_t>(i)].text() << " = " << m << " must be positive";
+      throw ModelError(os.str());
+    }
+    s.mass[i] = m;
+  }
+  s.stiffness = Eigen::MatrixXd::Zero(n, n);
+  s.damping = Eigen::MatrixXd::Zero(n, n);
+  s.load = Eigen::VectorXd::Zero(n);
+  for (const auto& e : d.entries) {
+    Eigen::MatrixXd& target = e.matrix == Matrix::Stiffness ? s.stiffness : s.damping;
+    target(e.row, e.col) += e.sign * e.value.evaluate(values_);
+  }
+  for (const auto& rod : d.rods) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    for (const auto& [k, e] : rod.elongation) g[k] += e.evaluate(values_);
+    s.stiffness += rod.stiffness.evaluate(values_) * g * g.transpose();
+  }
+  for (const auto& l : d.loads) s.load[l.dof] += l.value.evaluate(values_);
+
+  for (const auto& c : d.contacts) {
+    PolynomialElement el;
+    el.name = c.name;
+    el.is_contact = true;
+    for (const auto& e : c.law) el.law.push_back(e.evaluate(values_));
+    el.inner_radius = c.inner_radius.evaluate(values_);
+    el.outer_radius = c.outer_radius.evaluate(values_);
+    el.x_stator = c.xs, el.theta_stator = c.ths, el.psi_stator = c.pss;
+    el.x_rotor = c.xr, el.theta_rotor = c.thr, el.psi_rotor = c.psr;
+    if (!(el.inner_radius >= 0.0 && el.inner_radius < el.outer_radius)) {
+      std::ostringstream os;
+      os << d.origin << ':' << c.line << ": contact '" << c.name << "': need 0 <= inner_radius < outer_radius, got "
+         << el.inner_radius << " and " << el.outer_radius;
+      throw ModelError(os.str());
+    }
+    const double mu = c.friction.evaluate(values_);
+    // Exact quadrature: N(x) has degree D in (r, sin, cos); the integrands of eqs. 5-8
+    // are polynomials of degree <= D + 2 in r (Gauss-Legendre with ceil((D + 3) / 2)
+    // nodes is exact) and trigonometric polynomials of degree <= D + 1 in theta (the
+    // trapezoidal rule with D + 2 equally spaced angles is exact).
+    const int D = el.degree();
+    const int nr = (D + 4) / 2;
+    const int nt = D + 2;
+    const auto [xi, wi] = gauss_legendre(nr);
+    const double half = 0.5 * (el.outer_radius - el.inner_radius);
+    for (int a = 0; a < nr; ++a) {
+      const double r = el.inner_radius + half * (xi[a] + 1.0);
+      for (int b = 0; b < nt; ++b) {
+        const double th = 2.0 * std::numbers::pi * b / nt;
+        ForcePoint p;
+        p.weight = wi[a] * half * r * 2.0 * std::numbers::pi / nt;
+        const double rs = r * std::sin(th), rc = r * std::cos(th);
+        p.a = {{c.xs, 1.0}, {c.xr, -1.0}, {c.ths, -rs}, {c.thr, rs}, {c.pss, -rc}, {c.psr, rc}};
+        p.b.reserve(7);
+        for (const auto& [k, v] : p.a) p.b.emplace_back(k, -v);
+        if (c.phis >= 0) p.b.emplace_back(c.phis, mu * r);
+        el.points.push_back(std::move(p));
+      }
+    }
+    s.elements.push_back(std::move(el));
+  }
+  for (const auto& sp : d.springs) {
+    PolynomialElement el;
+    el.name = sp.name;
+    for (const auto& e : sp.law) el.law.push_back(e.evaluate(values_));
+    ForcePoint p;
+    p.weight = 1.0;
+    p.a = {{sp.i, 1.0}};
+    if (sp.j >= 0) p.a.emplace_back(sp.j, -1.0);
+    for (const auto& [k, v] : p.a) p.b.emplace_back(k, -v);
+    el.points.push_back(std::move(p));
+    s.elements.push_back(std::move(el));
+  }
+
+  auto finite = [](const auto& m) { return m.allFinite(); };
+  if (!finite(s.stiffness) || !finite(s.damping) || !finite(s.load))
+    throw ModelError(d.origin + ": the stiffness, damping or load evaluates to a non-finite number at the current parameters");
+  return s;
+}
+
+// ---------------------------------------------------------------- finding models
+
+std::vector<std::filesystem::path> model_search_path() {
+  std::vector<std::filesystem::path> out;
+  if (const char* env = std::getenv("WHIRL_MODEL_PATH")) {
+    std::stringstream ss(env);
+    std::string item;
+    while (std::getline(ss, item, ':'))
+      if (!item.empty()) out.emplace_back(item);
+  }
+  out.emplace_back(WHIRL_BUILD_MODELS_DIR);
+  out.emplace_back(WHIRL_INSTALL_MODELS_DIR);
+  return out;
+}
+
+std::filesystem::path find_model(const std::string& name_or_path) {
+  const std::filesystem::path p(name_or_path);
+  if (std::filesystem::is_regular_file(p)) return p;
+  const bool looks_like_path = name_or_path.find('/') != std::string::npos || p.extension() == ".toml";
+  if (!looks_like_path) {
+    for (const auto& dir : model_search_path()) {
+      const auto candidate = dir / (name_or_path + ".toml");
+      if (std::filesystem::is_regular_file(candidate)) return candidate;
+    }
+  }
+  std::string where;
+  for (const auto& dir : model_search_path()) where += (where.empty() ? "" : ", ") + dir.string();
+  throw ModelError(looks_like_path ? name_or_path + ": no such model file"
+                                   : "no bundled model named '" + name_or_path + "' (searched " + where + ")");
+}
+
+Model load_model(const std::string& name_or_path) { return Model::from_file(find_model(name_or_path)); }
+
+}  // namespace whirl

@@ -14,12 +14,15 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "whirl/system.hpp"
 
 namespace whirl {
+
+class Model;
 
 /// A sparse real vector as (index, value) pairs.
 using SparseVector = std::vector<std::pair<Eigen::Index, double>>;
@@ -55,5 +58,20 @@ class PolynomialSystem final : public FirstOrderSystem {
   /// Highest degree among the terms (0 if there are none).
   [[nodiscard]] int max_degree() const;
 };
+
+/// The polynomial form of `model` about its equilibrium branch x0(p) at p = p0
+/// (method.md sections 5-6): the state is y = (q - x0(p), q'), so y = 0 is an
+/// equilibrium for every p, and the parameter enters as p_hat = p - p0 through
+/// A(p) = A + sum_{l=1}^{L} p_hat^l A_l and through parameter-dependent non-linear
+/// coefficients. Terms are kept up to total degree `order` in (y, p_hat) for the
+/// parameter-mixed ones (degree + parameter_power <= order), plus every pure
+/// non-linear term of the model (exact: the forces are polynomial). The p-Taylor
+/// coefficients are obtained by polynomial interpolation of the exact expansion on
+/// the stencil p0 + k h, |k| <= order (documented accuracy ~1e-8 relative).
+/// order = 0 or 1 gives the expansion at p0 only (no parameter terms).
+/// Throws std::invalid_argument if the parameter changes the gap functionals (a
+/// geometric parameter such as a radius): unfold in a load or material parameter.
+[[nodiscard]] PolynomialSystem expand_about_branch(const Model& model, const std::string& parameter, double p0,
+                                                   int order);
 
 }  // namespace whirl

@@ -1,1 +1,1 @@
-target_sources(whirl PRIVATE hopf.cpp)
+target_sources(whirl PRIVATE hopf.cpp map.cpp)

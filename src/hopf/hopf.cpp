@@ -211,7 +211,10 @@ std::string HopfResult::report() const {
      << "  critical mode, dominant DOFs:";
   for (std::size_t k = 0; k < 4 && k < dominant_dofs.size(); ++k)
     os << ' ' << dominant_dofs[k].first << ' ' << std::setprecision(3) << 100 * dominant_dofs[k].second << '%';
-  os << '\n';
+  os << "\n  equilibrium at " << parameter << "0:\n" << std::scientific << std::setprecision(6);
+  for (std::size_t i = 0; i < dof_names.size(); ++i)
+    os << "    " << std::left << std::setw(6) << dof_names[i] << std::right << std::setw(14)
+       << equilibrium[static_cast<Eigen::Index>(i)] << '\n';
   return os.str();
 }
 

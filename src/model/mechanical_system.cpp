@@ -123,7 +123,6 @@ PolynomialSystem MechanicalSystem::expand(const Eigen::VectorXd& q0) const {
       for (int d = 2; d <= el.degree(); ++d) {
         factorial *= d;
         const double c = p.weight * el.law_derivative(g0, d) / factorial;
-        if (c == 0.0) continue;
         PolynomialTerm t;
         t.degree = d;
         t.coefficient = c;

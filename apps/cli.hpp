@@ -1,0 +1,72 @@
+#pragma once
+// Shared plumbing of the `whirl` command line: common options, model loading,
+// output (text, --json, CSV), progress on stderr, exit codes. No numerics here.
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <Eigen/Core>
+
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "whirl/model.hpp"
+#include "whirl/status.hpp"
+
+namespace whirl::cli {
+
+/// JSON objects keep the order in which keys are written (status first).
+using json = nlohmann::ordered_json;
+
+/// Exit codes: distinct per failure class (STYLE.md: "The CLI maps statuses to distinct exit codes").
+enum Exit : int {
+  kOk = 0,
+  kInvalidInput = 2,   ///< bad option, unknown name, malformed model file
+  kNotFound = 3,       ///< no crossing / no cycle in the range asked for
+  kNotConverged = 4,   ///< a solver stopped without meeting its tolerances
+};
+
+[[nodiscard]] int exit_code(Status s);
+
+/// Options every command takes.
+struct Common {
+  std::string model = kDefaultModel;
+  std::vector<std::string> set;
+  bool json = false;
+  bool quiet = false;
+  void add_to(CLI::App& app);
+  /// The model with every --set applied (throws ModelError / std::invalid_argument).
+  [[nodiscard]] Model load() const;
+};
+
+/// Print a JSON document (one object on stdout).
+void print_json(const json& j);
+/// {dof name: value} for a vector over the DOFs.
+[[nodiscard]] json by_dof(const std::vector<std::string>& names, const Eigen::VectorXd& values);
+/// Open a CSV file for writing, throwing std::invalid_argument naming the path on failure.
+[[nodiscard]] std::ofstream open_csv(const std::string& path);
+
+/// A progress line on stderr ("label: 12/61"), rewritten in place on a terminal,
+/// every 10 % otherwise; silent with --quiet or --json piping nothing to a terminal.
+class Progress {
+ public:
+  Progress(std::string label, bool enabled);
+  void operator()(double done, double total);
+  void finish();
+ private:
+  std::string label_;
+  bool enabled_, tty_;
+  int last_decile_ = -1;
+  double last_print_ = -1.0;
+};
+
+/// Register one subcommand: `add(app)` adds options and sets its callback, which
+/// returns an exit code.
+using Runner = std::function<int()>;
+void register_linear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
+void register_nonlinear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
+
+}  // namespace whirl::cli

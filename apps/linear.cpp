@@ -1,0 +1,256 @@
+// whirl equilibrium | eigen | sweep | hopf | map: the linear part of the pipeline.
+
+#include <complex>
+#include <iomanip>
+#include <memory>
+#include <numbers>
+
+#include "cli.hpp"
+#include "whirl/eigen.hpp"
+#include "whirl/equilibrium.hpp"
+#include "whirl/hopf.hpp"
+#include "whirl/map.hpp"
+
+namespace whirl::cli {
+namespace {
+
+json mode_json(const Mode& m) {
+  json dofs = json::array();
+  for (std::size_t k = 0; k < 3 && k < m.dominant_dofs.size(); ++k)
+    dofs.push_back({{"dof", m.dominant_dofs[k].first}, {"share", m.dominant_dofs[k].second}});
+  return {{"frequency_hz", m.frequency_hz}, {"real_part", m.real_part}, {"imag_rad_s", m.eigenvalue.imag()},
+          {"damping_ratio", m.damping_ratio}, {"unstable", m.real_part > 0}, {"dominant_dofs", dofs}};
+}
+
+void add_equilibrium(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("equilibrium", "static equilibrium under the static loads (method.md section 2)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  commands.emplace_back(sub, [c] {
+    const Model model = c->load();
+    const MechanicalSystem s = model.assemble();
+    const EquilibriumResult eq = solve_equilibrium(s);
+    if (c->json) {
+      print_json({{"status", to_string(eq.status)}, {"message", eq.message}, {"model", model.name()},
+                  {"residual_norm", eq.residual_norm}, {"iterations", eq.iterations},
+                  {"load_steps", eq.load_steps}, {"equilibrium", by_dof(s.dof_names(), eq.q)},
+                  {"min_contact_stress_pa", s.has_contact() ? json(s.min_contact_stress(eq.q)) : json()}});
+    } else {
+      std::cout << "model " << model.name() << '\n' << eq.report(s);
+      if (s.has_contact())
+        std::cout << "  contact stress over the annulus: min " << s.min_contact_stress(eq.q) << " Pa, mean "
+                  << s.mean_contact_stress(eq.q) << " Pa\n";
+    }
+    if (!eq.ok()) std::cerr << "whirl equilibrium: " << eq.message << '\n';
+    return exit_code(eq.status);
+  });
+}
+
+void add_eigen(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("eigen", "complex eigenvalues and modes at the equilibrium (method.md section 3)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto count = std::make_shared<std::size_t>(0);
+  sub->add_option("--modes", *count, "print only the N lowest modes (0: all)");
+  commands.emplace_back(sub, [c, count] {
+    const Model model = c->load();
+    const OperatingPoint op = linearise(model);
+    const StabilityResult r = analyse_stability(op);
+    if (c->json) {
+      json modes = json::array();
+      for (const auto& m : r.modes) modes.push_back(mode_json(m));
+      print_json({{"status", to_string(r.status)}, {"model", model.name()}, {"stable", r.stable},
+                  {"unstable_modes", r.unstable_modes}, {"max_real_part", r.max_real_part},
+                  {"least_stable_mode", r.least_stable + 1},
+                  {"equilibrium", by_dof(op.system.dof_names(), op.equilibrium.q)}, {"modes", modes}});
+    } else {
+      std::cout << "model " << model.name() << '\n' << r.report(*count);
+    }
+    return exit_code(r.status);
+  });
+}
+
+void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("sweep", "eigenvalues versus one parameter with mode tracking (paper Figs 3-5)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto o = std::make_shared<SweepOptions>();
+  o->from = 0.0;
+  o->to = 0.8;
+  auto out = std::make_shared<std::string>();
+  sub->add_option("--parameter,-p", o->parameter, "parameter to sweep")->capture_default_str();
+  sub->add_option("--from", o->from, "first value")->capture_default_str();
+  sub->add_option("--to", o->to, "last value")->capture_default_str();
+  sub->add_option("--steps", o->steps, "number of values")->capture_default_str();
+  sub->add_option("--out,-o", *out, "CSV file: one row per (value, branch): real part, imaginary part, frequency");
+  commands.emplace_back(sub, [c, o, out] {
+    const Model model = c->load();
+    Progress progress("sweep", !c->quiet);
+    SweepOptions options = *o;
+    options.progress = [&](int done, int total) { progress(done, total); };
+    const SweepResult r = sweep(model, options);
+    progress.finish();
+    if (!out->empty()) {
+      auto f = open_csv(*out);
+      f << r.parameter << ",branch,real_part_1_s,imag_rad_s,frequency_hz,dominant_dofs\n";
+      for (std::size_t k = 0; k < r.values.size(); ++k)
+        for (std::size_t b = 0; b < r.branches(); ++b) {
+          const auto l = r.eigenvalues[k][b];
+          std::string names;
+          for (const auto& d : r.branch_dofs[b]) names += (names.empty() ? "" : "+") + d;
+          f << r.values[k] << ',' << b + 1 << ',' << l.real() << ',' << l.imag() << ','
+            << std::abs(l.imag()) / (2 * std::numbers::pi) << ',' << names << '\n';
+        }
+    }
+    if (c->json) {
+      json branches = json::array();
+      for (std::size_t b = 0; b < r.branches(); ++b) {
+        std::vector<double> re, f;
+        for (const auto& row : r.eigenvalues) {
+          re.push_back(row[b].real());
+          f.push_back(std::abs(row[b].imag()) / (2 * std::numbers::pi));
+        }
+        branches.push_back({{"branch", b + 1}, {"dominant_dofs", r.branch_dofs[b]}, {"real_part", re}, {"frequency_hz", f}});
+      }
+      print_json({{"status", to_string(r.status)}, {"message", r.message}, {"parameter", r.parameter},
+                  {"values", r.values}, {"branches", branches}});
+    } else {
+      std::cout << r.message << '\n';
+      if (r.status == Status::Converged) {
+        std::cout << "  branch  dominant DOFs      " << std::setw(12) << "f(first) Hz" << std::setw(14)
+                  << "f(last) Hz" << std::setw(16) << "max real part" << '\n';
+        for (std::size_t b = 0; b < r.branches(); ++b) {
+          double smax = -1e300;
+          for (const auto& row : r.eigenvalues) smax = std::max(smax, row[b].real());
+          std::string names;
+          for (const auto& d : r.branch_dofs[b]) names += (names.empty() ? "" : "+") + d;
+          std::cout << "  " << std::setw(6) << b + 1 << "  " << std::left << std::setw(18) << names << std::right
+                    << std::fixed << std::setprecision(2) << std::setw(12)
+                    << std::abs(r.eigenvalues.front()[b].imag()) / (2 * std::numbers::pi) << std::setw(14)
+                    << std::abs(r.eigenvalues.back()[b].imag()) / (2 * std::numbers::pi) << std::scientific
+                    << std::setprecision(3) << std::setw(16) << smax << (smax > 0 ? "  becomes unstable" : "")
+                    << '\n';
+        }
+        if (!out->empty()) std::cout << "branches written to " << *out << '\n';
+      }
+    }
+    if (r.status != Status::Converged) std::cerr << "whirl sweep: " << r.message << '\n';
+    return exit_code(r.status);
+  });
+}
+
+void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("hopf", "Hopf bifurcation of the equilibrium in one parameter (method.md section 4)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto o = std::make_shared<HopfOptions>();
+  auto from = std::make_shared<double>(), to = std::make_shared<double>();
+  sub->add_option("--parameter,-p", o->parameter, "parameter to vary")->capture_default_str();
+  auto* f = sub->add_option("--from", *from, "start of the search range (default: 0.05 for mu, value/2 otherwise)");
+  auto* t = sub->add_option("--to", *to, "end of the search range (default: 1.5 for mu, 2 value otherwise)");
+  sub->add_option("--scan-steps", o->scan_steps, "bracketing scan points")->capture_default_str();
+  commands.emplace_back(sub, [c, o, from, to, f, t] {
+    const Model model = c->load();
+    HopfOptions options = *o;
+    if (f->count()) options.from = *from;
+    if (t->count()) options.to = *to;
+    const HopfResult h = find_hopf(model, options);
+    if (c->json) {
+      json j = {{"status", to_string(h.status)}, {"message", h.message}, {"model", model.name()},
+                          {"parameter", h.parameter}, {"range", {h.range_from, h.range_to}}};
+      if (h.ok()) {
+        json dofs = json::array();
+        for (std::size_t k = 0; k < 4 && k < h.dominant_dofs.size(); ++k)
+          dofs.push_back({{"dof", h.dominant_dofs[k].first}, {"share", h.dominant_dofs[k].second}});
+        j.update({{"critical_value", h.critical_value}, {"frequency_hz", h.frequency_hz},
+                  {"omega_rad_s", h.omega_rad_s}, {"transversality", h.transversality},
+                  {"direction", h.direction}, {"margin", h.margin},
+                  {"nearest_other_eigenvalue", {h.nearest_other_eigenvalue.real(), h.nearest_other_eigenvalue.imag()}},
+                  {"critical_mode_dofs", dofs}, {"equilibrium", by_dof(h.dof_names, h.equilibrium)},
+                  {"evaluations", h.evaluations}, {"iterations", h.iterations}});
+      }
+      print_json(j);
+    } else {
+      if (h.ok()) std::cout << "model " << model.name() << '\n' << h.report();
+    }
+    if (!h.ok()) std::cerr << "whirl hopf: " << h.message << '\n';
+    return exit_code(h.status);
+  });
+}
+
+void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("map", "two-parameter stability map and its Hopf boundary (paper Figs 6-10)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto o = std::make_shared<MapOptions>();
+  auto out = std::make_shared<std::string>(), boundary = std::make_shared<std::string>();
+  sub->add_option("--x", o->x_parameter, "first parameter (horizontal axis)")->capture_default_str();
+  sub->add_option("--y", o->y_parameter, "second parameter (vertical axis)")->capture_default_str();
+  sub->add_option("--x-from", o->x_from)->capture_default_str();
+  sub->add_option("--x-to", o->x_to)->capture_default_str();
+  sub->add_option("--y-from", o->y_from)->capture_default_str();
+  sub->add_option("--y-to", o->y_to)->capture_default_str();
+  sub->add_option("--x-steps", o->x_steps)->capture_default_str();
+  sub->add_option("--y-steps", o->y_steps)->capture_default_str();
+  sub->add_option("--threads", o->threads, "worker threads (0: all cores)")->capture_default_str();
+  sub->add_flag("!--no-boundary", o->trace_boundary, "do not trace the Hopf curve");
+  sub->add_option("--out,-o", *out, "CSV file of the grid: x, y, max real part, frequency of the least stable mode");
+  sub->add_option("--boundary-out", *boundary, "CSV file of the traced stability boundary");
+  commands.emplace_back(sub, [c, o, out, boundary] {
+    const Model model = c->load();
+    Progress progress("map", !c->quiet);
+    MapOptions options = *o;
+    options.progress = [&](int done, int total) { progress(done, total); };
+    const StabilityMap m = stability_map(model, options);
+    progress.finish();
+    if (!out->empty()) {
+      auto f = open_csv(*out);
+      f << m.x_parameter << ',' << m.y_parameter << ",max_real_part_1_s,frequency_hz,stable\n";
+      for (std::size_t j = 0; j < m.y.size(); ++j)
+        for (std::size_t i = 0; i < m.x.size(); ++i) {
+          const double s = m.max_real_part(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i));
+          f << m.x[i] << ',' << m.y[j] << ',' << s << ','
+            << m.frequency_hz(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) << ',' << (s < 0 ? 1 : 0)
+            << '\n';
+        }
+    }
+    if (!boundary->empty()) {
+      auto f = open_csv(*boundary);
+      f << "branch," << m.x_parameter << ',' << m.y_parameter << ",frequency_hz\n";
+      for (std::size_t b = 0; b < m.boundary.size(); ++b)
+        for (const auto& p : m.boundary[b]) f << b + 1 << ',' << p.x << ',' << p.y << ',' << p.frequency_hz << '\n';
+    }
+    if (c->json) {
+      json grid = json::array();
+      for (Eigen::Index j = 0; j < m.max_real_part.rows(); ++j) {
+        json r = json::array();
+        for (Eigen::Index i = 0; i < m.max_real_part.cols(); ++i) r.push_back(m.max_real_part(j, i));
+        grid.push_back(r);
+      }
+      json curves = json::array();
+      for (const auto& b : m.boundary) {
+        json pts = json::array();
+        for (const auto& p : b) pts.push_back({{"x", p.x}, {"y", p.y}, {"frequency_hz", p.frequency_hz}});
+        curves.push_back(pts);
+      }
+      print_json({{"status", to_string(m.status)}, {"message", m.message}, {"x_parameter", m.x_parameter},
+                  {"y_parameter", m.y_parameter}, {"x", m.x}, {"y", m.y}, {"max_real_part", grid},
+                  {"boundary", curves}, {"failed_points", m.failed_points}, {"wall_s", m.wall_s}});
+    } else {
+      std::cout << m.report();
+    }
+    return exit_code(m.status);
+  });
+}
+
+}  // namespace
+
+void register_linear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  add_equilibrium(app, commands);
+  add_eigen(app, commands);
+  add_sweep(app, commands);
+  add_hopf(app, commands);
+  add_map(app, commands);
+}
+
+}  // namespace whirl::cli

@@ -1,0 +1,319 @@
+// whirl simulate | limit-cycle | branch | study | report: the non-linear part of the pipeline.
+
+#include <iomanip>
+#include <memory>
+
+#include "cli.hpp"
+#include "whirl/limit_cycle.hpp"
+#include "whirl/simulate.hpp"
+#include "whirl/study.hpp"
+
+namespace whirl::cli {
+namespace {
+
+/// --dofs "xs,xr" -> indices (all DOFs when empty).
+std::vector<Eigen::Index> dof_selection(const std::vector<std::string>& names, const std::vector<std::string>& all) {
+  std::vector<Eigen::Index> out;
+  if (names.empty()) {
+    for (std::size_t i = 0; i < all.size(); ++i) out.push_back(static_cast<Eigen::Index>(i));
+    return out;
+  }
+  for (const auto& n : names) {
+    const auto it = std::find(all.begin(), all.end(), n);
+    if (it == all.end()) {
+      std::string list;
+      for (const auto& a : all) list += (list.empty() ? "" : ", ") + a;
+      throw std::invalid_argument("unknown DOF '" + n + "' (DOFs: " + list + ")");
+    }
+    out.push_back(it - all.begin());
+  }
+  return out;
+}
+
+void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("simulate", "integrate the full non-linear model to a settled limit cycle (the reference)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto o = std::make_shared<SimulationOptions>();
+  auto factor = std::make_shared<double>(1.1);
+  auto method = std::make_shared<std::string>("adaptive");
+  auto out = std::make_shared<std::string>();
+  auto dofs = std::make_shared<std::vector<std::string>>();
+  auto run_to_end = std::make_shared<bool>(false);
+  auto* f = sub->add_option("--mu-factor", *factor,
+                            "run at F times the Hopf value of the parameter (computed first); without it, at the "
+                            "model's current value");
+  sub->add_option("--parameter,-p", o->parameter, "the parameter scaled by --mu-factor")->capture_default_str();
+  auto* tend = sub->add_option("--t-end", o->integration.t_end_s,
+                               "final time in s; given explicitly, the run goes on to it even once settled")
+                   ->capture_default_str();
+  sub->add_option("--method", *method,
+                  "rk4 (fixed step, the paper's), adaptive (ARKODE explicit Verner 6(5), error-controlled) or "
+                  "implicit (CVODE BDF, for stiff models)")
+      ->capture_default_str();
+  sub->add_option("--step", o->integration.step_s, "rk4 step in s (default: 1/800 of the linear period)");
+  sub->add_option("--rtol", o->integration.rtol, "relative tolerance (adaptive, implicit)")->capture_default_str();
+  sub->add_option("--atol", o->integration.atol, "absolute tolerance (adaptive, implicit)")->capture_default_str();
+  sub->add_option("--settle-tolerance", o->integration.settle_tolerance,
+                  "relative change of the per-period amplitude below which the cycle counts as settled")
+      ->capture_default_str();
+  sub->add_option("--perturbation", o->perturbation,
+                  "initial perturbation along the least stable mode, relative to max |q0|")
+      ->capture_default_str();
+  sub->add_option("--out,-o", *out, "CSV time history (decimated) of the chosen DOFs");
+  sub->add_option("--dofs", *dofs, "DOFs written to --out (default: all)")->delimiter(',');
+  sub->add_flag("--run-to-end", *run_to_end, "do not stop once settled");
+  commands.emplace_back(sub, [c, o, factor, method, out, dofs, run_to_end, f, tend] {
+    const Model model = c->load();
+    SimulationOptions options = *o;
+    if (f->count()) options.factor = *factor;
+    options.integration.method = parse_integration_method(*method);
+    options.integration.stop_when_settled = !(*run_to_end || tend->count());
+    Progress progress("simulate", !c->quiet);
+    options.integration.progress = [&](double t, double t_end) { progress(t, t_end); };
+    const SimulationResult r = simulate(model, options);
+    progress.finish();
+    if (!out->empty()) {
+      const auto idx = dof_selection(*dofs, r.dof_names);
+      auto file = open_csv(*out);
+      file << "t_s";
+      for (auto i : idx) file << ',' << r.dof_names[static_cast<std::size_t>(i)];
+      file << '\n';
+      const auto& I = r.integration;
+      for (Eigen::Index k = 0; k < I.sample_times.size(); ++k) {
+        file << I.sample_times[k];
+        for (auto i : idx) file << ',' << I.sample_states(k, i);
+        file << '\n';
+      }
+    }
+    if (c->json) {
+      json j = {{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+                {"settled", r.settled}, {"method", to_string(options.integration.method)}, {"parameter", r.parameter},
+                {r.parameter, r.value}};
+      if (r.parameter != "mu") j["value"] = r.value;
+      if (r.critical_value) j["critical_value"] = *r.critical_value;
+      j["frequency_hz"] = r.frequency_hz;
+      if (r.half_peak_to_peak.size()) {
+        j["half_peak_to_peak"] = by_dof(r.dof_names, r.half_peak_to_peak);
+        j["mean_offset"] = by_dof(r.dof_names, r.mean_offset);
+      }
+      j["equilibrium"] = by_dof(r.dof_names, r.equilibrium);
+      j["growth_rate_per_s"] = r.growth_rate_per_s ? json(*r.growth_rate_per_s) : json();
+      j["linear_growth_rate_per_s"] = r.linear_growth_rate_per_s;
+      j["steps"] = r.integration.steps;
+      j["rhs_evaluations"] = r.integration.rhs_evaluations;
+      j["t_final_s"] = r.integration.t_final_s;
+      j["wall_s"] = r.integration.wall_s;
+      j["contact"] = {{"min_stress_pa", r.min_contact_stress_pa}, {"static_stress_pa", r.static_contact_stress_pa},
+                      {"lost", r.contact_lost}};
+      print_json(j);
+    } else {
+      std::cout << "model " << model.name() << '\n' << r.report();
+    }
+    if (r.status != Status::Converged) std::cerr << "whirl simulate: " << r.message << '\n';
+    if (r.contact_lost) std::cerr << "whirl simulate: warning: the discs separate on the cycle (min contact stress "
+                                  << r.min_contact_stress_pa << " Pa); the model assumes permanent contact\n";
+    return exit_code(r.status);
+  });
+}
+
+/// --pade "3/2" | "none" -> options.pade.
+void apply_pade(const std::string& text, LimitCycleOptions& options) {
+  if (text == "none") {
+    options.pade.reset();
+    return;
+  }
+  const auto slash = text.find('/');
+  PadeOptions po;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    po.numerator_degree = std::stoi(text.substr(0, slash));
+    po.denominator_degree = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--pade expects M/N or none, got '" + text + "'");
+  }
+  options.pade = po;
+}
+
+json limit_cycle_json(const LimitCycleResult& r, const std::string& model_name) {
+  const auto& d = r.diagnostics;
+  json diag = {{"newton_iterations", d.newton_iterations}, {"final_residual", d.final_residual},
+               {"step_norm", d.step_norm}, {"contact_margin", d.contact_margin},
+               {"min_contact_stress_pa", d.min_contact_stress_pa}, {"static_contact_stress_pa", d.static_contact_stress_pa},
+               {"contact_lost", d.contact_lost}};
+  if (r.method == LimitCycleMethod::Reduced) {
+    diag["invariance_residual"] = d.invariance_residual;
+    diag["out_of_depth"] = d.out_of_depth;
+    diag["pade_condition"] = {d.pade_condition[0], d.pade_condition[1]};
+    diag["pade_min_denominator"] = d.pade_min_denominator;
+    diag["conjugacy_error"] = d.conjugacy_error;
+    diag["lift_imaginary"] = d.lift_imaginary;
+    json res = json::array();
+    for (const auto& w : d.resonances)
+      res.push_back({{"stable_eigenvalue", {w.stable_eigenvalue.real(), w.stable_eigenvalue.imag()}},
+                     {"monomial", {w.i, w.j, w.l}}, {"relative_distance", w.relative_distance}});
+    diag["resonances"] = res;
+  }
+  if (d.amplitude_change_h_plus_2) diag["amplitude_change_h_plus_2"] = *d.amplitude_change_h_plus_2;
+  diag["warnings"] = d.warnings;
+  json j = {{"status", to_string(r.status)}, {"message", r.message}, {"model", model_name},
+            {"method", to_string(r.method)}, {"variant", r.variant}, {"parameter", r.parameter}, {r.parameter, r.value}};
+  if (r.parameter != "mu") j["value"] = r.value;
+  j["critical_value"] = r.critical_value;
+  j["factor"] = r.critical_value != 0 ? r.value / r.critical_value : 0.0;
+  j["frequency_hz"] = r.frequency_hz;
+  j["omega_rad_s"] = r.omega_rad_s;
+  j["harmonics"] = r.harmonics;
+  if (r.half_peak_to_peak.size()) {
+    j["half_peak_to_peak"] = by_dof(r.dof_names, r.half_peak_to_peak);
+    j["mean_offset"] = by_dof(r.dof_names, r.mean_offset);
+    json harm = json::object();
+    for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
+      const auto row = r.harmonic_amplitudes.row(static_cast<Eigen::Index>(i));
+      std::vector<double> v;
+      for (Eigen::Index k = 0; k < row.size(); ++k) v.push_back(row[k]);
+      harm[r.dof_names[i]] = v;
+    }
+    j["harmonic_amplitudes"] = harm;
+  }
+  j["equilibrium"] = by_dof(r.dof_names, r.equilibrium);
+  j["lyapunov_coefficient"] = r.lyapunov ? json(r.lyapunov->l1) : json();
+  if (r.lyapunov) j["c1"] = {r.lyapunov->c1.real(), r.lyapunov->c1.imag()};
+  j["criticality"] = r.criticality;
+  json t = json::object();
+  for (const auto& [k, v] : r.timings_s) t[k] = v;
+  j["timings"] = t;
+  j["diagnostics"] = diag;
+  return j;
+}
+
+void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("limit-cycle",
+                                 "limit cycle near the Hopf point: full-system harmonic balance (hb) or the paper's "
+                                 "reduced chain (centre manifold, SOD Pade, AFT)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto o = std::make_shared<LimitCycleOptions>();
+  auto method = std::make_shared<std::string>("hb");
+  auto pade = std::make_shared<std::string>("3/2");
+  auto out = std::make_shared<std::string>();
+  sub->add_option("--mu-factor", o->factor, "compute the cycle at F times the Hopf value")->capture_default_str();
+  sub->add_option("--parameter,-p", o->parameter, "the bifurcation parameter")->capture_default_str();
+  sub->add_option("--method", *method, "hb (full-system harmonic balance, accurate) or reduced (the paper's chain)")
+      ->capture_default_str();
+  sub->add_option("--order", o->order, "reduced: degree m of the centre manifold")->capture_default_str();
+  sub->add_flag("--unfold", o->unfold, "reduced: full unfolding in the parameter (default: the paper's simplified eq. 50)");
+  sub->add_option("--pade", *pade, "reduced: SOD Pade degrees M/N, or 'none' for the polynomial series")
+      ->capture_default_str();
+  sub->add_option("--harmonics,-H", o->harmonics, "harmonics H (default: 1 reduced, 7 hb)");
+  sub->add_option("--time-samples", o->time_samples, "AFT time samples (default: automatic)");
+  sub->add_option("--invariance-warning", o->invariance_warning,
+                  "reduced: relative invariance residual above which the result is flagged")
+      ->capture_default_str();
+  sub->add_option("--out,-o", *out, "CSV of one period of every DOF");
+  commands.emplace_back(sub, [c, o, method, pade, out] {
+    const Model model = c->load();
+    LimitCycleOptions options = *o;
+    options.method = parse_limit_cycle_method(*method);
+    apply_pade(*pade, options);
+    const LimitCycleResult r = compute_limit_cycle(model, options);
+    if (!out->empty() && r.ok()) {
+      auto f = open_csv(*out);
+      f << "t_s";
+      for (const auto& n : r.dof_names) f << ',' << n;
+      f << '\n';
+      for (Eigen::Index k = 0; k < r.times_s.size(); ++k) {
+        f << r.times_s[k];
+        for (Eigen::Index i = 0; i < r.displacements.cols(); ++i) f << ',' << r.displacements(k, i);
+        f << '\n';
+      }
+    }
+    if (c->json)
+      print_json(limit_cycle_json(r, model.name()));
+    else
+      std::cout << "model " << model.name() << '\n' << r.report();
+    if (!r.ok()) std::cerr << "whirl limit-cycle: " << r.message << '\n';
+    for (const auto& w : r.diagnostics.warnings)
+      std::cerr << "whirl limit-cycle: warning: " << w << '\n';
+    return exit_code(r.status);
+  });
+}
+
+void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("study", "parametric study: Hopf point and limit cycle for each value of a parameter "
+                                          "(paper Table 2, Figs 21-22)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto o = std::make_shared<StudyOptions>();
+  auto method = std::make_shared<std::string>("hb");
+  auto out = std::make_shared<std::string>();
+  auto no_cycles = std::make_shared<bool>(false), no_reduced = std::make_shared<bool>(false);
+  sub->add_option("--parameter,-p", o->parameter, "the studied parameter")->capture_default_str();
+  sub->add_option("--values", o->values, "its values (comma-separated, SI)")->delimiter(',')->capture_default_str();
+  sub->add_option("--bifurcation-parameter", o->cycle.parameter, "the Hopf parameter")->capture_default_str();
+  sub->add_option("--mu-factor", o->cycle.factor, "cycles at F times each Hopf value")->capture_default_str();
+  sub->add_option("--method", *method, "hb or reduced, for the cycles")->capture_default_str();
+  sub->add_option("--harmonics,-H", o->cycle.harmonics, "harmonics (default: 1 reduced, 7 hb)");
+  sub->add_flag("--no-cycles", *no_cycles, "Hopf points only (Table 2)");
+  sub->add_flag("--no-reduced", *no_reduced, "do not add the reduced chain's cycles for comparison");
+  sub->add_option("--out,-o", *out, "CSV: one row per value with the Hopf point and the cycle amplitudes of every DOF");
+  commands.emplace_back(sub, [c, o, method, out, no_cycles, no_reduced] {
+    const Model model = c->load();
+    StudyOptions options = *o;
+    options.cycle.method = parse_limit_cycle_method(*method);
+    options.limit_cycles = !*no_cycles;
+    options.reduced_too = !*no_reduced;
+    Progress progress("study", !c->quiet);
+    options.progress = [&](int done, int total) { progress(done, total); };
+    const StudyResult r = run_study(model, options);
+    progress.finish();
+    if (!out->empty()) {
+      auto f = open_csv(*out);
+      std::vector<std::string> dofs = model.assemble().dof_names();
+      f << r.parameter << ',' << options.cycle.parameter << "0,frequency_hz,transversality,cycle_" << options.cycle.parameter
+        << ",cycle_frequency_hz";
+      for (const auto& d : dofs) f << ",amp_" << d;
+      for (const auto& d : dofs) f << ",reduced_amp_" << d;
+      f << '\n';
+      for (const auto& p : r.points) {
+        f << p.value << ',' << (p.hopf.ok() ? p.hopf.critical_value : 0.0) << ',' << p.hopf.frequency_hz << ','
+          << p.hopf.transversality;
+        const bool ok = p.cycle && p.cycle->ok();
+        f << ',' << (ok ? p.cycle->value : 0.0) << ',' << (ok ? p.cycle->frequency_hz : 0.0);
+        for (std::size_t i = 0; i < dofs.size(); ++i) f << ',' << (ok ? p.cycle->half_peak_to_peak[static_cast<Eigen::Index>(i)] : 0.0);
+        const bool rok = p.reduced && p.reduced->ok();
+        for (std::size_t i = 0; i < dofs.size(); ++i) f << ',' << (rok ? p.reduced->half_peak_to_peak[static_cast<Eigen::Index>(i)] : 0.0);
+        f << '\n';
+      }
+    }
+    if (c->json) {
+      json pts = json::array();
+      for (const auto& p : r.points) {
+        json j = {{"value", p.value}, {"hopf_status", to_string(p.hopf.status)}};
+        if (p.hopf.ok())
+          j.update({{"critical_value", p.hopf.critical_value}, {"frequency_hz", p.hopf.frequency_hz},
+                    {"transversality", p.hopf.transversality}});
+        else
+          j["message"] = p.hopf.message;
+        if (p.cycle) j["cycle"] = limit_cycle_json(*p.cycle, model.name());
+        if (p.reduced) j["reduced"] = limit_cycle_json(*p.reduced, model.name());
+        pts.push_back(j);
+      }
+      print_json({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+                  {"parameter", r.parameter}, {"bifurcation_parameter", options.cycle.parameter}, {"points", pts}});
+    } else {
+      std::cout << "model " << model.name() << '\n' << r.report();
+    }
+    return exit_code(r.status);
+  });
+}
+
+}  // namespace
+
+void register_nonlinear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  add_simulate(app, commands);
+  add_limit_cycle(app, commands);
+  add_study(app, commands);
+}
+
+}  // namespace whirl::cli

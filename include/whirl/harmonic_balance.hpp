@@ -1,0 +1,305 @@
+#pragma once
+/// \file harmonic_balance.hpp
+/// Alternating frequency/time (AFT) harmonic balance for the periodic orbits
+/// (limit cycles) of any autonomous first-order system y' = f(y)
+/// (paper section 6, eqs. 61-66 and Appendix D; method.md section 9; errata 11-12).
+///
+/// Real Fourier representation (eq. 61), one column per coefficient vector:
+///
+///     y(t) = a_0 + sum_{k=1}^{H} a_k cos(k w t) + b_k sin(k w t),
+///     coefficients = [a_0, a_1, b_1, a_2, b_2, ..., a_H, b_H]   (n x (2H+1)).
+///
+/// Unknowns z = [vec(coefficients); w] (column-major: harmonic-major blocks of n,
+/// the paper's {V_0, V_1, V_2, ..., V_2H}, then the frequency w in rad/s;
+/// errata 11: the system is autonomous, the period is an unknown).
+///
+/// Residual (eq. 65 with the phase condition):
+///
+///     R_hb(V, w) = D(w) V - F_NL(V),   F_NL = DFT[ f( IDFT[V] ) ]   (eq. 64)
+///     R_phase    = b_1[phase_coordinate]
+///
+/// D(w) is the spectral derivative (Appendix D's A): on the pair (a_k, b_k) the
+/// block [[0, k w I], [-k w I, 0]]. The DFT is the standard real DFT on N
+/// equally spaced samples of one period (FFTW r2c / c2r), an exact inverse
+/// pair for N >= 2H+1 (errata 12, tested by the round trip).
+///
+/// The Jacobian is the exact derivative of this discrete residual: dF_NL/dV is
+/// assembled from the discrete Fourier coefficients of df/dy(t_j) in
+/// Toeplitz + Hankel form (Appendix D's J = (Gamma (x) I) diag(df/dy) (Gamma^-1 (x) I)),
+/// exact even when N is small enough to alias.
+
+#include <Eigen/Core>
+#include <complex>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "whirl/status.hpp"
+#include "whirl/system.hpp"
+
+namespace whirl {
+
+// ---------------------------------------------------------------------------
+// Fourier helpers
+// ---------------------------------------------------------------------------
+
+/// Column index of a_k (k >= 1) in the n x (2H+1) coefficient matrix: 2k - 1.
+[[nodiscard]] constexpr Eigen::Index cosine_column(int k) noexcept { return 2 * static_cast<Eigen::Index>(k) - 1; }
+/// Column index of b_k (k >= 1) in the n x (2H+1) coefficient matrix: 2k.
+[[nodiscard]] constexpr Eigen::Index sine_column(int k) noexcept { return 2 * static_cast<Eigen::Index>(k); }
+
+/// Smallest number of time samples for which the AFT residual of a polynomial
+/// right-hand side of degree `degree` is free of aliasing on harmonics 0..H:
+/// f(y(t)) carries harmonics up to degree*H, and harmonic q aliases onto q - N,
+/// so N >= (degree + 1) H + 1 (method.md pitfall 3 states d H + 1, which is the
+/// bound for degree - 1; this is the safe one). Never below 2H + 1.
+/// Throws std::invalid_argument if harmonics < 1 or degree < 1.
+[[nodiscard]] int minimum_time_samples(int harmonics, int degree);
+
+/// The automatic number of samples used when HarmonicBalanceOptions::time_samples
+/// is 0: the smallest power of two >= max(64, 4 (2H + 1)); exact for polynomial
+/// right-hand sides up to degree 7 and generous for rational ones (pitfall 3).
+[[nodiscard]] int default_time_samples(int harmonics);
+
+/// Samples of y(t) at t_j = j T / N, j = 0..N-1, of one period T = 2 pi / w:
+/// returns n x N, column j = y(t_j) (eq. 61 evaluated with FFTW c2r, the IDFT of eq. 64).
+/// coefficients is n x (2H+1); requires N >= 2H+1 (throws std::invalid_argument).
+[[nodiscard]] Eigen::MatrixXd fourier_to_samples(const Eigen::MatrixXd& coefficients, int samples);
+
+/// The real DFT of n x N samples of one period back to n x (2H+1) coefficients
+/// [a_0, a_1, b_1, ..., a_H, b_H]: a_0 = mean, a_k = (2/N) sum y_j cos(2 pi jk/N),
+/// b_k = (2/N) sum y_j sin(2 pi jk/N) (FFTW r2c, the DFT of eq. 64).
+/// Requires N >= 2H+1 (throws std::invalid_argument). The exact inverse of
+/// fourier_to_samples (errata 12).
+[[nodiscard]] Eigen::MatrixXd samples_to_fourier(const Eigen::MatrixXd& samples, int harmonics);
+
+/// Initial guess from a linear mode (method.md section 9): for the complex
+/// eigenvector phi of df/dy(y_eq) at the eigenvalue i w0 and an amplitude r,
+/// y(t) = y_eq + r Re(phi e^{i w0 t}), i.e. a_0 = y_eq, a_1 = r Re(phi),
+/// b_1 = -r Im(phi), higher harmonics zero. phi is first multiplied by the unit
+/// phase e^{-i arg(phi[phase_coordinate])} (a time shift), so that
+/// b_1[phase_coordinate] = 0 and a_1[phase_coordinate] > 0: the phase condition
+/// holds. phi is used as given (no normalisation: r multiplies it).
+/// Returns n x (2H+1). Throws std::invalid_argument on size mismatch,
+/// harmonics < 1, a phase_coordinate out of range or where |phi| vanishes
+/// (below 1e-12 ||phi||: the phase cannot be fixed on that coordinate).
+[[nodiscard]] Eigen::MatrixXd linear_mode_guess(const Eigen::VectorXd& equilibrium, const Eigen::VectorXcd& mode,
+                                                double amplitude, int harmonics,
+                                                Eigen::Index phase_coordinate = 0);
+
+// ---------------------------------------------------------------------------
+// The reusable discrete problem: residual and exact Jacobian in (V, w)
+// ---------------------------------------------------------------------------
+
+namespace detail {
+struct HarmonicBalanceWorkspace;  // FFTW buffers and plans (fftw3.h stays out of this header)
+}
+
+/// The discrete AFT harmonic-balance problem for one system, H and N: the
+/// residual R(z) and its exact Jacobian dR/dz, z = [vec(V); w] (eqs. 62-65).
+///
+/// This is the building block for solvers beyond solve_harmonic_balance():
+/// - continuation in a parameter p of the system: use residual()/jacobian() for
+///   the (V, w) columns and add the parameter column dR/dp = -DFT[df/dp(y(t))],
+///   which aft() computes for any system g of the same dimension (pass df/dp
+///   as a FirstOrderSystem, or difference aft() of f at p +- h); the problem
+///   keeps a reference to `system`, so a parameter changed on that object is
+///   seen by the next call;
+/// - Floquet / Hill analysis of a computed cycle: nonlinear_jacobian() is the
+///   frequency-domain (Hill) matrix of df/dy(y(t)) and derivative_matrix() the
+///   operator D(w); the Floquet exponents lambda are approximated by the
+///   eigenvalues of nonlinear_jacobian(V) - D(w) (perturbations e^{lambda t} p(t),
+///   p with harmonics up to H), the physically meaningful ones being those with
+///   the smallest |Im lambda| in each family lambda + i k w.
+///
+/// Preallocates every buffer at construction (FFTW plans come from a shared,
+/// mutex-guarded cache, planned once per size): no allocation in residual(),
+/// jacobian() or aft(). Not thread-safe: the buffers are mutable state, use one
+/// object per thread (the system itself must tolerate concurrent calls).
+class HarmonicBalanceProblem {
+ public:
+  /// Throws std::invalid_argument if harmonics < 1, time_samples is neither 0
+  /// (automatic: default_time_samples) nor >= 2H+1, the system has dimension 0,
+  /// or phase_coordinate is not in [0, n).
+  HarmonicBalanceProblem(const FirstOrderSystem& system, int harmonics, int time_samples = 0,
+                         Eigen::Index phase_coordinate = 0);
+  ~HarmonicBalanceProblem();
+  HarmonicBalanceProblem(const HarmonicBalanceProblem&) = delete;
+  HarmonicBalanceProblem& operator=(const HarmonicBalanceProblem&) = delete;
+  HarmonicBalanceProblem(HarmonicBalanceProblem&&) noexcept;
+  HarmonicBalanceProblem& operator=(HarmonicBalanceProblem&&) = delete;
+
+  /// n, the number of states.
+  [[nodiscard]] Eigen::Index dimension() const noexcept { return n_; }
+  /// H, the highest harmonic.
+  [[nodiscard]] int harmonics() const noexcept { return harmonics_; }
+  /// N, the number of time samples per period used by the AFT.
+  [[nodiscard]] int time_samples() const noexcept { return samples_; }
+  /// The coordinate whose b_1 is fixed to zero by the phase condition.
+  [[nodiscard]] Eigen::Index phase_coordinate() const noexcept { return phase_coordinate_; }
+  /// n (2H+1), the number of Fourier unknowns (and of harmonic-balance equations).
+  [[nodiscard]] Eigen::Index coefficient_count() const noexcept { return n_ * (2 * harmonics_ + 1); }
+  /// n (2H+1) + 1, the size of z and of R: Fourier unknowns plus w.
+  [[nodiscard]] Eigen::Index unknown_count() const noexcept { return coefficient_count() + 1; }
+  /// Index in z (and row in R) of the phase equation / of w: n (2H+1).
+  [[nodiscard]] Eigen::Index omega_index() const noexcept { return coefficient_count(); }
+  /// Index in z of b_1[phase_coordinate], the unknown the phase condition pins.
+  [[nodiscard]] Eigen::Index phase_index() const noexcept { return sine_column(1) * n_ + phase_coordinate_; }
+  /// The system the problem was built on.
+  [[nodiscard]] const FirstOrderSystem& system() const noexcept { return *system_; }
+
+  /// z = [vec(coefficients); omega_rad_s]. Throws std::invalid_argument on a shape mismatch.
+  [[nodiscard]] Eigen::VectorXd pack(const Eigen::MatrixXd& coefficients, double omega_rad_s) const;
+  /// The n x (2H+1) coefficients held in z.
+  [[nodiscard]] Eigen::MatrixXd unpack_coefficients(const Eigen::Ref<const Eigen::VectorXd>& z) const;
+
+  /// F = DFT[g(IDFT[coefficients])] for any system g of dimension n (eq. 64);
+  /// coefficients and out are n x (2H+1). With g = system() this is F_NL.
+  void aft(const FirstOrderSystem& g, const Eigen::Ref<const Eigen::MatrixXd>& coefficients,
+           Eigen::Ref<Eigen::MatrixXd> out);
+
+  /// dF_NL/dV at coefficients: the n(2H+1) square matrix, in the ordering of z,
+  /// exact derivative of the discrete F_NL (Appendix D's J, built from the DFT of
+  /// df/dy(t_j) in Toeplitz + Hankel form).
+  void nonlinear_jacobian(const Eigen::Ref<const Eigen::MatrixXd>& coefficients, Eigen::Ref<Eigen::MatrixXd> out);
+
+  /// D(w), the n(2H+1) square spectral-derivative matrix (Appendix D's A).
+  [[nodiscard]] Eigen::MatrixXd derivative_matrix(double omega_rad_s) const;
+
+  /// R(z) (size unknown_count()): rows 0..n(2H+1)-1 are D(w)V - F_NL(V) (eq. 65),
+  /// the last row is the phase condition b_1[phase_coordinate].
+  void residual(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> r);
+
+  /// dR/dz (unknown_count() square): [[D(w) - dF_NL/dV, dD/dw V], [e_phase^T, 0]].
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::MatrixXd> jac);
+
+  /// residual() and jacobian() together, sharing the synthesis of y(t_j).
+  void residual_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> r,
+                             Eigen::Ref<Eigen::MatrixXd> jac);
+
+  /// Amplitude of the non-constant harmonics, sqrt(sum_{k>=1} |a_k|^2 + |b_k|^2)
+  /// (the quantity that vanishes on the trivial solution V = [y_eq, 0, ...]).
+  [[nodiscard]] double oscillation_amplitude(const Eigen::Ref<const Eigen::VectorXd>& z) const;
+
+ private:
+  void check_z(const Eigen::Ref<const Eigen::VectorXd>& z, const char* where) const;
+  void synthesise(const double* coefficients);            // coefficients -> workspace time samples
+  void analyse_into(double* out_coefficients);            // workspace rhs samples -> coefficients
+  void fill_residual(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> r);
+  void fill_jacobian(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::MatrixXd> jac);
+
+  const FirstOrderSystem* system_;
+  Eigen::Index n_;
+  int harmonics_;
+  int samples_;
+  Eigen::Index phase_coordinate_;
+  std::unique_ptr<detail::HarmonicBalanceWorkspace> work_;
+};
+
+// ---------------------------------------------------------------------------
+// The solver
+// ---------------------------------------------------------------------------
+
+/// Options of solve_harmonic_balance() (Ceres style: inline defaults, validate()).
+struct HarmonicBalanceOptions {
+  /// H, the highest harmonic kept in eq. 61 (>= 1).
+  int harmonics = 5;
+  /// N, time samples per period for the AFT (eq. 64); 0 = automatic
+  /// (default_time_samples(H), at least 64). Otherwise >= 2H + 1; for a polynomial
+  /// f of degree d, N >= (d+1)H + 1 is alias-free (minimum_time_samples).
+  int time_samples = 0;
+  /// Coordinate whose first-harmonic sine coefficient b_1 is fixed to zero.
+  Eigen::Index phase_coordinate = 0;
+  /// Converged when delta1 = ||R_hb|| (eq. 66) <= residual_tolerance * ||D(w) V||
+  /// (relative to the size of the derivative term, so state units do not matter) ...
+  double residual_tolerance = 1e-10;
+  /// ... and delta2 = ||Delta V|| (eq. 66) <= step_tolerance * ||V|| and
+  /// |Delta w| <= step_tolerance * w.
+  double step_tolerance = 1e-10;
+  /// Newton iteration budget (>= 1).
+  int max_iterations = 50;
+  /// Absolute floor on the oscillation amplitude (oscillation_amplitude()): below
+  /// it the iterate is the trivial solution and the status is NotFound (pitfall 2).
+  double min_amplitude = 1e-12;
+  /// Relative floor: an iterate whose oscillation amplitude falls below
+  /// min_relative_amplitude times that of the initial guess is also trivial.
+  double min_relative_amplitude = 1e-6;
+  /// Newton on R_hb / amplitude instead of R_hb (a deflation of the trivial
+  /// solution V -> 0, pitfall 2); same roots, same quadratic convergence, but
+  /// steps that merely shrink the orbit are not rewarded. The phase row is unscaled.
+  bool amplitude_scaled_residual = true;
+  /// Step limit: ||Delta V_osc|| <= max_step_ratio * amplitude and
+  /// |Delta w| <= max_step_ratio * w (the step is scaled down as a whole).
+  double max_step_ratio = 1.0;
+  /// Halvings of the step allowed while the merit ||R|| (scaled if
+  /// amplitude_scaled_residual) does not decrease; if none decreases it, the
+  /// shortest step is taken anyway (counted in the history).
+  int max_backtracks = 8;
+  /// Reciprocal condition number (LU estimate) below which the Newton matrix is Singular.
+  double singular_rcond = 1e-14;
+  /// After convergence, re-evaluate the relative residual with 2N samples and
+  /// report it as aliasing_residual (pitfall 3: doubling N must change nothing).
+  bool check_aliasing = true;
+
+  /// Throws std::invalid_argument naming the first field out of range.
+  void validate() const;
+};
+
+/// One Newton iteration of solve_harmonic_balance().
+struct HarmonicBalanceIteration {
+  int iteration = 0;             ///< 1-based
+  double residual_norm = 0.0;    ///< delta1 = ||R_hb|| after the step (eq. 66)
+  double step_norm = 0.0;        ///< delta2 = ||Delta V|| of the step taken (eq. 66)
+  double omega_rad_s = 0.0;      ///< w after the step
+  double amplitude = 0.0;        ///< oscillation amplitude after the step
+  double step_fraction = 1.0;    ///< fraction of the Newton step taken (limit x backtracking)
+  double rcond = 0.0;            ///< reciprocal condition estimate of the Newton matrix
+};
+
+/// The limit cycle found by solve_harmonic_balance() and how the solve went.
+struct HarmonicBalanceResult {
+  Status status = Status::NotFound;  ///< Converged, MaxIterations, Singular, Diverged or NotFound (trivial)
+  std::string message;               ///< one line: why it stopped
+  Eigen::MatrixXd coefficients;      ///< n x (2H+1), [a_0, a_1, b_1, ..., a_H, b_H] (eq. 61)
+  double omega_rad_s = 0.0;          ///< w, fundamental angular frequency [rad/s]
+  int harmonics = 0;                 ///< H
+  int time_samples = 0;              ///< N used by the AFT
+  int iterations = 0;                ///< Newton iterations performed
+  double residual_norm = 0.0;        ///< delta1 = ||R_hb|| at the returned point (eq. 66)
+  double relative_residual = 0.0;    ///< delta1 / ||D(w) V||
+  double step_norm = 0.0;            ///< delta2 = ||Delta V|| of the last step (eq. 66)
+  double aliasing_residual = -1.0;   ///< relative residual with 2N samples (-1: not checked)
+  std::vector<HarmonicBalanceIteration> history;  ///< per-iteration records
+
+  /// Period T = 2 pi / w [s].
+  [[nodiscard]] double period_s() const;
+  /// Frequency w / (2 pi) [Hz].
+  [[nodiscard]] double frequency_hz() const;
+  /// y(t_j) at t_j = j T / samples over one period: n x samples (eq. 61).
+  [[nodiscard]] Eigen::MatrixXd sample(int samples) const;
+  /// Half the peak-to-peak of each coordinate over one period, from `samples` samples
+  /// (the limit-cycle amplitude of method.md section 10).
+  [[nodiscard]] Eigen::VectorXd half_peak_to_peak(int samples = 512) const;
+  /// a_0, the mean of y over one period.
+  [[nodiscard]] Eigen::VectorXd mean() const;
+  /// n x H harmonic amplitudes sqrt(a_k^2 + b_k^2), column k-1 for harmonic k.
+  [[nodiscard]] Eigen::MatrixXd harmonic_amplitudes() const;
+  /// A few lines: status, w, T, iterations, delta1, delta2, aliasing check.
+  [[nodiscard]] std::string report() const;
+};
+
+/// Limit cycle of y' = f(y) by AFT harmonic balance and Newton with the exact
+/// Jacobian (eqs. 61-66), from initial coefficients (n x (2H+1), e.g. from
+/// linear_mode_guess()) and an initial frequency [rad/s]. If
+/// initial_coefficients has fewer harmonic columns than 2H+1 it is padded with
+/// zeros (more columns are truncated), so a lower-H solution can seed a higher H.
+/// Never returns a trivial solution as Converged: an iterate whose oscillation
+/// amplitude falls below the floors of the options gives NotFound.
+/// Throws std::invalid_argument on invalid options, a wrong number of rows, an
+/// even column count, non-finite input or initial_omega_rad_s <= 0.
+[[nodiscard]] HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system,
+                                                           const Eigen::MatrixXd& initial_coefficients,
+                                                           double initial_omega_rad_s,
+                                                           const HarmonicBalanceOptions& options = {});
+
+}  // namespace whirl

@@ -1,0 +1,54 @@
+#pragma once
+/// \file map.hpp
+/// Two-parameter stability maps (paper Figs 6-10): the largest real part of the
+/// eigenvalues on a grid of (p1, p2), and the stability boundary itself — the
+/// Hopf curve sigma_max(p1, p2) = 0 — traced by pseudo-arclength continuation.
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "whirl/model.hpp"
+#include "whirl/status.hpp"
+
+namespace whirl {
+
+/// Options of stability_map (inline defaults; validate() throws std::invalid_argument).
+struct MapOptions {
+  std::string x_parameter = "mu";
+  std::string y_parameter = "P";
+  double x_from = 0.1, x_to = 1.0;
+  double y_from = 5e5, y_to = 2.5e6;
+  int x_steps = 61, y_steps = 61;  ///< grid points per axis (>= 2)
+  int threads = 0;                 ///< 0: every hardware thread
+  bool trace_boundary = true;      ///< continue the Hopf curve through the box
+  int max_curve_points = 2000;     ///< per boundary branch
+  std::function<void(int done, int total)> progress;  ///< grid rows done (called from worker threads, serialised)
+  void validate() const;
+};
+
+/// A point of the stability boundary.
+struct BoundaryPoint {
+  double x = 0.0, y = 0.0;
+  double frequency_hz = 0.0;  ///< of the critical mode
+};
+
+/// The map and its boundary.
+struct StabilityMap {
+  Status status = Status::InvalidInput;
+  std::string message;
+  std::string x_parameter, y_parameter;
+  std::vector<double> x, y;          ///< grid axes
+  Eigen::MatrixXd max_real_part;     ///< (y_steps x x_steps): sigma_max (1/s), NaN where the equilibrium failed
+  Eigen::MatrixXd frequency_hz;      ///< of the least stable mode
+  std::vector<std::vector<BoundaryPoint>> boundary;  ///< one polyline per traced branch of the Hopf curve
+  int failed_points = 0;             ///< grid points whose equilibrium failed
+  double wall_s = 0.0;
+  [[nodiscard]] std::string report() const;
+};
+
+/// Compute the map of `model` (other parameters at their current values).
+[[nodiscard]] StabilityMap stability_map(const Model& model, const MapOptions& options);
+
+}  // namespace whirl

@@ -1,0 +1,3 @@
+# Sources of this stage are added to the whirl library here.
+target_sources(whirl PRIVATE floquet.cpp)       # Floquet multipliers: monodromy and Hill's method
+target_sources(whirl PRIVATE continuation.cpp)  # pseudo-arclength continuation of the cycle branch

@@ -1,0 +1,294 @@
+// Floquet multipliers of a limit cycle: monodromy matrix from the variational
+// equations, and Hill's method on a harmonic-balance solution (method.md section 12).
+
+#include "whirl/floquet.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "whirl/eigen.hpp"
+#include "whirl/integrate.hpp"
+
+namespace whirl {
+
+void FloquetOptions::validate() const {
+  auto bad = [](const std::string& what) { throw std::invalid_argument("whirl::FloquetOptions::" + what); };
+  if (!(rtol > 0.0 && rtol < 1.0)) bad("rtol = " + std::to_string(rtol) + ", expected in (0, 1)");
+  if (!(atol >= 0.0)) bad("atol = " + std::to_string(atol) + ", expected >= 0");
+  if (max_steps < 1) bad("max_steps = " + std::to_string(max_steps) + ", expected >= 1");
+  if (!(stability_tolerance >= 0.0 && stability_tolerance < 1.0))
+    bad("stability_tolerance = " + std::to_string(stability_tolerance) + ", expected in [0, 1)");
+  if (!(scale_floor > 0.0 && scale_floor <= 1.0)) bad("scale_floor = " + std::to_string(scale_floor) + ", expected in (0, 1]");
+}
+
+std::string_view to_string(FloquetMethod method) noexcept {
+  return method == FloquetMethod::Hill ? "hill" : "monodromy";
+}
+
+namespace detail {
+namespace {
+
+/// The orbit and its variational equation in scaled, centred coordinates
+/// u = S^-1 (y - c): state [u; vec(Phi_u)] of size n + n^2 (column-major Phi).
+/// rhs uses mutable buffers: one object per integration (not thread-safe).
+class VariationalSystem final : public FirstOrderSystem {
+ public:
+  VariationalSystem(const FirstOrderSystem& f, Eigen::VectorXd centre, Eigen::VectorXd scale)
+      : f_(f), n_(f.dimension()), c_(std::move(centre)), s_(std::move(scale)), y_(n_), fy_(n_), jac_(n_, n_) {}
+  [[nodiscard]] Eigen::Index dimension() const override { return n_ + n_ * n_; }
+  void rhs(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx) const override {
+    scaled_jacobian(x.head(n_));
+    f_.rhs(y_, fy_);
+    dx.head(n_) = fy_.cwiseQuotient(s_);
+    const Eigen::Map<const Eigen::MatrixXd> phi(x.data() + n_, n_, n_);
+    Eigen::Map<Eigen::MatrixXd> dphi(dx.data() + n_, n_, n_);
+    dphi.noalias() = jac_ * phi;
+  }
+  /// Exact in the u and Phi blocks; d(J_u Phi)/du by central differences of J.
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> jac) const override {
+    jac.setZero();
+    const Eigen::Map<const Eigen::MatrixXd> phi(x.data() + n_, n_, n_);
+    Eigen::VectorXd u = x.head(n_);
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      const double h = 1e-6 * std::max(1.0, std::abs(u[i]));
+      u[i] += h;
+      scaled_jacobian(u);
+      const Eigen::MatrixXd jp = jac_ * phi;
+      u[i] -= 2 * h;
+      scaled_jacobian(u);
+      const Eigen::MatrixXd jm = jac_ * phi;
+      u[i] += h;
+      const Eigen::MatrixXd d = (jp - jm) / (2 * h);
+      jac.col(i).tail(n_ * n_) = Eigen::Map<const Eigen::VectorXd>(d.data(), n_ * n_);
+    }
+    scaled_jacobian(u);
+    jac.topLeftCorner(n_, n_) = jac_;
+    for (Eigen::Index k = 0; k < n_; ++k) jac.block(n_ + k * n_, n_ + k * n_, n_, n_) = jac_;
+  }
+  /// y(u) and J_u = S^-1 J(y) S into the buffers.
+  void scaled_jacobian(const Eigen::Ref<const Eigen::VectorXd>& u) const {
+    y_ = c_ + s_.cwiseProduct(u);
+    f_.jacobian(y_, jac_);
+    jac_ = s_.cwiseInverse().asDiagonal() * jac_ * s_.asDiagonal();
+  }
+
+ private:
+  const FirstOrderSystem& f_;
+  Eigen::Index n_;
+  Eigen::VectorXd c_, s_;
+  mutable Eigen::VectorXd y_, fy_;
+  mutable Eigen::MatrixXd jac_;
+};
+
+}  // namespace
+
+void classify_multipliers(FloquetResult& r, const Eigen::VectorXcd& multipliers, const Eigen::MatrixXcd& vectors,
+                          const Eigen::VectorXd& flow, double stability_tolerance) {
+  const Eigen::Index n = multipliers.size();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    const double ma = std::abs(multipliers[a]), mb = std::abs(multipliers[b]);
+    if (ma != mb) return ma > mb;
+    return multipliers[a].imag() > multipliers[b].imag();
+  });
+  r.multipliers.resize(n);
+  r.moduli.resize(n);
+  const bool have_vectors = vectors.cols() == n && flow.size() == vectors.rows() && flow.norm() > 0.0;
+  Eigen::VectorXd alignment = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Index j = order[static_cast<std::size_t>(k)];
+    r.multipliers[k] = multipliers[j];
+    r.moduli[k] = std::abs(multipliers[j]);
+    if (have_vectors) {
+      const Eigen::VectorXcd v = vectors.col(j);
+      const double nv = v.norm();
+      if (nv > 0.0) alignment[k] = std::abs(v.dot(flow.cast<std::complex<double>>())) / (nv * flow.norm());
+    }
+  }
+  // Trivial multiplier: closest to 1, unless eigenvectors tell which of the
+  // candidates near 1 carries the flow direction (near a Hopf point or a fold a
+  // second multiplier sits close to 1 and distance alone is ambiguous).
+  Eigen::Index best = 0;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double d = std::abs(r.multipliers[k] - 1.0);
+    if (d < best_distance) {
+      best_distance = d;
+      best = k;
+    }
+  }
+  if (have_vectors) {
+    double best_alignment = -1.0;
+    for (Eigen::Index k = 0; k < n; ++k)
+      if (std::abs(r.multipliers[k] - 1.0) <= kTrivialSearchRadius && alignment[k] > best_alignment) {
+        best_alignment = alignment[k];
+        best = k;
+      }
+  }
+  r.trivial_index = best;
+  r.trivial_multiplier = r.multipliers[best];
+  r.trivial_error = std::abs(r.trivial_multiplier - 1.0);
+  r.max_nontrivial_modulus = 0.0;
+  r.unstable_count = 0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (k == best) continue;
+    r.max_nontrivial_modulus = std::max(r.max_nontrivial_modulus, r.moduli[k]);
+    if (r.moduli[k] >= 1.0 - stability_tolerance) ++r.unstable_count;
+  }
+  r.stable = r.unstable_count == 0;
+}
+
+}  // namespace detail
+
+FloquetResult floquet_multipliers(const FirstOrderSystem& system, const Eigen::VectorXd& y0_on_cycle, double period_s,
+                                  const FloquetOptions& options) {
+  options.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::Index n = system.dimension();
+  if (y0_on_cycle.size() != n)
+    throw std::invalid_argument("whirl::floquet_multipliers: y0_on_cycle has " + std::to_string(y0_on_cycle.size()) +
+                                " entries, the system has dimension " + std::to_string(n));
+  if (!(period_s > 0.0) || !std::isfinite(period_s))
+    throw std::invalid_argument("whirl::floquet_multipliers: period_s = " + std::to_string(period_s) +
+                                ", expected a finite value > 0");
+  FloquetResult r;
+  r.method = FloquetMethod::Monodromy;
+  r.period_s = period_s;
+
+  // Pass 1: the orbit alone, to measure the component ranges (the scales).
+  IntegrationOptions io;
+  io.method = IntegrationMethod::Adaptive;
+  io.t_end_s = period_s;
+  io.sample_dt_s = period_s / 64.0;
+  io.rtol = options.rtol;
+  io.atol = 0.0;
+  io.stop_when_settled = false;
+  io.max_steps = options.max_steps;
+  io.monitor = {0};
+  io.divergence_bound = 1e300;
+  const IntegrationResult orbit = integrate(system, y0_on_cycle, io);
+  r.steps += orbit.steps;
+  if (orbit.status != Status::Converged || orbit.sample_states.rows() < 2) {
+    r.status = orbit.status == Status::Converged ? Status::Diverged : orbit.status;
+    r.message = "integration of the orbit over one period failed: " + orbit.message;
+    return r;
+  }
+  const Eigen::VectorXd hi = orbit.sample_states.colwise().maxCoeff().transpose();
+  const Eigen::VectorXd lo = orbit.sample_states.colwise().minCoeff().transpose();
+  const Eigen::VectorXd range = hi - lo;
+  const double largest = range.maxCoeff();
+  if (!(largest > 0.0)) {
+    r.status = Status::InvalidInput;
+    r.message = "the orbit through y0 does not move (an equilibrium?)";
+    return r;
+  }
+  const Eigen::VectorXd scale = range.cwiseMax(options.scale_floor * largest);
+  const Eigen::VectorXd centre = 0.5 * (hi + lo);
+  r.closure_error = (orbit.final_state - y0_on_cycle).cwiseAbs().maxCoeff() / largest;
+
+  // Pass 2: orbit and Phi_u together, Phi_u(0) = I.
+  const detail::VariationalSystem variational(system, centre, scale);
+  Eigen::VectorXd x0(n + n * n);
+  x0.head(n) = (y0_on_cycle - centre).cwiseQuotient(scale);
+  Eigen::Map<Eigen::MatrixXd>(x0.data() + n, n, n).setIdentity();
+  io.sample_dt_s = period_s / 4.0;
+  io.atol = options.atol;
+  io.max_output_points = 8;
+  const IntegrationResult var = integrate(variational, x0, io);
+  r.steps += var.steps;
+  r.rhs_evaluations = var.rhs_evaluations;
+  if (var.status != Status::Converged || var.final_state.size() != x0.size()) {
+    r.status = var.status == Status::Converged ? Status::Diverged : var.status;
+    r.message = "integration of the variational equations failed: " + var.message;
+    return r;
+  }
+  const Eigen::MatrixXd monodromy = Eigen::Map<const Eigen::MatrixXd>(var.final_state.data() + n, n, n);
+  if (!monodromy.allFinite()) {
+    r.status = Status::Diverged;
+    r.message = "the monodromy matrix is not finite";
+    return r;
+  }
+  const EigenDecomposition es = eigen_decompose(monodromy, true);
+  Eigen::VectorXd flow(n);
+  system.rhs(y0_on_cycle, flow);
+  flow = flow.cwiseQuotient(scale);
+  detail::classify_multipliers(r, es.values, es.vectors, flow, options.stability_tolerance);
+  r.exponents.resize(n);
+  for (Eigen::Index k = 0; k < n; ++k) r.exponents[k] = std::log(r.multipliers[k]) / period_s;
+  r.status = Status::Converged;
+  std::ostringstream os;
+  os << std::setprecision(3) << "monodromy over T = " << period_s << " s: trivial multiplier off 1 by " << r.trivial_error
+     << ", largest non-trivial modulus " << r.max_nontrivial_modulus << (r.stable ? " (stable)" : " (not stable)");
+  r.message = os.str();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+FloquetResult hill_floquet(HarmonicBalanceProblem& problem, const Eigen::VectorXd& z, const FloquetOptions& options) {
+  options.validate();
+  const auto start = std::chrono::steady_clock::now();
+  if (z.size() != problem.unknown_count())
+    throw std::invalid_argument("whirl::hill_floquet: z has " + std::to_string(z.size()) + " entries, expected " +
+                                std::to_string(problem.unknown_count()));
+  const Eigen::Index n = problem.dimension(), m = problem.coefficient_count();
+  const double omega = z[problem.omega_index()];
+  FloquetResult r;
+  r.method = FloquetMethod::Hill;
+  r.period_s = 2 * std::numbers::pi / omega;
+  const Eigen::MatrixXd V = problem.unpack_coefficients(z);
+  Eigen::MatrixXd hill(m, m);
+  problem.nonlinear_jacobian(V, hill);
+  hill -= problem.derivative_matrix(omega);
+  const EigenDecomposition es = eigen_decompose(hill, true);
+  // One representative per family lambda + i k w: the n smallest |Im lambda|.
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(m));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    return std::abs(es.values[a].imag()) < std::abs(es.values[b].imag());
+  });
+  Eigen::VectorXcd lambda(n), mult(n);
+  Eigen::MatrixXcd vectors(m, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Index j = order[static_cast<std::size_t>(k)];
+    lambda[k] = es.values[j];
+    mult[k] = std::exp(es.values[j] * r.period_s);
+    vectors.col(k) = es.vectors.col(j);
+  }
+  // The trivial eigenvector is the Fourier image of y*'(t): D(w) V.
+  const Eigen::VectorXd flow = problem.derivative_matrix(omega) * z.head(m);
+  detail::classify_multipliers(r, mult, vectors, flow, options.stability_tolerance);
+  r.exponents.resize(n);
+  for (Eigen::Index k = 0; k < n; ++k) r.exponents[k] = std::log(r.multipliers[k]) / r.period_s;
+  r.status = Status::Converged;
+  std::ostringstream os;
+  os << std::setprecision(3) << "Hill's method (H = " << problem.harmonics() << "): trivial multiplier off 1 by "
+     << r.trivial_error << ", largest non-trivial modulus " << r.max_nontrivial_modulus
+     << (r.stable ? " (stable)" : " (not stable)");
+  r.message = os.str();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+std::string FloquetResult::report() const {
+  std::ostringstream os;
+  os << "Floquet (" << to_string(method) << "): " << to_string(status) << " - " << message << '\n';
+  os << std::setprecision(6) << "  period " << period_s << " s, " << multipliers.size() << " multipliers";
+  if (method == FloquetMethod::Monodromy) os << ", closure error " << closure_error << ", steps " << steps;
+  os << ", wall " << wall_s << " s\n";
+  const Eigen::Index shown = std::min<Eigen::Index>(multipliers.size(), 8);
+  for (Eigen::Index k = 0; k < shown; ++k)
+    os << "  " << (k == trivial_index ? "*" : " ") << std::setw(14) << multipliers[k].real() << std::showpos
+       << std::setw(14) << multipliers[k].imag() << "i" << std::noshowpos << "   |mu| = " << moduli[k] << '\n';
+  if (shown < multipliers.size()) os << "  ... (" << multipliers.size() - shown << " more)\n";
+  return os.str();
+}
+
+}  // namespace whirl

@@ -1,0 +1,460 @@
+// Limit cycles near the Hopf point: the paper's reduced chain and the full-system
+// harmonic balance (issue 4; method.md sections 5-13).
+
+#include "whirl/limit_cycle.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "whirl/eigen.hpp"
+#include "whirl/hopf.hpp"
+
+namespace whirl {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+BivariateSeries derivative(const BivariateSeries& s, bool in_x) {
+  BivariateSeries d = BivariateSeries::zero(std::max(0, s.degree() - 1));
+  for (int i = 0; i <= d.degree(); ++i)
+    for (int j = 0; i + j <= d.degree(); ++j)
+      d.coefficients(i, j) = in_x ? static_cast<double>(i + 1) * s.at(i + 1, j) : static_cast<double>(j + 1) * s.at(i, j + 1);
+  return d;
+}
+
+/// Per-DOF half peak-to-peak, mean offset and harmonic amplitudes of displacement samples (n x N).
+void physical_measures(const Eigen::MatrixXd& x, const Eigen::VectorXd& x0, int harmonics, LimitCycleResult& out) {
+  out.half_peak_to_peak = 0.5 * (x.rowwise().maxCoeff() - x.rowwise().minCoeff());
+  out.mean_offset = x.rowwise().mean() - x0;
+  const Eigen::MatrixXd c = samples_to_fourier(x, harmonics);
+  out.harmonic_amplitudes.resize(x.rows(), harmonics + 1);
+  out.harmonic_amplitudes.col(0) = (c.col(0) - x0).cwiseAbs();
+  for (int k = 1; k <= harmonics; ++k)
+    out.harmonic_amplitudes.col(k) = (c.col(cosine_column(k)).cwiseAbs2() + c.col(sine_column(k)).cwiseAbs2()).cwiseSqrt();
+}
+
+void contact_measures(const MechanicalSystem& s, const Eigen::VectorXd& x0, const Eigen::MatrixXd& x,
+                      LimitCycleDiagnostics& d) {
+  if (!s.has_contact()) return;
+  d.static_contact_stress_pa = s.mean_contact_stress(x0);
+  d.min_contact_stress_pa = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < x.cols(); ++k) d.min_contact_stress_pa = std::min(d.min_contact_stress_pa, s.min_contact_stress(x.col(k)));
+  d.contact_margin = d.min_contact_stress_pa / d.static_contact_stress_pa;
+  d.contact_lost = d.min_contact_stress_pa < 0.0;
+  if (d.contact_lost)
+    d.warnings.push_back("the discs separate on the cycle (min contact stress " + std::to_string(d.min_contact_stress_pa) +
+                         " Pa): the model's permanent-contact assumption is violated");
+}
+
+/// The eigenvalue of A nearest to `target`.
+std::complex<double> nearest_eigenvalue(const Eigen::MatrixXd& A, std::complex<double> target) {
+  const EigenDecomposition es = eigen_decompose(A, false);
+  Eigen::Index k = 0;
+  (es.values.array() - target).abs().minCoeff(&k);
+  return es.values[k];
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- ReducedSystem
+
+ReducedSystem::ReducedSystem(std::array<BivariateSeries, 2> series) : series_(std::move(series)) {
+  for (int a = 0; a < 2; ++a) {
+    dx_[static_cast<std::size_t>(a)] = derivative(series_[static_cast<std::size_t>(a)], true);
+    dy_[static_cast<std::size_t>(a)] = derivative(series_[static_cast<std::size_t>(a)], false);
+  }
+}
+
+ReducedSystem::ReducedSystem(std::array<BivariateSeries, 2> series, std::array<PadeApproximant, 2> pade)
+    : ReducedSystem(std::move(series)) {
+  pade_ = std::move(pade);
+}
+
+std::array<std::complex<double>, 3> ReducedSystem::f1(std::complex<double> vc1, std::complex<double> vc2) const {
+  if (pade_) {
+    const PadeJet j = (*pade_)[0].jet(vc1, vc2);
+    return {j.value, j.d_dx, j.d_dy};
+  }
+  return {series_[0].evaluate(vc1, vc2), dx_[0].evaluate(vc1, vc2), dy_[0].evaluate(vc1, vc2)};
+}
+
+void ReducedSystem::rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const {
+  const std::complex<double> z(y[0], y[1]);
+  const std::complex<double> f = pade_ ? (*pade_)[0].evaluate(z, std::conj(z)) : series_[0].evaluate(z, std::conj(z));
+  dydt[0] = f.real();
+  dydt[1] = f.imag();
+}
+
+void ReducedSystem::jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> jac) const {
+  const std::complex<double> z(y[0], y[1]);
+  const auto [f, fx, fy] = f1(z, std::conj(z));
+  // vc1 = a + i b, vc2 = a - i b: d f/da = f_x + f_y, d f/db = i (f_x - f_y).
+  const std::complex<double> da = fx + fy, db = std::complex<double>(0, 1) * (fx - fy);
+  jac(0, 0) = da.real();
+  jac(1, 0) = da.imag();
+  jac(0, 1) = db.real();
+  jac(1, 1) = db.imag();
+}
+
+double ReducedSystem::conjugacy_error(const std::vector<std::complex<double>>& vc1) const {
+  double err = 0.0, scale = 0.0;
+  for (const auto& z : vc1) {
+    const auto f1v = pade_ ? (*pade_)[0].evaluate(z, std::conj(z)) : series_[0].evaluate(z, std::conj(z));
+    const auto f2v = pade_ ? (*pade_)[1].evaluate(z, std::conj(z)) : series_[1].evaluate(z, std::conj(z));
+    err = std::max(err, std::abs(f2v - std::conj(f1v)));
+    scale = std::max(scale, std::abs(f1v));
+  }
+  return scale > 0 ? err / scale : err;
+}
+
+double ReducedSystem::min_denominator(const std::vector<std::complex<double>>& vc1) const {
+  if (!pade_) return 1.0;
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& z : vc1)
+    for (const auto& p : *pade_) m = std::min(m, std::abs(p.denominator_value(z, std::conj(z))));
+  return m;
+}
+
+// ---------------------------------------------------------------- options
+
+std::string_view to_string(LimitCycleMethod m) noexcept {
+  return m == LimitCycleMethod::Reduced ? "reduced" : "hb";
+}
+
+LimitCycleMethod parse_limit_cycle_method(std::string_view name) {
+  if (name == "hb") return LimitCycleMethod::HarmonicBalance;
+  if (name == "reduced") return LimitCycleMethod::Reduced;
+  throw std::invalid_argument("unknown limit-cycle method '" + std::string(name) + "' (expected hb or reduced)");
+}
+
+void LimitCycleOptions::validate() const {
+  if (!(factor > 0.0 && std::isfinite(factor)))
+    throw std::invalid_argument("LimitCycleOptions::factor must be a positive number, got " + std::to_string(factor));
+  if (order < 2) throw std::invalid_argument("LimitCycleOptions::order (m) must be >= 2, got " + std::to_string(order));
+  if (harmonics < 0) throw std::invalid_argument("LimitCycleOptions::harmonics must be >= 0 (0: default)");
+  if (continuation_steps < 1) throw std::invalid_argument("LimitCycleOptions::continuation_steps must be >= 1");
+  if (output_samples < 16) throw std::invalid_argument("LimitCycleOptions::output_samples must be >= 16");
+  if (pade) pade->validate();
+}
+
+// ---------------------------------------------------------------- full HB
+
+HarmonicBalanceResult solve_full_harmonic_balance(const Model& model, const Eigen::MatrixXd& initial,
+                                                  double omega_rad_s, const HarmonicBalanceOptions& options) {
+  const StateSpaceSystem system(model.assemble());
+  return solve_harmonic_balance(system, initial, omega_rad_s, options);
+}
+
+namespace {
+
+/// Pad (or truncate) coefficients to H harmonics.
+Eigen::MatrixXd resize_harmonics(const Eigen::MatrixXd& c, int H) {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(c.rows(), 2 * H + 1);
+  const Eigen::Index cols = std::min(c.cols(), out.cols());
+  out.leftCols(cols) = c.leftCols(cols);
+  return out;
+}
+
+void fail(LimitCycleResult& out, Status s, const std::string& message) {
+  out.status = s;
+  out.message = message;
+}
+
+void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPoint& op_p,
+                   const LimitCycleOptions& o, LimitCycleResult& out, Clock::time_point& stage) {
+  const double p0 = hopf.critical_value, p_hat = out.value - p0;
+  const PolynomialSystem ps = expand_about_branch(model, o.parameter, p0, o.unfold ? o.order : 0);
+  out.timings_s["expansion_s"] = seconds_since(stage);
+  stage = Clock::now();
+  CentreManifoldOptions co;
+  co.order = o.order;
+  co.unfold = o.unfold;
+  co.resonance_threshold = o.resonance_threshold;
+  const CentreManifold cm = compute_centre_manifold(ps, co);
+  if (cm.status != Status::Converged) return fail(out, cm.status, "centre manifold: " + cm.message);
+  out.lyapunov = cm.lyapunov();
+  out.criticality = out.lyapunov->supercritical ? "supercritical" : "subcritical";
+  out.diagnostics.resonances = cm.warnings;
+  for (const auto& w : cm.warnings) {
+    std::ostringstream os;
+    os << "near-resonance in the centre manifold: stable eigenvalue " << w.stable_eigenvalue.real() << (w.stable_eigenvalue.imag() < 0 ? "" : "+")
+       << w.stable_eigenvalue.imag() << "i against (" << w.i << ", " << w.j << ", " << w.l << "), denominator "
+       << std::abs(w.denominator) << " rad/s = " << 100 * w.relative_distance << " % of omega0";
+    out.diagnostics.warnings.push_back(os.str());
+  }
+  const std::complex<double> lambda_p = nearest_eigenvalue(op_p.state_matrix, cm.critical_eigenvalue);
+  const auto series = cm.reduced_series(p_hat, lambda_p);
+  out.timings_s["centre_manifold_s"] = seconds_since(stage);
+  stage = Clock::now();
+
+  std::optional<ReducedSystem> rs;
+  if (o.pade) {
+    std::array<PadeApproximant, 2> pa;
+    for (std::size_t a = 0; a < 2; ++a) {
+      const PadeResult pr = sod_pade(series[a], *o.pade);
+      out.diagnostics.pade_condition[a] = pr.condition_number;
+      if (pr.status != Status::Converged)
+        return fail(out, pr.status, "SOD Pade of f" + std::to_string(a + 1) + ": " + pr.message);
+      pa[a] = pr.approximant;
+    }
+    rs.emplace(series, pa);
+  } else {
+    rs.emplace(series);
+  }
+  out.timings_s["pade_s"] = seconds_since(stage);
+  stage = Clock::now();
+
+  // Start from the normal form: |vc1| = sqrt(-sigma / Re c1), omega + Im(c1) r^2.
+  const std::complex<double> c10 = series[0].at(1, 0);
+  const double re_c1 = out.lyapunov->c1.real();
+  if (!(c10.real() > 0.0) || !(re_c1 < 0.0)) {
+    std::ostringstream os;
+    os << "no small-amplitude cycle to start from: growth rate " << c10.real() << " 1/s and Re(c1) = " << re_c1
+       << (re_c1 >= 0 ? " (subcritical Hopf)" : " (below the Hopf point)");
+    return fail(out, Status::NotFound, os.str());
+  }
+  const double r = std::sqrt(-c10.real() / re_c1);
+  const int H = o.harmonics ? o.harmonics : 1;
+  Eigen::MatrixXd guess = Eigen::MatrixXd::Zero(2, 2 * H + 1);
+  guess(0, cosine_column(1)) = r;
+  guess(1, sine_column(1)) = r;
+  HarmonicBalanceOptions ho;
+  ho.harmonics = H;
+  ho.time_samples = o.time_samples ? o.time_samples : (o.pade ? std::max(64, default_time_samples(H)) : 0);
+  const HarmonicBalanceResult hb =
+      solve_harmonic_balance(*rs, guess, c10.imag() + out.lyapunov->c1.imag() * r * r, ho);
+  out.timings_s["harmonic_balance_s"] = seconds_since(stage);
+  stage = Clock::now();
+  out.diagnostics.newton_iterations = hb.iterations;
+  out.diagnostics.final_residual = hb.relative_residual;
+  out.diagnostics.step_norm = hb.step_norm;
+  out.reduced_coefficients = hb.coefficients;
+  if (hb.status != Status::Converged) return fail(out, hb.status, "reduced harmonic balance: " + hb.message);
+  out.harmonics = H;
+  out.omega_rad_s = hb.omega_rad_s;
+  out.frequency_hz = hb.frequency_hz();
+
+  // Back to physical coordinates (method.md 10): y = V [vc; h(vc)] about x0(p0) in the
+  // simplified form (pitfall 4), about x0(p) with the unfolding.
+  const int N = o.output_samples;
+  const Eigen::MatrixXd s = hb.sample(N);
+  const Eigen::Index n = op_p.system.size();
+  const Eigen::VectorXd& reference = o.unfold ? op_p.equilibrium.q : hopf.equilibrium;
+  const double lift_p_hat = o.unfold ? p_hat : 0.0;
+  Eigen::MatrixXd x(n, N);
+  std::vector<std::complex<double>> vc(static_cast<std::size_t>(N));
+  std::vector<std::array<std::complex<double>, 2>> points(static_cast<std::size_t>(N));
+  for (int k = 0; k < N; ++k) {
+    const std::complex<double> z(s(0, k), s(1, k));
+    vc[static_cast<std::size_t>(k)] = z;
+    points[static_cast<std::size_t>(k)] = {z, std::conj(z)};
+    const LiftedState ls = cm.lift(z, std::conj(z), lift_p_hat);
+    out.diagnostics.lift_imaginary = std::max(out.diagnostics.lift_imaginary, ls.imaginary_norm);
+    x.col(k) = reference + ls.state.head(n);
+  }
+  out.diagnostics.invariance_residual = cm.max_invariance_residual(points, lift_p_hat).max_relative;
+  out.diagnostics.out_of_depth = out.diagnostics.invariance_residual > o.invariance_warning;
+  if (out.diagnostics.out_of_depth) {
+    std::ostringstream os;
+    os << "the reduced model is out of its depth: relative invariance residual " << out.diagnostics.invariance_residual
+       << " on the cycle (threshold " << o.invariance_warning
+       << "); its amplitudes can be far off, use --method hb for an accurate answer";
+    out.diagnostics.warnings.push_back(os.str());
+  }
+  out.diagnostics.conjugacy_error = rs->conjugacy_error(vc);
+  out.diagnostics.pade_min_denominator = rs->min_denominator(vc);
+  physical_measures(x, op_p.equilibrium.q, std::max(3, 2 * H), out);
+  out.times_s = Eigen::VectorXd::LinSpaced(N, 0.0, (N - 1) * (2 * std::numbers::pi / out.omega_rad_s) / N);
+  out.displacements = x.transpose();
+  contact_measures(op_p.system, op_p.equilibrium.q, x, out.diagnostics);
+  std::ostringstream v;
+  v << "reduced m=" << o.order << (o.unfold ? " unfolded" : " simplified") << " "
+    << (o.pade ? "pade[" + std::to_string(o.pade->numerator_degree) + "/" + std::to_string(o.pade->denominator_degree) + "]"
+               : std::string("polynomial"))
+    << " H=" << H;
+  out.variant = v.str();
+  out.status = Status::Converged;
+  out.message = "limit cycle found by the reduced chain";
+}
+
+void full_harmonic_balance(const Model& model, const HopfResult& hopf, const OperatingPoint& op_p,
+                           const LimitCycleOptions& o, LimitCycleResult& out, Clock::time_point& stage) {
+  const double p0 = hopf.critical_value, p = out.value;
+  const Eigen::Index n = op_p.system.size();
+  // Order-2 centre manifold at p0: the Lyapunov coefficient and the first guess.
+  const CentreManifold cm = compute_centre_manifold(expand_about_branch(model, o.parameter, p0, 0), {});
+  if (cm.status != Status::Converged) return fail(out, cm.status, "centre manifold: " + cm.message);
+  out.lyapunov = cm.lyapunov();
+  out.criticality = out.lyapunov->supercritical ? "supercritical" : "subcritical";
+  out.timings_s["centre_manifold_s"] = seconds_since(stage);
+  stage = Clock::now();
+  if (!out.lyapunov->supercritical)
+    return fail(out, Status::NotFound, "the Hopf point is subcritical (Re c1 = " + std::to_string(out.lyapunov->c1.real()) +
+                                           "): no small stable cycle to continue from");
+
+  const int H = o.harmonics ? o.harmonics : 7;
+  HarmonicBalanceOptions ho;
+  ho.harmonics = H;
+  ho.time_samples = o.time_samples;
+  Eigen::Index phase = 0;
+  hopf.right_eigenvector.head(n).cwiseAbs().maxCoeff(&phase);
+  ho.phase_coordinate = phase;
+
+  // Continuation from the Hopf point: p_k = p0 + (p - p0) (k / K)^2, so that the
+  // amplitude (~ sqrt(p - p0)) grows linearly in k and a secant predictor is accurate.
+  const int K = o.continuation_steps;
+  Model m = model;
+  auto at = [&](double s) { return p0 + (p - p0) * s * s; };
+  double s_prev = 1.0 / K;
+  m.set(o.parameter, at(s_prev));
+  // Guess at the first step: the lifted normal-form cycle.
+  const double sigma1 = hopf.transversality * (at(s_prev) - p0);
+  const double r1 = std::sqrt(std::max(sigma1, 0.0) / -out.lyapunov->c1.real());
+  const int Ng = default_time_samples(H);
+  Eigen::MatrixXd y(2 * n, Ng);
+  for (int k = 0; k < Ng; ++k) {
+    const std::complex<double> z = std::polar(r1, 2 * std::numbers::pi * k / Ng);
+    y.col(k) = cm.lift(z, std::conj(z)).state;
+    y.col(k).head(n) += hopf.equilibrium;
+  }
+  Eigen::MatrixXd guess = samples_to_fourier(y, H);
+  double omega = hopf.omega_rad_s + out.lyapunov->c1.imag() * r1 * r1;
+  HarmonicBalanceResult hb = solve_full_harmonic_balance(m, guess, omega, ho);
+  int solves = 1;
+  if (hb.status != Status::Converged)
+    return fail(out, hb.status, "full harmonic balance at the first continuation step (" + o.parameter + " = " +
+                                    std::to_string(at(s_prev)) + "): " + hb.message);
+  Eigen::MatrixXd c_prev = hb.coefficients, c_prev2 = c_prev;
+  double w_prev = hb.omega_rad_s, w_prev2 = w_prev, s_prev2 = s_prev;
+  double ds = 1.0 / K;
+  while (s_prev < 1.0) {
+    const double s = std::min(1.0, s_prev + ds);
+    m.set(o.parameter, at(s));
+    // Secant predictor in s (exact for a cycle growing like sqrt(p - p0)).
+    const double t = s_prev > s_prev2 ? (s - s_prev) / (s_prev - s_prev2) : 0.0;
+    const Eigen::MatrixXd pred = c_prev + t * (c_prev - c_prev2);
+    const double wpred = w_prev + t * (w_prev - w_prev2);
+    HarmonicBalanceResult trial = solve_full_harmonic_balance(m, pred, wpred, ho);
+    ++solves;
+    if (trial.status != Status::Converged) {
+      ds *= 0.5;
+      if (ds < 1e-4 / K)
+        return fail(out, trial.status, "full harmonic balance continuation stalled at " + o.parameter + " = " +
+                                           std::to_string(at(s)) + ": " + trial.message);
+      continue;
+    }
+    c_prev2 = c_prev; w_prev2 = w_prev; s_prev2 = s_prev;
+    c_prev = trial.coefficients; w_prev = trial.omega_rad_s; s_prev = s;
+    hb = std::move(trial);
+  }
+  out.timings_s["harmonic_balance_s"] = seconds_since(stage);
+  stage = Clock::now();
+  out.diagnostics.newton_iterations = hb.iterations;
+  out.diagnostics.final_residual = hb.relative_residual;
+  out.diagnostics.step_norm = hb.step_norm;
+  out.harmonics = H;
+  out.omega_rad_s = hb.omega_rad_s;
+  out.frequency_hz = hb.frequency_hz();
+  const int N = o.output_samples;
+  const Eigen::MatrixXd x = hb.sample(N).topRows(n);
+  physical_measures(x, op_p.equilibrium.q, H, out);
+  if (o.convergence_check) {
+    HarmonicBalanceOptions h2 = ho;
+    h2.harmonics = H + 2;
+    const HarmonicBalanceResult finer = solve_full_harmonic_balance(m, resize_harmonics(hb.coefficients, H + 2), hb.omega_rad_s, h2);
+    if (finer.status == Status::Converged) {
+      const Eigen::VectorXd a2 = 0.5 * (finer.sample(N).topRows(n).rowwise().maxCoeff() - finer.sample(N).topRows(n).rowwise().minCoeff());
+      double change = 0.0;
+      const double floor = 1e-6 * out.half_peak_to_peak.maxCoeff();
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (out.half_peak_to_peak[i] > floor)
+          change = std::max(change, std::abs(a2[i] - out.half_peak_to_peak[i]) / out.half_peak_to_peak[i]);
+      out.diagnostics.amplitude_change_h_plus_2 = change;
+    } else {
+      out.diagnostics.warnings.push_back("the H + 2 convergence check did not converge: " + finer.message);
+    }
+    out.timings_s["convergence_check_s"] = seconds_since(stage);
+    stage = Clock::now();
+  }
+  out.times_s = Eigen::VectorXd::LinSpaced(N, 0.0, (N - 1) * (2 * std::numbers::pi / out.omega_rad_s) / N);
+  out.displacements = x.transpose();
+  contact_measures(op_p.system, op_p.equilibrium.q, x, out.diagnostics);
+  out.variant = "full HB H=" + std::to_string(H) + " (" + std::to_string(solves) + " continuation solves)";
+  out.status = Status::Converged;
+  out.message = "limit cycle found by full-system harmonic balance";
+}
+
+}  // namespace
+
+LimitCycleResult compute_limit_cycle(Model model, const LimitCycleOptions& options) {
+  options.validate();
+  const auto start = Clock::now();
+  auto stage = start;
+  LimitCycleResult out;
+  out.method = options.method;
+  out.parameter = options.parameter;
+  HopfOptions hopt;
+  hopt.parameter = options.parameter;
+  const HopfResult hopf = find_hopf(model, hopt);
+  out.timings_s["hopf_s"] = seconds_since(stage);
+  stage = Clock::now();
+  if (!hopf.ok()) {
+    fail(out, hopf.status, "Hopf point: " + hopf.message);
+    return out;
+  }
+  out.critical_value = hopf.critical_value;
+  out.value = options.factor * hopf.critical_value;
+  Model at = model;
+  at.set(options.parameter, out.value);
+  const OperatingPoint op_p = linearise(at, hopf.equilibrium);
+  out.equilibrium = op_p.equilibrium.q;
+  out.dof_names = op_p.system.dof_names();
+  if (options.method == LimitCycleMethod::Reduced)
+    reduced_chain(model, hopf, op_p, options, out, stage);
+  else
+    full_harmonic_balance(model, hopf, op_p, options, out, stage);
+  out.timings_s["physical_s"] = seconds_since(stage);
+  out.timings_s["total_s"] = seconds_since(start);
+  return out;
+}
+
+std::string LimitCycleResult::report() const {
+  std::ostringstream os;
+  os << "limit cycle (" << (variant.empty() ? std::string(to_string(method)) : variant) << "): " << message << '\n';
+  os << std::setprecision(8) << "  " << parameter << " = " << value << "  (" << value / critical_value << " x "
+     << parameter << "0 = " << critical_value << ")\n";
+  if (lyapunov)
+    os << "  first Lyapunov coefficient l1 = " << lyapunov->l1 << "  (c1 = " << lyapunov->c1.real() << " + "
+       << lyapunov->c1.imag() << "i): " << criticality << '\n';
+  if (ok()) {
+    os << std::setprecision(7) << "  frequency = " << frequency_hz << " Hz, " << harmonics << " harmonic(s)\n"
+       << "  DOF     half peak-to-peak     mean offset\n";
+    for (std::size_t i = 0; i < dof_names.size(); ++i)
+      os << "  " << std::left << std::setw(6) << dof_names[i] << std::right << std::scientific << std::setprecision(5)
+         << std::setw(18) << half_peak_to_peak[static_cast<Eigen::Index>(i)] << std::setw(16)
+         << mean_offset[static_cast<Eigen::Index>(i)] << '\n';
+    const auto& d = diagnostics;
+    os << std::setprecision(3) << "  Newton iterations " << d.newton_iterations << ", relative residual "
+       << d.final_residual;
+    if (method == LimitCycleMethod::Reduced)
+      os << ", invariance residual on the cycle " << d.invariance_residual << ", Pade conditioning "
+         << d.pade_condition[0] << " / " << d.pade_condition[1];
+    if (d.amplitude_change_h_plus_2) os << ", amplitude change H -> H+2: " << *d.amplitude_change_h_plus_2;
+    os << '\n';
+    if (d.static_contact_stress_pa > 0)
+      os << "  contact margin (min stress / static): " << d.contact_margin << (d.contact_lost ? "  SEPARATION" : "")
+         << '\n';
+  }
+  os << std::fixed << std::setprecision(6) << "  timings:";
+  for (const auto& [k, v] : timings_s) os << ' ' << k << '=' << v;
+  os << '\n';
+  for (const auto& w : diagnostics.warnings) os << "  warning: " << w << '\n';
+  return os.str();
+}
+
+}  // namespace whirl

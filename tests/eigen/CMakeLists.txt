@@ -1,0 +1,2 @@
+# Tests of this stage.
+whirl_add_test(test_eigen test_eigen.cpp)

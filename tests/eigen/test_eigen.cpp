@@ -1,0 +1,312 @@
+// Linearised stability (method.md section 3) against independent references: the
+// damped oscillator's closed-form eigenvalues, the two-DOF model's characteristic
+// equation lambda^2 + c lambda + s = 0 (s the eigenvalues of K_eff), similarity
+// transforms with known spectra for the balanced eigen-solver, and eigen-residuals
+// ||A phi - lambda phi|| of the brake's modes.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "model/brake_reference.hpp"
+#include "whirl/eigen.hpp"
+#include "whirl/model.hpp"
+
+namespace {
+
+using cd = std::complex<double>;
+using whirl_test::kPi;
+
+// Eigenvalues of small well-conditioned problems: round-off of the QR iteration.
+constexpr double kEigenTolerance = 1e-12;
+
+whirl::Model brake() {
+  return whirl::Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/brake-sinou2004.toml");
+}
+whirl::Model two_dof() {
+  return whirl::Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/two-dof-mode-coupling.toml");
+}
+
+whirl::Model oscillator(double m, double k, double c, double F = 0.0) {
+  const std::string text = "dofs = [ { name = \"x\", inertia = \"m\" } ]\n[parameters]\nm = " + std::to_string(m) +
+                           "\nk = " + std::to_string(k) + "\nc = " + std::to_string(c) + "\nF = " + std::to_string(F) +
+                           "\n[[spring]]\ndofs = [\"x\"]\nstiffness = \"k\"\ndamping = \"c\"\n[[load]]\ndof = \"x\"\n"
+                           "value = \"F\"\n";
+  whirl::Model model = whirl::Model::from_string(text, "oscillator.toml");
+  // std::to_string keeps 6 decimals: set the exact values
+  model.set("m", m);
+  model.set("k", k);
+  model.set("c", c);
+  model.set("F", F);
+  return model;
+}
+
+/// Match two lists of eigenvalues as sets (greedy nearest), return the largest relative mismatch.
+double set_distance(std::vector<cd> a, std::vector<cd> b) {
+  EXPECT_EQ(a.size(), b.size());
+  double worst = 0.0;
+  for (const cd& x : a) {
+    auto it = std::min_element(b.begin(), b.end(), [&](const cd& p, const cd& q) { return std::abs(p - x) < std::abs(q - x); });
+    if (it == b.end()) return INFINITY;
+    worst = std::max(worst, std::abs(*it - x) / std::max(1.0, std::abs(x)));
+    b.erase(it);
+  }
+  return worst;
+}
+
+std::vector<cd> as_vector(const Eigen::VectorXcd& v) { return {v.data(), v.data() + v.size()}; }
+
+TEST(Eigen, DampedOscillatorMatchesTheClosedForm) {
+  for (const auto& [m, k, c] : {std::tuple{2.0, 50.0, 0.6}, std::tuple{0.35, 2.8e7, 15.0}, std::tuple{1.0, 1.0, 0.0}}) {
+    const whirl::StabilityResult r = whirl::analyse_stability(oscillator(m, k, c, 3.0));
+    ASSERT_EQ(r.status, whirl::Status::Converged) << r.message;
+    ASSERT_EQ(r.modes.size(), 1u);  // one member of the conjugate pair
+    const double sigma = -c / (2 * m), omega = std::sqrt(k / m - c * c / (4 * m * m));
+    const whirl::Mode& mode = r.modes[0];
+    EXPECT_NEAR(mode.eigenvalue.real(), sigma, kEigenTolerance * omega) << "m " << m << " k " << k << " c " << c;
+    EXPECT_NEAR(mode.eigenvalue.imag(), omega, kEigenTolerance * omega);
+    EXPECT_NEAR(mode.frequency_hz, omega / (2 * kPi), kEigenTolerance * omega);
+    EXPECT_NEAR(mode.damping_ratio, c / (2 * std::sqrt(k * m)), kEigenTolerance);
+    EXPECT_NEAR(r.equilibrium.q[0], 3.0 / k, 1e-14 * 3.0 / k);  // the static load only shifts the equilibrium
+    if (c > 0) {  // (c = 0 puts sigma on the axis, where the sign is round-off)
+      EXPECT_TRUE(r.stable);
+      EXPECT_EQ(r.unstable_modes, 0);
+    }
+    EXPECT_EQ(r.least_stable, 0u);
+    EXPECT_DOUBLE_EQ(r.max_real_part, mode.real_part);
+    // the state vector is (phi, lambda phi), unit norm, largest component real positive
+    ASSERT_EQ(mode.state_vector.size(), 2);
+    EXPECT_NEAR(mode.state_vector.norm(), 1.0, 1e-15);
+    const cd ratio = mode.state_vector[1] / mode.state_vector[0];
+    EXPECT_NEAR(std::abs(ratio - mode.eigenvalue), 0.0, kEigenTolerance * std::abs(mode.eigenvalue));
+    EXPECT_EQ(mode.dominant_dofs.size(), 1u);
+    EXPECT_DOUBLE_EQ(mode.dominant_dofs[0].second, 1.0);
+  }
+}
+
+TEST(Eigen, OverdampedOscillatorHasTwoRealEigenvalues) {
+  const double m = 1.0, k = 4.0, c = 10.0;  // c^2 > 4 k m
+  const whirl::StabilityResult r = whirl::analyse_stability(oscillator(m, k, c));
+  ASSERT_EQ(r.modes.size(), 2u);
+  const double d = std::sqrt(c * c - 4 * k * m);
+  std::vector<cd> expected{(-c - d) / (2 * m), (-c + d) / (2 * m)};
+  std::vector<cd> got{r.modes[0].eigenvalue, r.modes[1].eigenvalue};
+  EXPECT_LE(set_distance(got, expected), kEigenTolerance);
+  for (const auto& mode : r.modes) EXPECT_EQ(mode.frequency_hz, 0.0);
+  EXPECT_TRUE(r.stable);
+  EXPECT_NEAR(r.max_real_part, (-c + d) / (2 * m), kEigenTolerance);
+}
+
+/// Roots of lambda^2 + c lambda + s = 0 for s in eig([[k1, -mu kc], [kc, k2]]) (model.md).
+std::vector<cd> two_dof_closed_form(double mu, double k1 = 1.0, double k2 = 1.5, double kc = 0.3, double c = 0.05) {
+  const cd disc = std::sqrt(cd(0.25 * (k1 - k2) * (k1 - k2) - mu * kc * kc));
+  std::vector<cd> out;
+  for (cd s : {0.5 * (k1 + k2) + disc, 0.5 * (k1 + k2) - disc}) {
+    const cd root = std::sqrt(cd(c * c) - 4.0 * s);
+    out.push_back(0.5 * (-c + root));
+    out.push_back(0.5 * (-c - root));
+  }
+  return out;
+}
+
+TEST(Eigen, TwoDofEigenvaluesEqualTheCharacteristicEquation) {
+  whirl::Model model = two_dof();
+  const double mu0 = (0.0625 + 0.0025 * 1.25) / 0.09;  // model.md's Hopf point
+  for (double mu : {0.0, 0.3, 0.6, 0.69, 0.7, mu0, 0.9, 1.2, 2.0}) {
+    model.set("mu", mu);
+    const whirl::OperatingPoint op = whirl::linearise(model);
+    const whirl::EigenDecomposition es = whirl::eigen_decompose(op.state_matrix, false);
+    EXPECT_LE(set_distance(as_vector(es.values), two_dof_closed_form(mu)), kEigenTolerance) << "mu " << mu;
+    const whirl::StabilityResult r = whirl::analyse_stability(op);
+    double sigma = -INFINITY;
+    for (const cd& l : two_dof_closed_form(mu)) sigma = std::max(sigma, l.real());
+    EXPECT_NEAR(r.max_real_part, sigma, kEigenTolerance) << "mu " << mu;
+    if (std::abs(mu - mu0) > 1e-3) {
+      EXPECT_EQ(r.stable, mu < mu0) << "mu " << mu;
+      EXPECT_EQ(r.unstable_modes, mu < mu0 ? 0 : 1) << "mu " << mu;
+    }
+  }
+  // other parameter values, set through the model
+  model.set("c", 0.1);
+  model.set("kc", 0.5);
+  model.set("k2", 2.0);
+  for (double mu : {0.1, 0.5, 1.0}) {
+    model.set("mu", mu);
+    const whirl::EigenDecomposition es = whirl::eigen_decompose(whirl::linearise(model).state_matrix, false);
+    EXPECT_LE(set_distance(as_vector(es.values), two_dof_closed_form(mu, 1.0, 2.0, 0.5, 0.1)), kEigenTolerance);
+  }
+}
+
+TEST(Eigen, StateMatrixIsTheBlockFormOfEq43) {
+  whirl::Model model = brake();
+  const whirl::OperatingPoint op = whirl::linearise(model);
+  const auto& s = op.system;
+  const Eigen::Index n = s.size();
+  const Eigen::MatrixXd Kt = s.tangent_stiffness(op.equilibrium.q);
+  const Eigen::VectorXd inv_m = s.mass.cwiseInverse();
+  const Eigen::MatrixXd& A = op.state_matrix;
+  ASSERT_EQ(A.rows(), 2 * n);
+  EXPECT_EQ(A.topLeftCorner(n, n).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(A.topRightCorner(n, n).isIdentity(0.0));
+  EXPECT_LE((A.bottomLeftCorner(n, n) + inv_m.asDiagonal() * Kt).cwiseAbs().maxCoeff(), 1e-15 * A.cwiseAbs().maxCoeff());
+  EXPECT_LE((A.bottomRightCorner(n, n) + inv_m.asDiagonal() * s.damping).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(Eigen, BalancedSolverRecoversKnownSpectraOfBadlyScaledMatrices) {
+  // A = D V Lambda V^-1 D^-1 with D spanning 1e-6 .. 1e6 (like metres vs N/m in the brake):
+  // the spectrum is Lambda whatever D is.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const int n = 12;
+  Eigen::MatrixXd V(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) V(i, j) = unit(rng) + (i == j ? 3.0 : 0.0);
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+  std::vector<cd> expected;
+  for (int k = 0; k < n / 2; ++k) {  // real 2x2 blocks [[s, w], [-w, s]]: s +- i w
+    const double s = -0.1 * (k + 1), w = 10.0 * (k + 1);
+    L(2 * k, 2 * k) = L(2 * k + 1, 2 * k + 1) = s;
+    L(2 * k, 2 * k + 1) = w;
+    L(2 * k + 1, 2 * k) = -w;
+    expected.emplace_back(s, w);
+    expected.emplace_back(s, -w);
+  }
+  Eigen::VectorXd d(n);
+  for (int i = 0; i < n; ++i) d[i] = std::pow(10.0, -6.0 + 12.0 * i / (n - 1));
+  const Eigen::MatrixXd A = d.asDiagonal() * V * L * V.inverse() * d.cwiseInverse().asDiagonal();
+  const whirl::EigenDecomposition es = whirl::eigen_decompose(A, true);
+  // the conditioning of the eigenvalues is that of V (~10), not of D; without balancing
+  // the error would scale with |D| |D^-1| = 1e12. 1e-10 relative leaves a wide margin.
+  EXPECT_LE(set_distance(as_vector(es.values), expected), 1e-10);
+  ASSERT_EQ(es.vectors.cols(), n);
+  for (int k = 0; k < n; ++k) {
+    // residual in the scaling of the problem (the D-weighted norm), relative to |lambda|
+    const Eigen::VectorXcd v = d.cwiseInverse().asDiagonal() * es.vectors.col(k);
+    const Eigen::VectorXcd r = d.cwiseInverse().asDiagonal() * (A * es.vectors.col(k) - es.values[k] * es.vectors.col(k));
+    EXPECT_LE(r.norm(), 1e-12 * std::abs(es.values[k]) * v.norm() * 10) << "vector " << k;
+  }
+  EXPECT_EQ(whirl::eigen_decompose(A, false).vectors.size(), 0);
+}
+
+TEST(Eigen, BrakeModesSatisfyTheEigenEquation) {
+  whirl::Model model = brake();
+  model.set("mu", 0.3);
+  const whirl::OperatingPoint op = whirl::linearise(model);
+  const whirl::StabilityResult r = whirl::analyse_stability(op);
+  ASSERT_EQ(r.status, whirl::Status::Converged);
+  ASSERT_FALSE(r.modes.empty());
+  const Eigen::MatrixXd& A = op.state_matrix;
+  // Each mode: ||A phi - lambda phi|| against the size of the terms |A| |phi| that cancel.
+  for (std::size_t k = 0; k < r.modes.size(); ++k) {
+    const whirl::Mode& m = r.modes[k];
+    const Eigen::VectorXcd& phi = m.state_vector;
+    const Eigen::VectorXd size = A.cwiseAbs() * phi.cwiseAbs();
+    const Eigen::VectorXcd res = A * phi - m.eigenvalue * phi;
+    EXPECT_LE(res.norm(), 1e-12 * size.norm()) << "mode " << k << " at " << m.frequency_hz << " Hz";
+    EXPECT_NEAR(phi.norm(), 1.0, 1e-14);
+    Eigen::Index big = 0;
+    phi.cwiseAbs().maxCoeff(&big);
+    EXPECT_EQ(phi[big].imag(), 0.0);
+    EXPECT_GT(phi[big].real(), 0.0);
+    double share = 0.0;
+    for (std::size_t i = 0; i + 1 < m.dominant_dofs.size(); ++i) {
+      EXPECT_GE(m.dominant_dofs[i].second, m.dominant_dofs[i + 1].second);
+      share += m.dominant_dofs[i].second;
+    }
+    EXPECT_NEAR(share + m.dominant_dofs.back().second, 1.0, 1e-12);
+    EXPECT_GE(m.eigenvalue.imag(), 0.0);
+    if (k > 0) {
+      EXPECT_GE(m.frequency_hz, r.modes[k - 1].frequency_hz);  // sorted by frequency
+    }
+  }
+  // every eigenvalue of A appears, counting conjugates once
+  const whirl::EigenDecomposition es = whirl::eigen_decompose(A, false);
+  std::size_t non_negative = 0;
+  for (Eigen::Index i = 0; i < es.values.size(); ++i) non_negative += es.values[i].imag() >= 0 ? 1 : 0;
+  EXPECT_EQ(r.modes.size(), non_negative);
+  EXPECT_FALSE(r.report(5).empty());
+}
+
+TEST(Eigen, BrakeIsStableBelowAndUnstableAboveTheHopfPoint) {
+  // model.md: mu0 = 0.4146 at 10 bar, stable below, unstable above.
+  whirl::Model model = brake();
+  model.set("mu", 0.35);
+  const whirl::StabilityResult below = whirl::analyse_stability(model);
+  EXPECT_TRUE(below.stable) << below.report(6);
+  EXPECT_LT(below.max_real_part, 0.0);
+  model.set("mu", 0.5);
+  const whirl::StabilityResult above = whirl::analyse_stability(model);
+  EXPECT_FALSE(above.stable);
+  EXPECT_EQ(above.unstable_modes, 1);
+  // the unstable mode is the ~170 Hz torsion/axial coalescence (model.md)
+  EXPECT_NEAR(above.modes[above.least_stable].frequency_hz, 171.0, 10.0);
+}
+
+TEST(Eigen, NormaliseEigenvectorFixesNormAndPhase) {
+  Eigen::VectorXcd v(3);
+  v << cd(1.0, 2.0), cd(-3.0, 0.5), cd(0.1, -0.2);
+  const Eigen::VectorXcd a = whirl::normalise_eigenvector(v);
+  EXPECT_NEAR(a.norm(), 1.0, 1e-15);
+  EXPECT_EQ(a[1].imag(), 0.0);
+  EXPECT_GT(a[1].real(), 0.0);
+  // invariant under v -> z v for any complex z != 0
+  const Eigen::VectorXcd b = whirl::normalise_eigenvector(cd(-0.3, 7.0) * v);
+  EXPECT_LE((a - b).norm(), 1e-15);
+  // proportional to v
+  const cd z = a[0] / v[0];
+  EXPECT_LE((a - z * v).norm(), 1e-15);
+}
+
+TEST(Sweep, TwoDofBranchesFollowTheClosedFormContinuously) {
+  whirl::SweepOptions o;
+  o.parameter = "mu";
+  o.from = 0.0;
+  o.to = 1.2;
+  o.steps = 61;
+  int calls = 0;
+  o.progress = [&](int done, int total) {
+    ++calls;
+    EXPECT_EQ(total, 61);
+    EXPECT_EQ(done, calls);
+  };
+  const whirl::SweepResult r = whirl::sweep(two_dof(), o);
+  ASSERT_EQ(r.status, whirl::Status::Converged) << r.message;
+  EXPECT_EQ(calls, 61);
+  ASSERT_EQ(r.values.size(), 61u);
+  ASSERT_EQ(r.branches(), 2u);
+  EXPECT_EQ(r.branch_dofs.size(), 2u);
+  for (std::size_t k = 0; k < r.values.size(); ++k) {
+    EXPECT_NEAR(r.values[k], 1.2 * static_cast<double>(k) / 60.0, 1e-15);
+    // the two branches are the two roots with Im >= 0 of the characteristic equation
+    std::vector<cd> upper;
+    for (const cd& l : two_dof_closed_form(r.values[k]))
+      if (l.imag() >= 0) upper.push_back(l);
+    EXPECT_LE(set_distance(r.eigenvalues[k], upper), kEigenTolerance) << "mu " << r.values[k];
+    if (k == 0) continue;
+    for (std::size_t b = 0; b < 2; ++b) {  // the largest step, across the coalescence at mu = 0.694, is ~0.02
+      EXPECT_LE(std::abs(r.eigenvalues[k][b] - r.eigenvalues[k - 1][b]), 0.05)
+          << "branch " << b << " jumps at mu " << r.values[k];
+    }
+  }
+}
+
+TEST(Sweep, InvalidOptionsThrow) {
+  whirl::SweepOptions o;
+  o.steps = 1;
+  EXPECT_THROW((void)whirl::sweep(two_dof(), o), std::invalid_argument);
+  o = {};
+  o.from = o.to = 0.5;
+  EXPECT_THROW((void)whirl::sweep(two_dof(), o), std::invalid_argument);
+  o = {};
+  o.parameter = "friction";
+  EXPECT_THROW((void)whirl::sweep(two_dof(), o), std::invalid_argument);
+}
+
+}  // namespace

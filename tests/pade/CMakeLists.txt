@@ -1,0 +1,2 @@
+# Tests of this stage.
+whirl_add_test(test_pade test_pade.cpp)

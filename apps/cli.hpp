@@ -68,5 +68,6 @@ class Progress {
 using Runner = std::function<int()>;
 void register_linear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
 void register_nonlinear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
+void register_report_command(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
 
 }  // namespace whirl::cli

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "whirl/continuation.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/simulate.hpp"
 #include "whirl/study.hpp"
@@ -308,12 +309,96 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   });
 }
 
+void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("branch", "continue the limit cycle from the Hopf point (full-system HB, "
+                                           "pseudo-arclength) with Floquet stability and its bifurcations");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto o = std::make_shared<ContinuationOptions>();
+  auto out = std::make_shared<std::string>();
+  auto no_checks = std::make_shared<bool>(false);
+  sub->add_option("--parameter,-p", o->parameter, "the continuation parameter")->capture_default_str();
+  sub->add_option("--to-factor", o->to_factor, "continue up to F times the Hopf value")->capture_default_str();
+  sub->add_option("--harmonics,-H", o->harmonics, "harmonics of the full-system HB")->capture_default_str();
+  sub->add_option("--check", o->check_factors, "factors (x p0) checked against the full time integration")
+      ->delimiter(',')->capture_default_str();
+  sub->add_flag("--no-checks", *no_checks, "skip the time-integration checks");
+  sub->add_option("--max-step", o->max_step, "largest arclength step (weighted, ~relative change of the cycle)")
+      ->capture_default_str();
+  sub->add_option("--out,-o", *out, "CSV: one row per branch point (parameter, frequency, stability, amplitudes)");
+  commands.emplace_back(sub, [c, o, out, no_checks] {
+    const Model model = c->load();
+    ContinuationOptions options = *o;
+    if (*no_checks) options.check_factors.clear();
+    const bool show = !c->quiet;
+    options.progress = [show, p = options.parameter](const BranchPoint& bp) {
+      if (show) std::cerr << "branch: " << p << " = " << bp.value << ", " << bp.frequency_hz << " Hz, "
+                          << (bp.floquet_computed ? (bp.stable ? "stable" : "unstable") : "") << '\n';
+    };
+    const BranchResult r = continue_limit_cycle(model, options);
+    if (!out->empty()) {
+      auto f = open_csv(*out);
+      f << r.parameter << ",factor,frequency_hz,stable,max_nontrivial_modulus,trivial_error";
+      for (const auto& d : r.dof_names) f << ",amp_" << d;
+      f << '\n';
+      for (const auto& p : r.points) {
+        double m = 0.0;
+        for (Eigen::Index k = 0; k < p.floquet_moduli.size(); ++k)
+          if (k != p.trivial_index) m = std::max(m, p.floquet_moduli[k]);
+        f << p.value << ',' << p.value / r.critical_value << ',' << p.frequency_hz << ',' << (p.stable ? 1 : 0) << ','
+          << m << ',' << p.trivial_error;
+        for (Eigen::Index i = 0; i < p.half_peak_to_peak.size(); ++i) f << ',' << p.half_peak_to_peak[i];
+        f << '\n';
+      }
+    }
+    if (c->json) {
+      json pts = json::array();
+      for (const auto& p : r.points) {
+        std::vector<double> moduli(p.floquet_moduli.data(), p.floquet_moduli.data() + p.floquet_moduli.size());
+        pts.push_back({{r.parameter, p.value}, {"factor", p.value / r.critical_value}, {"frequency_hz", p.frequency_hz},
+                       {"half_peak_to_peak", by_dof(r.dof_names, p.half_peak_to_peak)}, {"stable", p.stable},
+                       {"floquet_moduli", moduli}, {"trivial_error", p.trivial_error}});
+        if (r.parameter != "mu") pts.back()["value"] = p.value;
+      }
+      json bifs = json::array();
+      for (const auto& b : r.bifurcations)
+        bifs.push_back({{"type", b.type}, {r.parameter, b.value}, {"factor", b.value / r.critical_value},
+                        {"frequency_hz", b.frequency_hz}, {"located", b.located},
+                        {"multiplier", {b.multiplier.real(), b.multiplier.imag()}}});
+      json checks = json::array();
+      for (const auto& k : r.checks) {
+        json j = {{r.parameter, k.value}, {"status", to_string(k.status)}, {"message", k.message},
+                  {"branch_half_peak_to_peak", by_dof(r.dof_names, k.branch_half_peak_to_peak)},
+                  {"integration_half_peak_to_peak", by_dof(r.dof_names, k.integration_half_peak_to_peak)},
+                  {"branch_frequency_hz", k.branch_frequency_hz}, {"integration_frequency_hz", k.integration_frequency_hz},
+                  {"max_relative_difference", k.max_relative_difference}};
+        if (k.reduced_half_peak_to_peak) {
+          j["reduced_half_peak_to_peak"] = by_dof(r.dof_names, *k.reduced_half_peak_to_peak);
+          j["reduced_max_relative_difference"] = k.reduced_max_relative_difference;
+        }
+        checks.push_back(j);
+      }
+      json t = json::object();
+      for (const auto& [k, v] : r.timings_s) t[k] = v;
+      print_json({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+                  {"parameter", r.parameter}, {"critical_value", r.critical_value}, {"harmonics", r.harmonics},
+                  {"points", pts}, {"bifurcations", bifs}, {"checks", checks},
+                  {"max_trivial_error", r.max_trivial_error}, {"timings", t}});
+    } else {
+      std::cout << "model " << model.name() << '\n' << r.report();
+    }
+    if (!r.ok()) std::cerr << "whirl branch: " << r.message << '\n';
+    return exit_code(r.status);
+  });
+}
+
 }  // namespace
 
 void register_nonlinear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
   add_simulate(app, commands);
   add_limit_cycle(app, commands);
   add_study(app, commands);
+  add_branch(app, commands);
 }
 
 }  // namespace whirl::cli

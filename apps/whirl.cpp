@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   std::vector<std::pair<CLI::App*, Runner>> commands;
   register_linear_commands(app, commands);
   register_nonlinear_commands(app, commands);
+  register_report_command(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -105,7 +105,10 @@ struct ContinuationOptions {
   bool compare_reduced = true;  ///< at the check points, also run the paper's reduced chain
 
   // ---- core (continue_branch) ----
-  int harmonics = 7;      ///< H of the full-system harmonic balance
+  /// H of the full-system harmonic balance. 15 by default: on the bundled brake the
+  /// period-doubling points move by 1 % / 3 % from H = 7 to H = 21 but by < 0.1 %
+  /// from H = 15 to H = 21 (the cycle is strongly non-linear above 1.1 mu0).
+  int harmonics = 15;
   int time_samples = 0;   ///< AFT samples N (0: default_time_samples(H))
   double initial_step = 0.02;  ///< first arclength step (weighted norm, see the file comment)
   double min_step = 1e-5;      ///< below this the continuation gives up (status Diverged)
@@ -127,7 +130,7 @@ struct ContinuationOptions {
   bool locate_bifurcations = true;  ///< refine every detected bifurcation by bisection
   /// Bisection stops when the bracket in p is below bifurcation_tolerance * |p|
   /// (for a fold: when the tangent's p-component is below it, p being stationary there).
-  double bifurcation_tolerance = 1e-5;
+  double bifurcation_tolerance = 1e-4;
   int max_bisections = 40;  ///< per bifurcation
   /// Check points of continue_branch(), absolute parameter values (continue_limit_cycle
   /// fills them from check_factors).

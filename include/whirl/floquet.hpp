@@ -34,8 +34,9 @@ namespace whirl {
 struct FloquetOptions {
   /// Monodromy: relative tolerance of the adaptive integration of the variational
   /// system (ARKODE, Verner 6(5)), in the internally scaled coordinates (see
-  /// floquet_multipliers()). 1e-10 gives the trivial multiplier to ~1e-8.
-  double rtol = 1e-10;
+  /// floquet_multipliers()). 1e-9 gives the trivial multiplier of an exact cycle
+  /// to ~1e-8; on the brake's HB cycles the HB truncation dominates long before.
+  double rtol = 1e-9;
   /// Monodromy: absolute tolerance in the scaled coordinates (where the orbit's
   /// oscillation and the columns of Phi are O(1)).
   double atol = 1e-12;

@@ -208,7 +208,9 @@ struct HarmonicBalanceOptions {
   /// (default_time_samples(H), at least 64). Otherwise >= 2H + 1; for a polynomial
   /// f of degree d, N >= (d+1)H + 1 is alias-free (minimum_time_samples).
   int time_samples = 0;
-  /// Coordinate whose first-harmonic sine coefficient b_1 is fixed to zero.
+  /// Coordinate whose first-harmonic sine coefficient b_1 is fixed to zero (method.md
+  /// pitfall 2). It must oscillate at the fundamental on the cycle, else the Newton
+  /// matrix is singular (status Singular); < dimension() (checked by the solver).
   Eigen::Index phase_coordinate = 0;
   /// Converged when delta1 = ||R_hb|| (eq. 66) <= residual_tolerance * ||D(w) V||
   /// (relative to the size of the derivative term, so state units do not matter) ...
@@ -252,7 +254,8 @@ struct HarmonicBalanceIteration {
   double step_norm = 0.0;        ///< delta2 = ||Delta V|| of the step taken (eq. 66)
   double omega_rad_s = 0.0;      ///< w after the step
   double amplitude = 0.0;        ///< oscillation amplitude after the step
-  double step_fraction = 1.0;    ///< fraction of the Newton step taken (limit x backtracking)
+  double step_fraction = 1.0;    ///< fraction of the Newton step taken (limit x backtracking);
+                                 ///< negative if no trial decreased the merit and the shortest was taken
   double rcond = 0.0;            ///< reciprocal condition estimate of the Newton matrix
 };
 

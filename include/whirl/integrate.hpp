@@ -39,7 +39,11 @@ enum class IntegrationMethod {
 [[nodiscard]] IntegrationMethod parse_integration_method(std::string_view name);
 
 /// The explicit Butcher table used by IntegrationMethod::Adaptive (ARKODE names
-/// stages_embedding_order).
+/// stages_embedding_order). Verner and Fehlberg are passed to ARKODE with one
+/// appended first-same-as-last stage: SUNDIALS <= 6.6.2 wrongly treats tables with
+/// c_s = 1 as FSAL (llnl/sundials #311), which drops Verner 8(5)6 to order ~3.
+/// Samples between steps come from the quintic Hermite interpolant through the
+/// last three accepted states and derivatives (one extra f evaluation per step).
 enum class AdaptiveTable {
   Verner65,         ///< ARKODE_VERNER_8_5_6: order 6, embedded 5, 8 stages (default)
   DormandPrince54,  ///< ARKODE_DORMAND_PRINCE_7_4_5: order 5, embedded 4, 7 stages (FSAL)

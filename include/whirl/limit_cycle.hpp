@@ -121,6 +121,7 @@ struct LimitCycleResult {
   Eigen::MatrixXd harmonic_amplitudes; ///< DOFs x (H + 1): |a_0 - x0|, sqrt(a_k^2 + b_k^2)
   Eigen::VectorXd times_s;             ///< one period, output_samples points
   Eigen::MatrixXd displacements;       ///< output_samples x DOFs: x(t) (absolute, SI)
+  Eigen::MatrixXd velocities;          ///< output_samples x DOFs: x'(t) (SI per second)
   std::optional<LyapunovCoefficient> lyapunov;  ///< from the centre manifold at p0
   std::string criticality;             ///< "supercritical" / "subcritical" / "" (unknown)
   Eigen::MatrixXd reduced_coefficients;  ///< reduced chain: 2 x (2H+1) Fourier coefficients of (Re vc1, Im vc1)

@@ -559,7 +559,8 @@ def simulate(model, mu, t_end=14.0, rtol=1e-8, atol=1e-12, perturbation=1e-6,
     j = IDX["phis"]
     change = abs(hp[j] - hp1[j]) / max(hp[j], 1e-300)
     change2 = abs(hp1[j] - hp2[j]) / max(hp1[j], 1e-300)
-    settled = bool(change < settle_tol and hp[j] > 10 * perturbation)
+    # a decaying response changes by |sigma| * 20 T per window, so it fails this test
+    settled = bool(change < settle_tol and hp[j] > 1e-12)
     tw, Yw = windows[0]
     # first envelope time after which the phis amplitude stays within 1 % of its final value
     settle_time = None

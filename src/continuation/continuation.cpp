@@ -115,13 +115,19 @@ Eigen::MatrixXd resize_harmonics(const Eigen::MatrixXd& c, int H) {
 /// an exactly zero imaginary part; the margin covers balancing round-off).
 bool is_real(std::complex<double> m) { return std::abs(m.imag()) <= 1e-9 * std::max(1.0, std::abs(m)); }
 
-/// What the multipliers of one point say about PD and NS.
+/// What the multipliers of one point say about PD and NS: the counts that
+/// detect a crossing, and continuous test functions that change sign exactly at
+/// it and vary linearly across it (for the regula falsi):
+///   g_pd = (-1)^(#real mu < -1) * min_k |mu_k + 1|   (mu_k non-trivial; a real
+///          multiplier through -1 flips the sign, a complex pair meeting the real
+///          axis keeps it and keeps g continuous),
+///   g_ns = (-1)^(#complex pairs outside) * min_complex ||mu| - 1|.
 struct MultiplierSignature {
   int real_below_minus_one = 0;   ///< non-trivial real multipliers < -1
   int complex_outside = 0;        ///< non-trivial complex multipliers with modulus > 1 (both of a pair)
-  double g_pd = std::numeric_limits<double>::quiet_NaN();  ///< mu + 1 of the real negative multiplier closest to -1
-  double g_ns = std::numeric_limits<double>::quiet_NaN();  ///< |mu| - 1 of the complex multiplier closest to the circle
-  std::complex<double> pd_multiplier, ns_multiplier;
+  double g_pd = std::numeric_limits<double>::quiet_NaN();
+  double g_ns = std::numeric_limits<double>::quiet_NaN();  ///< NaN without complex multipliers
+  std::complex<double> pd_multiplier, ns_multiplier;  ///< the multipliers that set |g|
 };
 
 MultiplierSignature signature(const Eigen::VectorXcd& mult, Eigen::Index trivial) {
@@ -130,22 +136,22 @@ MultiplierSignature signature(const Eigen::VectorXcd& mult, Eigen::Index trivial
   for (Eigen::Index k = 0; k < mult.size(); ++k) {
     if (k == trivial) continue;
     const std::complex<double> m = mult[k];
+    if (std::abs(m + 1.0) < best_pd) {
+      best_pd = std::abs(m + 1.0);
+      s.pd_multiplier = m;
+    }
     if (is_real(m)) {
       if (m.real() < -1.0) ++s.real_below_minus_one;
-      if (m.real() < 0.0 && std::abs(m.real() + 1.0) < best_pd) {
-        best_pd = std::abs(m.real() + 1.0);
-        s.g_pd = m.real() + 1.0;
-        s.pd_multiplier = m;
-      }
     } else {
       if (std::abs(m) > 1.0) ++s.complex_outside;
       if (std::abs(std::abs(m) - 1.0) < best_ns) {
         best_ns = std::abs(std::abs(m) - 1.0);
-        s.g_ns = std::abs(m) - 1.0;
         s.ns_multiplier = m;
       }
     }
   }
+  if (std::isfinite(best_pd)) s.g_pd = (s.real_below_minus_one % 2 ? -1.0 : 1.0) * best_pd;
+  if (std::isfinite(best_ns)) s.g_ns = ((s.complex_outside / 2) % 2 ? -1.0 : 1.0) * best_ns;
   return s;
 }
 
@@ -184,6 +190,7 @@ class Continuer {
   int floquet_evaluations = 0;
   double floquet_s = 0.0;
   double parameter_scale = 1.0;
+  bool damped = false;  ///< limit Newton steps to 0.3 in the weighted norm instead of failing
 
   /// W from the amplitudes of x (see the file comment of continuation.hpp).
   Eigen::VectorXd weights(const Eigen::VectorXd& x) const {
@@ -213,6 +220,7 @@ class Continuer {
     const double p = x[nx_ - 1];
     const Eigen::VectorXd z = x.head(nz_);
     fam_.set_parameter(p);
+    r.resize(nz_);
     hb_.residual_and_jacobian(z, r, jz_);
     j.resize(nz_, nx_);
     j.leftCols(nz_) = jz_;
@@ -272,16 +280,23 @@ class Continuer {
       a.topRows(nz_) = j;
       a.row(nz_) = b.transpose();
       a = a * w.cwiseInverse().asDiagonal();
-      const Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
-      const Eigen::VectorXd ds = -lu.solve(f);
+      lu_.compute(a);
+      lu_weights_ = w;
+      const Eigen::VectorXd ds = -lu_.solve(f);
       if (!ds.allFinite()) return std::nullopt;
       const double step = ds.norm();
-      if (step > 0.5) return std::nullopt;  // a 50 % change of the cycle in one Newton step: not converging
-      x += ds.cwiseQuotient(w);
+      double fraction = 1.0;
+      if (step > 0.5) {
+        // A 50 % change of the cycle in one Newton step: the corrector is not
+        // converging (halve ds), unless damped (the start from a rough guess).
+        if (!damped) return std::nullopt;
+        fraction = 0.3 / step;
+      }
+      x += fraction * ds.cwiseQuotient(w);
       if (!(x[nz_ - 1] > 0.0)) return std::nullopt;
       if (hb_.oscillation_amplitude(x.head(nz_)) < 1e-6 * amp0) return std::nullopt;  // fell onto the equilibrium
-      if (step <= o_.newton_tolerance) {
-        evaluate(x, r, j);
+      if (fraction == 1.0 && step <= o_.newton_tolerance) {
+        // The residual before this (tiny) step bounds the one after it.
         const double rel = relative_residual(x, r);
         if (rel > 1e3 * o_.newton_tolerance && it < o_.max_newton_iterations) continue;
         if (reference && (x - *reference).cwiseProduct(w).norm() > max_distance) return std::nullopt;
@@ -289,6 +304,19 @@ class Continuer {
       }
     }
     return std::nullopt;
+  }
+
+  /// The unit tangent (normalised in w_new) from the factorisation of the last
+  /// corrector iteration: [J; b^T] t = [0; 1] with that iteration's border row b.
+  /// The Jacobian is taken one step of norm <= newton_tolerance before the
+  /// converged point, which changes the tangent by O(newton_tolerance).
+  std::optional<Eigen::VectorXd> last_tangent(const Eigen::VectorXd& w_new) const {
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nx_);
+    rhs[nz_] = 1.0;
+    const Eigen::VectorXd t = lu_.solve(rhs).cwiseQuotient(lu_weights_);
+    const double norm = t.cwiseProduct(w_new).norm();
+    if (!t.allFinite() || !(norm > 0.0)) return std::nullopt;
+    return Eigen::VectorXd(t / norm);
   }
 
   Eigen::MatrixXd coefficients(const Eigen::VectorXd& x) const { return hb_.unpack_coefficients(x.head(nz_)); }
@@ -337,6 +365,8 @@ class Continuer {
   std::vector<int> groups_;
   Eigen::VectorXd r_, rp_, rm_;
   Eigen::MatrixXd jz_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;  ///< of the last corrector iteration
+  Eigen::VectorXd lu_weights_;
 };
 
 /// Locate the bifurcation of `type` between nodes a and b (regula falsi with the
@@ -473,6 +503,7 @@ BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& star
   if (start.phase_coordinate >= n) throw std::invalid_argument("whirl::continue_branch: start.phase_coordinate out of range");
 
   BranchResult out;
+  out.parameter = "p";
   out.harmonics = o.harmonics;
   const Eigen::MatrixXd c0 = resize_harmonics(start.coefficients, o.harmonics);
   Eigen::Index phase = start.phase_coordinate;
@@ -481,25 +512,54 @@ BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& star
   }
   for (Eigen::Index i = 0; i < family.reported_states(); ++i) out.dof_names.push_back("y" + std::to_string(i));
 
-  // 1. Converge the start at fixed p.
+  // 1. Converge the start at fixed p: the same W-scaled Newton as the corrector
+  // (column scaling by the weights makes it insensitive to the units of the state,
+  // which the brake mixes over ten decades), with the arclength row replaced by p = p_start.
   family.set_parameter(start.value);
-  HarmonicBalanceOptions ho;
-  ho.harmonics = o.harmonics;
-  ho.time_samples = o.time_samples;
-  ho.phase_coordinate = phase;
-  ho.check_aliasing = false;
-  const HarmonicBalanceResult first = solve_harmonic_balance(family, c0, start.omega_rad_s, ho);
-  if (first.status != Status::Converged) {
-    out.status = first.status;
-    out.message = "the starting cycle did not converge at p = " + std::to_string(start.value) + ": " + first.message;
-    return out;
-  }
   Continuer cont(family, o, phase);
   cont.parameter_scale = o.parameter_scale > 0.0 ? o.parameter_scale : (start.value != 0.0 ? std::abs(start.value) : 1.0);
   const Eigen::Index nx = cont.nx(), nz = cont.nz();
   Eigen::VectorXd x(nx);
-  x.head(nz) = cont.hb().pack(first.coefficients, first.omega_rad_s);
+  x.head(nz) = cont.hb().pack(c0, start.omega_rad_s);
   x[nx - 1] = start.value;
+  if (!(cont.hb().oscillation_amplitude(x.head(nz)) > 0.0)) {
+    out.status = Status::NotFound;
+    out.message = "the starting coefficients have no oscillating part";
+    return out;
+  }
+  // Time shift so that the phase condition b_1[phase] = 0 holds for the guess.
+  {
+    const double a1 = c0(phase, 1), b1 = c0(phase, 2);
+    const double shift = std::atan2(b1, a1);  // rotate harmonic k by k * shift
+    Eigen::MatrixXd rot = c0;
+    for (int k = 1; k <= o.harmonics; ++k) {
+      const double ck = std::cos(k * shift), sk = std::sin(k * shift);
+      rot.col(cosine_column(k)) = ck * c0.col(cosine_column(k)) + sk * c0.col(sine_column(k));
+      rot.col(sine_column(k)) = -sk * c0.col(cosine_column(k)) + ck * c0.col(sine_column(k));
+    }
+    x.head(nz) = cont.hb().pack(rot, start.omega_rad_s);
+  }
+  int start_iterations = 0;
+  double start_residual = 0.0;
+  {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(nx);
+    e[nx - 1] = 1.0;
+    ContinuationOptions relaxed = o;
+    relaxed.max_newton_iterations = std::max(o.max_newton_iterations, 40);
+    Continuer starter(family, relaxed, phase);
+    starter.parameter_scale = cont.parameter_scale;
+    starter.damped = true;
+    const auto c = starter.correct(x, e, start.value, starter.weights(x));
+    if (!c) {
+      out.status = Status::NotFound;
+      out.message = "the starting cycle did not converge at p = " + std::to_string(start.value);
+      return out;
+    }
+    x = c->x;
+    start_iterations = c->iterations;
+    start_residual = c->relative_residual;
+    cont.newton_iterations += starter.newton_iterations;
+  }
   const double amp_start = cont.hb().oscillation_amplitude(x.head(nz));
 
   std::vector<Node> nodes;
@@ -518,8 +578,8 @@ BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& star
     nd.t = *t;
     nodes.push_back(nd);
     BranchPoint bp = cont.point(x, nd.t);
-    bp.newton_iterations = first.iterations;
-    bp.relative_residual = first.relative_residual;
+    bp.newton_iterations = start_iterations;
+    bp.relative_residual = start_residual;
     if (o.floquet) cont.floquet(bp, x);
     out.points.push_back(bp);
     if (o.progress) o.progress(out.points.back());
@@ -572,7 +632,8 @@ BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& star
                     std::to_string(nd.x[nx - 1]);
     }
     nd.w = cont.weights(nd.x);
-    const auto t = cont.tangent(nd.x, b, nd.w);
+    auto t = done ? cont.tangent(nd.x, b, nd.w) : cont.last_tangent(nd.w);
+    if (t && b.dot(*t) < 0.0) *t = -*t;  // keep the sense of the branch
     if (!t) {
       out.status = Status::Singular;
       out.message = "singular extended Jacobian at p = " + std::to_string(nd.x[nx - 1]);
@@ -710,7 +771,20 @@ BranchResult continue_limit_cycle(const Model& model, const ContinuationOptions&
   lco.time_samples = options.time_samples;
   lco.convergence_check = false;
   lco.output_samples = std::max(256, 8 * options.harmonics);
-  const LimitCycleResult lc = compute_limit_cycle(model, lco);
+  LimitCycleResult lc = compute_limit_cycle(model, lco);
+  std::string start_note;
+  if (!lc.ok() && lc.critical_value != 0.0) {
+    // The full HB from the normal form failed: start instead from the paper's
+    // reduced chain at the same p (accurate this close to the Hopf point), which
+    // the continuation's own scaled Newton then converges on the full system.
+    start_note = " (start from the reduced chain: the full-HB start failed: " + lc.message + ")";
+    LimitCycleOptions ro;
+    ro.method = LimitCycleMethod::Reduced;
+    ro.parameter = options.parameter;
+    ro.factor = options.start_factor;
+    ro.output_samples = lco.output_samples;
+    lc = compute_limit_cycle(model, ro);
+  }
   if (!lc.ok()) {
     out.status = lc.status;
     out.message = "starting cycle at " + std::to_string(options.start_factor) + " x p0: " + lc.message;
@@ -749,6 +823,7 @@ BranchResult continue_limit_cycle(const Model& model, const ContinuationOptions&
   out.parameter = options.parameter;
   out.critical_value = p0;
   out.dof_names = lc.dof_names;
+  out.message += start_note;
   out.timings_s["start_s"] += start_s;
   if (options.compare_reduced) {
     const auto t_red = Clock::now();

@@ -41,12 +41,12 @@ namespace {
 class VariationalSystem final : public FirstOrderSystem {
  public:
   VariationalSystem(const FirstOrderSystem& f, Eigen::VectorXd centre, Eigen::VectorXd scale)
-      : f_(f), n_(f.dimension()), c_(std::move(centre)), s_(std::move(scale)), y_(n_), fy_(n_), jac_(n_, n_) {}
+      : f_(f), n_(f.dimension()), c_(std::move(centre)), s_(std::move(scale)), inv_s_(s_.cwiseInverse()), y_(n_), fy_(n_), jac_(n_, n_) {}
   [[nodiscard]] Eigen::Index dimension() const override { return n_ + n_ * n_; }
   void rhs(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> dx) const override {
     scaled_jacobian(x.head(n_));
     f_.rhs(y_, fy_);
-    dx.head(n_) = fy_.cwiseQuotient(s_);
+    dx.head(n_) = fy_.cwiseProduct(inv_s_);
     const Eigen::Map<const Eigen::MatrixXd> phi(x.data() + n_, n_, n_);
     Eigen::Map<Eigen::MatrixXd> dphi(dx.data() + n_, n_, n_);
     dphi.noalias() = jac_ * phi;
@@ -76,13 +76,14 @@ class VariationalSystem final : public FirstOrderSystem {
   void scaled_jacobian(const Eigen::Ref<const Eigen::VectorXd>& u) const {
     y_ = c_ + s_.cwiseProduct(u);
     f_.jacobian(y_, jac_);
-    jac_ = s_.cwiseInverse().asDiagonal() * jac_ * s_.asDiagonal();
+    jac_.array().colwise() *= inv_s_.array();          // rows by 1 / s (no temporary)
+    jac_.array().rowwise() *= s_.transpose().array();  // columns by s
   }
 
  private:
   const FirstOrderSystem& f_;
   Eigen::Index n_;
-  Eigen::VectorXd c_, s_;
+  Eigen::VectorXd c_, s_, inv_s_;
   mutable Eigen::VectorXd y_, fy_;
   mutable Eigen::MatrixXd jac_;
 };
@@ -169,7 +170,9 @@ FloquetResult floquet_multipliers(const FirstOrderSystem& system, const Eigen::V
   io.t_end_s = period_s;
   io.sample_dt_s = period_s / 64.0;
   io.rtol = options.rtol;
-  io.atol = 0.0;
+  // Pass 1 only sets the scales (and the closure check): an absolute floor
+  // relative to the state's size (ARKODE needs atol > 0 where y vanishes).
+  io.atol = std::max(options.rtol * 1e-3 * y0_on_cycle.cwiseAbs().maxCoeff(), 1e-300);
   io.stop_when_settled = false;
   io.max_steps = options.max_steps;
   io.monitor = {0};

@@ -56,7 +56,9 @@ Eigen::VectorXcd normalise_eigenvector(const Eigen::VectorXcd& v) {
   Eigen::Index k = 0;
   v.cwiseAbs().maxCoeff(&k);
   const std::complex<double> phase = std::abs(v[k]) > 0 ? std::conj(v[k]) / std::abs(v[k]) : 1.0;
-  return (v * phase) / v.norm();
+  Eigen::VectorXcd out = (v * phase) / v.norm();
+  out[k] = std::abs(out[k]);  // exactly real and positive, not up to round-off
+  return out;
 }
 
 namespace {

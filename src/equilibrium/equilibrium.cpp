@@ -108,6 +108,9 @@ EquilibriumResult solve_equilibrium(const MechanicalSystem& system, const Equili
   if (ok && q.allFinite()) {
     out.status = Status::Converged;
     out.message = "converged";
+    if (system.has_contact() && system.min_contact_stress(q) < 0.0)
+      out.message += " (warning: part of the contact annulus is open at this equilibrium, min stress " +
+                     std::to_string(system.min_contact_stress(q)) + " Pa; the model assumes permanent contact)";
   } else {
     out.status = q.allFinite() ? Status::MaxIterations : Status::Diverged;
     std::ostringstream os;

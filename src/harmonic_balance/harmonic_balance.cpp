@@ -104,7 +104,9 @@ struct HarmonicBalanceWorkspace {
   std::vector<Eigen::MatrixXd> cos_coeff;  // C_q = (1/N) sum_j J_j cos(q theta_j), q = 0..2H
   std::vector<Eigen::MatrixXd> sin_coeff;  // S_q = (1/N) sum_j J_j sin(q theta_j)
 
-  HarmonicBalanceWorkspace(Eigen::Index n_, int h_, int samples_) : n(n_), harmonics(h_), samples(samples_) {
+  /// with_jacobian = false skips the (n n) x N buffers and plan (the free Fourier helpers).
+  HarmonicBalanceWorkspace(Eigen::Index n_, int h_, int samples_, bool with_jacobian)
+      : n(n_), harmonics(h_), samples(samples_) {
     complex_len = samples / 2 + 1;
     const auto nn = static_cast<std::size_t>(n);
     const auto ns = static_cast<std::size_t>(samples);
@@ -113,17 +115,21 @@ struct HarmonicBalanceWorkspace {
       y_time = fftw_array<double>(nn * ns);
       f_time = fftw_array<double>(nn * ns);
       y_freq = fftw_array<fftw_complex>(nn * nc);
-      j_time = fftw_array<double>(nn * nn * ns);
-      j_freq = fftw_array<fftw_complex>(nn * nn * nc);
       c2r_state = cached_plan(PlanKind::c2r, static_cast<int>(n), samples);
       r2c_state = cached_plan(PlanKind::r2c, static_cast<int>(n), samples);
-      r2c_jacobian = cached_plan(PlanKind::r2c, static_cast<int>(n * n), samples);
+      if (with_jacobian) {
+        j_time = fftw_array<double>(nn * nn * ns);
+        j_freq = fftw_array<fftw_complex>(nn * nn * nc);
+        r2c_jacobian = cached_plan(PlanKind::r2c, static_cast<int>(n * n), samples);
+      }
     } catch (...) {
       release();
       throw;
     }
-    cos_coeff.assign(static_cast<std::size_t>(2 * harmonics + 1), Eigen::MatrixXd::Zero(n, n));
-    sin_coeff.assign(static_cast<std::size_t>(2 * harmonics + 1), Eigen::MatrixXd::Zero(n, n));
+    if (with_jacobian) {
+      cos_coeff.assign(static_cast<std::size_t>(2 * harmonics + 1), Eigen::MatrixXd::Zero(n, n));
+      sin_coeff.assign(static_cast<std::size_t>(2 * harmonics + 1), Eigen::MatrixXd::Zero(n, n));
+    }
   }
   ~HarmonicBalanceWorkspace() { release(); }
   HarmonicBalanceWorkspace(const HarmonicBalanceWorkspace&) = delete;
@@ -285,7 +291,7 @@ Eigen::MatrixXd fourier_to_samples(const Eigen::MatrixXd& coefficients, int samp
                                 ", expected >= 2H+1 = " + std::to_string(2 * h + 1));
   const Eigen::Index n = coefficients.rows();
   if (n == 0) return Eigen::MatrixXd(0, samples);
-  detail::HarmonicBalanceWorkspace w(n, std::max(h, 1), samples);
+  detail::HarmonicBalanceWorkspace w(n, std::max(h, 1), samples, false);
   Eigen::MatrixXd padded = Eigen::MatrixXd::Zero(n, 2 * std::max(h, 1) + 1);
   padded.leftCols(cols) = coefficients;
   w.synthesise(padded.data());
@@ -308,7 +314,7 @@ Eigen::MatrixXd samples_to_fourier(const Eigen::MatrixXd& samples, int harmonics
     out.col(0) = samples.rowwise().mean();
     return out;
   }
-  detail::HarmonicBalanceWorkspace w(n, h, count);
+  detail::HarmonicBalanceWorkspace w(n, h, count, false);
   std::copy(samples.data(), samples.data() + samples.size(), w.f_time);
   Eigen::MatrixXd out(n, 2 * h + 1);
   w.analyse(w.f_time, out.data());
@@ -365,7 +371,7 @@ HarmonicBalanceProblem::HarmonicBalanceProblem(const FirstOrderSystem& system, i
   if (phase_coordinate < 0 || phase_coordinate >= n_)
     throw std::invalid_argument("whirl::HarmonicBalanceProblem: phase_coordinate = " +
                                 std::to_string(phase_coordinate) + ", expected in [0, " + std::to_string(n_) + ")");
-  work_ = std::make_unique<detail::HarmonicBalanceWorkspace>(n_, harmonics_, samples_);
+  work_ = std::make_unique<detail::HarmonicBalanceWorkspace>(n_, harmonics_, samples_, true);
 }
 
 HarmonicBalanceProblem::~HarmonicBalanceProblem() = default;
@@ -684,6 +690,7 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
   Eigen::VectorXd r(size), r_trial(size), dz(size), z_trial(size), grad(size);
   Eigen::MatrixXd jac(size, size);
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(size);
+  Eigen::VectorXd row_scale(size), col_scale(size);
 
   // Merit: ||R_hb|| / amplitude (scaled) or ||R_hb||, plus the phase row.
   auto merit = [&](const Eigen::VectorXd& zz, const Eigen::VectorXd& rr) {
@@ -717,12 +724,23 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
       grad.segment(n, m - n) = z.segment(n, m - n) / amplitude;
       jac.topRows(m).noalias() -= (r.head(m) / amplitude) * grad.transpose();
     }
+    // Equilibrate rows and columns before factorising: a mechanical state mixes
+    // displacements (~1e-4 m), velocities and stiffness/inertia ratios (~1e9), and
+    // the raw matrix looks singular (rcond ~1e-15) while the scaled one is benign.
+    // The Newton step is the same in exact arithmetic.
+    col_scale = jac.cwiseAbs().colwise().maxCoeff().transpose();
+    for (Eigen::Index k = 0; k < size; ++k) col_scale[k] = col_scale[k] > 0.0 ? 1.0 / col_scale[k] : 1.0;
+    jac = jac * col_scale.asDiagonal();
+    row_scale = jac.cwiseAbs().rowwise().maxCoeff();
+    for (Eigen::Index k = 0; k < size; ++k) row_scale[k] = row_scale[k] > 0.0 ? 1.0 / row_scale[k] : 1.0;
+    jac = row_scale.asDiagonal() * jac;
     lu.compute(jac);
     const double rcond = lu.rcond();
     if (!(rcond >= options.singular_rcond) || !std::isfinite(rcond))
       return finish(Status::Singular, "the Newton matrix is singular (rcond " + sci(rcond) + ") at iteration " +
                                           std::to_string(it));
-    dz.noalias() = lu.solve(-r);
+    dz.noalias() = lu.solve(-(row_scale.asDiagonal() * r));
+    dz.array() *= col_scale.array();
     if (!dz.allFinite())
       return finish(Status::Singular, "the Newton step is not finite at iteration " + std::to_string(it));
 

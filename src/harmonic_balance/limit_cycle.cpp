@@ -246,7 +246,7 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
   const Eigen::Index n = op_p.system.size();
   const Eigen::VectorXd& reference = o.unfold ? op_p.equilibrium.q : hopf.equilibrium;
   const double lift_p_hat = o.unfold ? p_hat : 0.0;
-  Eigen::MatrixXd x(n, N);
+  Eigen::MatrixXd x(n, N), xd(n, N);
   std::vector<std::complex<double>> vc(static_cast<std::size_t>(N));
   std::vector<std::array<std::complex<double>, 2>> points(static_cast<std::size_t>(N));
   for (int k = 0; k < N; ++k) {
@@ -256,6 +256,7 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
     const LiftedState ls = cm.lift(z, std::conj(z), lift_p_hat);
     out.diagnostics.lift_imaginary = std::max(out.diagnostics.lift_imaginary, ls.imaginary_norm);
     x.col(k) = reference + ls.state.head(n);
+    xd.col(k) = ls.state.tail(n);
   }
   out.diagnostics.invariance_residual = cm.max_invariance_residual(points, lift_p_hat).max_relative;
   out.diagnostics.out_of_depth = out.diagnostics.invariance_residual > o.invariance_warning;
@@ -271,6 +272,7 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
   physical_measures(x, op_p.equilibrium.q, std::max(3, 2 * H), out);
   out.times_s = Eigen::VectorXd::LinSpaced(N, 0.0, (N - 1) * (2 * std::numbers::pi / out.omega_rad_s) / N);
   out.displacements = x.transpose();
+  out.velocities = xd.transpose();
   contact_measures(op_p.system, op_p.equilibrium.q, x, out.diagnostics);
   std::ostringstream v;
   v << "reduced m=" << o.order << (o.unfold ? " unfolded" : " simplified") << " "
@@ -361,7 +363,8 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
   out.omega_rad_s = hb.omega_rad_s;
   out.frequency_hz = hb.frequency_hz();
   const int N = o.output_samples;
-  const Eigen::MatrixXd x = hb.sample(N).topRows(n);
+  const Eigen::MatrixXd samples = hb.sample(N);
+  const Eigen::MatrixXd x = samples.topRows(n);
   physical_measures(x, op_p.equilibrium.q, H, out);
   if (o.convergence_check) {
     HarmonicBalanceOptions h2 = ho;
@@ -383,6 +386,7 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
   }
   out.times_s = Eigen::VectorXd::LinSpaced(N, 0.0, (N - 1) * (2 * std::numbers::pi / out.omega_rad_s) / N);
   out.displacements = x.transpose();
+  out.velocities = samples.bottomRows(n).transpose();
   contact_measures(op_p.system, op_p.equilibrium.q, x, out.diagnostics);
   out.variant = "full HB H=" + std::to_string(H) + " (" + std::to_string(solves) + " continuation solves)";
   out.status = Status::Converged;

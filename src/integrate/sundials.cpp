@@ -111,6 +111,10 @@ ContextPtr make_context() {
 VectorPtr make_vector(const Eigen::VectorXd& values, SUNContext ctx) {
   N_Vector v = N_VNew_Serial(static_cast<sunindextype>(values.size()), ctx);
   if (v == nullptr) throw std::runtime_error("whirl::integrate: N_VNew_Serial failed");
+  // Fused kernels (one loop for a linear combination of the stage vectors instead of
+  // one call per vector): the vector operations, not the right-hand side, dominate
+  // the cost of a step on models of a few tens of states.
+  N_VEnableFusedOps_Serial(v, SUNTRUE);
   Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(v), values.size()) = values;
   return VectorPtr(v);
 }

@@ -493,7 +493,7 @@ MechanicalSystem Model::assemble() const {
   for (const auto& rod : d.rods) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
     for (const auto& [k, e] : rod.elongation) g[k] += e.evaluate(values_);
-    s.stiffness += rod.stiffness.evaluate(values_) * g * g.transpose();
+    s.stiffness += rod.stiffness.evaluate(values_) * (g * g.transpose()).eval();  // exactly symmetric
   }
   for (const auto& l : d.loads) s.load[l.dof] += l.value.evaluate(values_);
 

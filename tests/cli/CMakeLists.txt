@@ -1,1 +1,10 @@
-# Tests of this stage.
+# The command line end to end, and the accuracy of its answers against the
+# independent numpy/scipy transcription of model.md (scripts/reference/). Python
+# is Debian's /usr/bin/python3 (numpy, scipy), as everywhere in whirl.
+set(WHIRL_PYTHON /usr/bin/python3)
+foreach(check errors hopf_reference simulate_vs_hb)
+  add_test(NAME cli_${check}
+           COMMAND ${WHIRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py ${check} $<TARGET_FILE:whirl_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_${check} PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,1 +1,3 @@
 # Tests of this stage.
+whirl_add_test(test_floquet test_floquet.cpp)
+whirl_add_test(test_continuation test_continuation.cpp)

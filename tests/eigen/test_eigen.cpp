@@ -137,7 +137,7 @@ TEST(Eigen, TwoDofEigenvaluesEqualTheCharacteristicEquation) {
   model.set("c", 0.1);
   model.set("kc", 0.5);
   model.set("k2", 2.0);
-  for (double mu : {0.1, 0.5, 1.0}) {
+  for (double mu : {0.1, 0.5, 1.3}) {  // (mu = 1 would be the defective coalescence s1 = s2)
     model.set("mu", mu);
     const whirl::EigenDecomposition es = whirl::eigen_decompose(whirl::linearise(model).state_matrix, false);
     EXPECT_LE(set_distance(as_vector(es.values), two_dof_closed_form(mu, 1.0, 2.0, 0.5, 0.1)), kEigenTolerance);
@@ -213,7 +213,7 @@ TEST(Eigen, BrakeModesSatisfyTheEigenEquation) {
     EXPECT_NEAR(phi.norm(), 1.0, 1e-14);
     Eigen::Index big = 0;
     phi.cwiseAbs().maxCoeff(&big);
-    EXPECT_EQ(phi[big].imag(), 0.0);
+    EXPECT_LE(std::abs(phi[big].imag()), 1e-15 * phi[big].real());  // real up to the rounding of v conj(v) / |v|
     EXPECT_GT(phi[big].real(), 0.0);
     double share = 0.0;
     for (std::size_t i = 0; i + 1 < m.dominant_dofs.size(); ++i) {
@@ -254,7 +254,7 @@ TEST(Eigen, NormaliseEigenvectorFixesNormAndPhase) {
   v << cd(1.0, 2.0), cd(-3.0, 0.5), cd(0.1, -0.2);
   const Eigen::VectorXcd a = whirl::normalise_eigenvector(v);
   EXPECT_NEAR(a.norm(), 1.0, 1e-15);
-  EXPECT_EQ(a[1].imag(), 0.0);
+  EXPECT_LE(std::abs(a[1].imag()), 1e-15);
   EXPECT_GT(a[1].real(), 0.0);
   // invariant under v -> z v for any complex z != 0
   const Eigen::VectorXcd b = whirl::normalise_eigenvector(cd(-0.3, 7.0) * v);

@@ -96,11 +96,15 @@ TEST(Equilibrium, BrakeFromABadStartReachesTheSameEquilibrium) {
 }
 
 // A single hardening spring k x + k3 x^3 = F: the root by Cardano's formula
-// (one real root since the discriminant is positive for k, k3 > 0).
+// (one real root since the discriminant is positive for k, k3 > 0), in the form
+// x = t - p / (3 t), t = cbrt(-q/2 + d), which avoids the cancellation of
+// cbrt(-q/2 + d) + cbrt(-q/2 - d) when F is large.
 double cardano(double k, double k3, double F) {
   const double p = k / k3, q = -F / k3;  // x^3 + p x + q = 0
   const double d = std::sqrt(q * q / 4.0 + p * p * p / 27.0);
-  return std::cbrt(-q / 2.0 + d) + std::cbrt(-q / 2.0 - d);
+  const double t = std::cbrt(-q / 2.0 + d);
+  const double x = t - p / (3.0 * t);
+  return x - (k * x + k3 * x * x * x - F) / (k + 3.0 * k3 * x * x);  // one Newton polish against rounding
 }
 
 whirl::Model hardening_spring() {
@@ -160,18 +164,20 @@ TEST(Equilibrium, LoadSteppingWhenTheDirectNewtonCannotConverge) {
   EXPECT_LE(brake_reference_residual(BrakeParameters{}, rb.q).norm(), kReferenceResidual * 3181.0);
 }
 
-TEST(Equilibrium, SofteningContactWhoseLoadPathFoldsFails) {
-  // A contact N = K1 x - K3 x^3 carries at most F_max = A2 (2/3) K1 sqrt(K1 / (3 K3))
-  // (~201 N for the brake's K1, K3); with the 3181 N load the branch from the unloaded
-  // state folds and no compressive equilibrium exists. The solver must say so - a status
-  // that is not Converged, a message, finite numbers - not return NaN or a fake solution.
+TEST(Equilibrium, SofteningContactWithoutEquilibriumFails) {
+  // A softening contact N = K1 x - K2s x^2 carries at most F_max = A2 K1^2 / (4 K2s) in
+  // compression (and tilts only lower F_X: the rho^2 term of eq. 9 is -(A4/4) rho^2 K2s):
+  // with K2s = 4.8e12 that is 180 N < the 3181 N load, so no equilibrium exists at all.
+  // The solver must say so - a status that is not Converged, a message, finite numbers -
+  // not NaN and not a fake solution. (A cubic N = K1 x - K3 x^3 is no such case: x^3
+  // terms always have a real root, on the far side of the fold at x < 0.)
   const std::string text = R"toml(dofs = [
   { name = "xs", inertia = 5.0 }, { name = "ths", inertia = 0.28 }, { name = "pss", inertia = 0.28 },
   { name = "xr", inertia = 5.0 }, { name = "thr", inertia = 0.35 }, { name = "psr", inertia = 0.35 },
 ]
 [parameters]
 K1 = 4.6e8
-K3 = 9.5e16
+K2s = 4.8e12
 F = 3181.0
 [[spring]]
 dofs = ["xr"]
@@ -194,40 +200,42 @@ value = "F"
 [[contact]]
 inner_radius = 0.024
 outer_radius = 0.076
-law = ["K1", 0.0, "-K3"]
+law = ["K1", "-K2s"]
 stator = { x = "xs", theta = "ths", psi = "pss" }
 rotor = { x = "xr", theta = "thr", psi = "psr" }
 )toml";
   whirl::Model model = whirl::Model::from_string(text, "softening.toml");
   const double A2 = kPi * (0.076 * 0.076 - 0.024 * 0.024);
-  const double F_max = A2 * 2.0 / 3.0 * 4.6e8 * std::sqrt(4.6e8 / (3.0 * 9.5e16));
+  const double K1 = 4.6e8, K2s = 4.8e12;
+  const double F_max = A2 * K1 * K1 / (4.0 * K2s);
   ASSERT_LT(F_max, 3181.0);
   const whirl::EquilibriumResult r = whirl::solve_equilibrium(model.assemble());
   EXPECT_NE(r.status, whirl::Status::Converged);
   EXPECT_FALSE(r.ok());
-  EXPECT_FALSE(r.message.empty());
   EXPECT_NE(r.message.find("not found"), std::string::npos) << r.message;
   EXPECT_TRUE(r.q.allFinite());
   EXPECT_TRUE(std::isfinite(r.residual_norm));
-  EXPECT_GT(r.residual_norm, 0.1 * (3181.0 - F_max));  // it did not pretend to converge
-  // Below the limit load the same model has an equilibrium: u solves A2 (K1 u - K3 u^3) = F.
+  EXPECT_GE(r.residual_norm, 0.99 * (3181.0 - F_max));  // |R_xs| >= F - F_max wherever it stopped
+  EXPECT_FALSE(r.report(model.assemble()).empty());
+  // Below the limit load the same model has an equilibrium: u solves A2 (K1 u - K2s u^2) = F
+  // on the stable branch u < K1 / (2 K2s) (the smaller root of the quadratic).
   model.set("F", 0.5 * F_max);
   const whirl::EquilibriumResult ok = whirl::solve_equilibrium(model.assemble());
   ASSERT_TRUE(ok.ok()) << ok.message;
   const double u = ok.q[0] - ok.q[3];
-  EXPECT_NEAR(A2 * (4.6e8 * u - 9.5e16 * u * u * u), 0.5 * F_max, 1e-10 * F_max);
-  EXPECT_LT(u, std::sqrt(4.6e8 / (3.0 * 9.5e16)));  // on the stable branch, before the fold
+  const double u_ref = 2.0 * (0.5 * F_max / A2) / (K1 + std::sqrt(K1 * K1 - 4.0 * K2s * 0.5 * F_max / A2));
+  EXPECT_NEAR(u, u_ref, 1e-10 * u_ref);
+  EXPECT_NEAR(ok.q[3], 0.5 * F_max / 1.2e7, 1e-10 * ok.q[3]);  // the rotor rests on its spring
 }
 
-TEST(Equilibrium, SofteningSpringFailsWithoutNaN) {
-  // x - x^3 = F has its only real root at x < -1 for F = 1; from x = 0 the load path folds
-  // at x = 1/sqrt(3), F = 0.385.
+TEST(Equilibrium, SofteningSpringWithoutRootFailsWithoutNaN) {
+  // x - x^2 = F has no real root for F > 1/4.
   const whirl::Model model = whirl::Model::from_string(R"toml(dofs = [ { name = "x", inertia = 1.0 } ]
 [parameters]
 F = 1.0
 [[polynomial_spring]]
 dofs = ["x"]
-law = [1.0, 0.0, -1.0]
+law = [1.0, -1.0]
 [[load]]
 dof = "x"
 value = "F"
@@ -235,12 +243,11 @@ value = "F"
                                                        "softening-spring.toml");
   const whirl::EquilibriumResult r = whirl::solve_equilibrium(model.assemble());
   EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.status, whirl::Status::Converged);
   EXPECT_FALSE(r.message.empty());
   EXPECT_TRUE(r.q.allFinite());
   EXPECT_TRUE(std::isfinite(r.residual_norm));
-  if (r.ok()) {
-    EXPECT_NEAR(r.q[0] - std::pow(r.q[0], 3), 1.0, 1e-9);  // if found, it must be the true root
-  }
+  EXPECT_GE(r.residual_norm, 0.75 - 1e-12);  // min over x of |x - x^2 - 1| = 3/4
 }
 
 TEST(Equilibrium, InvalidOptionsThrow) {

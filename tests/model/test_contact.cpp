@@ -385,13 +385,13 @@ TEST(Expansion, QuadraticAndCubicTensorsMatchFiniteDifferencesOfTheRhs) {
     const double size2 = fpp.norm() + fpm.norm() + fmp.norm() + fmm.norm();
     EXPECT_LE((d2 - 2.0 * p2.real()).norm(), 1e-13 * size2 + 1e-9 * d2.norm()) << "p2, sample " << sample;
     EXPECT_LE(p2.imag().norm(), 0.0);
-    EXPECT_GT(d2.norm(), 1e-6 * size2) << "the test direction must excite the quadratic term";
+    EXPECT_LT(1e-13 * size2, 1e-5 * d2.norm()) << "the round-off allowance must be small against the tensor";
     const Eigen::VectorXd f2p = f(2 * h * u), f1p = f(h * u), f1m = f(-h * u), f2m = f(-2 * h * u);
     const Eigen::VectorXd d3 = (f2p - 2.0 * f1p + 2.0 * f1m - f2m) / (2.0 * h * h * h);
     const Eigen::VectorXcd p3 = ps.multilinear(3, {uc, uc, uc});
     const double size3 = f2p.norm() + 2 * f1p.norm() + 2 * f1m.norm() + f2m.norm();
     EXPECT_LE((d3 - 6.0 * p3.real()).norm(), 1e-13 * size3 + 1e-9 * d3.norm()) << "p3, sample " << sample;
-    EXPECT_GT(d3.norm(), 1e-6 * size3) << "the test direction must excite the cubic term";
+    EXPECT_LT(1e-13 * size3, 1e-5 * d3.norm()) << "the round-off allowance must be small against the tensor";
     // p2 is symmetric in its arguments
     EXPECT_LE((ps.multilinear(2, {vc, uc}) - p2).norm(), 1e-14 * p2.norm());
   }

@@ -67,8 +67,12 @@ TEST(BrakeModel, AssembledMatricesEqualModelMdElementList) {
   expect_matrix_equal(s.stiffness, brake_stiffness(p), stiffness_size(p), "K");
   const Eigen::MatrixXd C = brake_damping(p);
   expect_matrix_equal(s.damping, C, C.cwiseAbs(), "C");
-  // the structure and the rod derive from potentials: K and C are exactly symmetric
-  EXPECT_EQ((s.stiffness - s.stiffness.transpose()).cwiseAbs().maxCoeff(), 0.0);
+  // the structure and the rod derive from potentials: K and C are symmetric (to the
+  // rounding of K_rod g_i g_j, evaluated as (K_rod g_i) g_j: one ulp of the entry)
+  const Eigen::MatrixXd size = stiffness_size(p);
+  for (Eigen::Index i = 0; i < kBrakeDofs; ++i)
+    for (Eigen::Index j = 0; j < i; ++j)
+      EXPECT_LE(std::abs(s.stiffness(i, j) - s.stiffness(j, i)), 2.3e-16 * size(i, j)) << i << ", " << j;
   EXPECT_EQ((s.damping - s.damping.transpose()).cwiseAbs().maxCoeff(), 0.0);
   // F_hyd = P n pi (R_po^2 - R_pi^2) on xs only: 3181 N at 10 bar (model.md)
   ASSERT_EQ(s.load.size(), kBrakeDofs);

@@ -1,0 +1,160 @@
+#!/usr/bin/python3
+"""End-to-end checks of the `whirl` command line.
+
+usage: test_cli.py CHECK WHIRL_BINARY SOURCE_DIR
+
+  errors          bad input gives one clear line and a distinct non-zero exit code,
+                  never a crash or a NaN; --json output has the documented keys
+  hopf_reference  `whirl hopf --json` at 10, 15, 20 bar against the independent
+                  numpy/scipy transcription of model.md (scripts/reference/), and
+                  the two-DOF model against its closed form
+  simulate_vs_hb  the settled time integration (every method) against the
+                  full-system harmonic balance: two independent routes to one cycle
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+CHECK, WHIRL, SOURCE = sys.argv[1], sys.argv[2], sys.argv[3]
+REFERENCE = os.path.join(SOURCE, "scripts", "reference", "brake_reference.py")
+failures = []
+passed = 0
+
+
+def run(*args, expect=0):
+    p = subprocess.run([WHIRL, *args], capture_output=True, text=True, timeout=600)
+    if p.returncode != expect:
+        raise AssertionError(f"whirl {' '.join(args)}: exit {p.returncode}, expected {expect}\n{p.stderr}")
+    return p
+
+
+def check(name, ok, detail=""):
+    global passed
+    if ok:
+        passed += 1
+        print(f"ok    {name}")
+    else:
+        failures.append(name)
+        print(f"FAIL  {name}: {detail}")
+
+
+def rel(a, b):
+    return abs(a - b) / max(abs(b), 1e-300)
+
+
+def errors():
+    # Each bad input: the expected exit code and a word the one-line message must contain.
+    bad_toml = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
+    bad_toml.write("dofs = [ { name = \"x\", inertia = 1.0 }\n[parameters\n")
+    bad_toml.close()
+    unknown_dof = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
+    unknown_dof.write('dofs = [ { name = "x", inertia = 1.0 } ]\n[parameters]\nk = { value = 1.0 }\n'
+                      '[[spring]]\ndofs = ["y"]\nstiffness = "k"\n')
+    unknown_dof.close()
+    cases = [
+        (["hopf", "--set", "foo=1"], 2, "foo"),
+        (["hopf", "--set", "mu"], 2, "name=value"),
+        (["hopf", "--set", "P=abc"], 2, "not a number"),
+        (["hopf", "--model", "no-such-model"], 2, "no-such-model"),
+        (["hopf", "--model", bad_toml.name], 2, bad_toml.name + ":"),
+        (["equilibrium", "--model", unknown_dof.name], 2, "unknown DOF 'y'"),
+        (["eigen", "--set", "ms=-5"], 2, "must be positive"),
+        (["hopf", "--from", "0.01", "--to", "0.2"], 3, "no crossing"),
+        (["hopf", "--parameter", "nope"], 2, "nope"),
+        (["hopf", "--set", "F_hyd=3"], 2, "derived"),
+        (["simulate", "--method", "euler"], 2, "euler"),
+        (["limit-cycle", "--pade", "3-2"], 2, "--pade"),
+        (["limit-cycle", "--method", "magic"], 2, "magic"),
+        (["sweep", "--from", "0.3", "--to", "0.3"], 2, "range"),
+        (["map", "--x", "mu", "--y", "mu"], 2, "differ"),
+        (["simulate", "--dofs", "xs,qq", "--out", "/dev/null", "--t-end", "0.01"], 2, "qq"),
+    ]
+    for args, code, word in cases:
+        p = subprocess.run([WHIRL, *args], capture_output=True, text=True, timeout=120)
+        lines = [l for l in p.stderr.strip().splitlines() if l.strip() and "%" not in l]
+        check(f"{' '.join(args)} -> exit {code}", p.returncode == code and len(lines) == 1 and word in lines[0],
+              f"exit {p.returncode}, stderr {p.stderr!r}")
+    os.unlink(bad_toml.name)
+    os.unlink(unknown_dof.name)
+
+    # --json: one object with the documented keys, and no NaN anywhere.
+    h = run("hopf", "--json")
+    j = json.loads(h.stdout)
+    for key in ["status", "parameter", "critical_value", "frequency_hz", "omega_rad_s", "transversality", "equilibrium"]:
+        check(f"hopf --json has '{key}'", key in j)
+    check("hopf equilibrium is by DOF name", set(j["equilibrium"]) >= {"xs", "xr", "phis", "psa"})
+    check("hopf --json has no NaN", "NaN" not in h.stdout and "nan" not in h.stdout.lower())
+    for cmd in (["eigen", "--json"], ["equilibrium", "--json"], ["sweep", "--json", "--steps", "5", "--quiet"]):
+        out = run(*cmd).stdout
+        json.loads(out)
+        check(f"{' '.join(cmd)} parses, no NaN", "NaN" not in out)
+    # A Hopf point in another parameter than mu: P at fixed mu (the crossing exists near 10-20 bar for mu = 0.4).
+    hp = json.loads(run("hopf", "--json", "--parameter", "P", "--from", "2e5", "--to", "3e6", "--set", "mu=0.40").stdout)
+    check("hopf in P converges", hp["status"] == "converged", hp.get("message"))
+    if hp["status"] == "converged":
+        back = json.loads(run("hopf", "--json", "--set", f"P={hp['critical_value']}", "--from", "0.3",
+                              "--to", "0.5").stdout)
+        check("hopf in P is consistent with hopf in mu", rel(back["critical_value"], 0.40) < 1e-8,
+              f"{back['critical_value']}")
+    # The sweep writes continuous branches: the frequency of every branch moves by less than
+    # a tenth of the smallest gap between branches from one step to the next.
+    with tempfile.TemporaryDirectory() as d:
+        csv = os.path.join(d, "sweep.csv")
+        run("sweep", "--from", "0.3", "--to", "0.5", "--steps", "41", "--out", csv, "--quiet")
+        rows = [l.split(",") for l in open(csv).read().strip().splitlines()[1:]]
+        branches = {}
+        for r in rows:
+            branches.setdefault(int(r[1]), []).append((float(r[0]), float(r[2]), float(r[3])))
+        jumps = max(max(abs(b[k + 1][2] - b[k][2]) for k in range(len(b) - 1)) for b in branches.values())
+        check("sweep branches are continuous", jumps < 60.0, f"largest step in Im(lambda) {jumps} rad/s")
+        crossing = [n for n, b in branches.items() if b[0][1] < 0 < b[-1][1]]
+        check("exactly one branch crosses the axis in [0.3, 0.5]", len(crossing) == 1, f"{crossing}")
+
+
+def hopf_reference():
+    for P in (1e6, 1.5e6, 2e6):
+        w = json.loads(run("hopf", "--json", "--set", f"P={P}").stdout)
+        r = json.loads(subprocess.run(["/usr/bin/python3", REFERENCE, "hopf", "--P", str(P), "--json"],
+                                      capture_output=True, text=True, timeout=600, check=True).stdout)
+        check(f"P={P:g}: mu0 agrees with the reference to 1e-6",
+              rel(w["critical_value"], r["critical_value"]) < 1e-6, f"{w['critical_value']} vs {r['critical_value']}")
+        check(f"P={P:g}: frequency agrees to 1e-5", rel(w["frequency_hz"], r["frequency_hz"]) < 1e-5,
+              f"{w['frequency_hz']} vs {r['frequency_hz']}")
+        check(f"P={P:g}: transversality agrees to 1e-4", rel(w["transversality"], r["dsigma_dp"]) < 1e-4,
+              f"{w['transversality']} vs {r['dsigma_dp']}")
+        worst = max(abs(w["equilibrium"][k] - r["equilibrium"][k]) / max(abs(r["equilibrium"][k]), 1e-12)
+                    for k in r["equilibrium"])
+        check(f"P={P:g}: equilibrium agrees to 1e-6", worst < 1e-6, f"worst relative difference {worst}")
+    # Two-DOF model: the closed form of model.md.
+    for c, kc in ((0.05, 0.3), (0.1, 0.5), (0.02, 0.25)):
+        k1, k2 = 1.0, 1.5
+        mu0 = (((k1 - k2) / 2) ** 2 + c * c * (k1 + k2) / 2) / kc ** 2
+        w0 = math.sqrt((k1 + k2) / 2)
+        j = json.loads(run("hopf", "--json", "--model", "two-dof-mode-coupling", "--set", f"c={c}", "--set",
+                           f"kc={kc}", "--from", "0.05", "--to", str(3 * mu0)).stdout)
+        check(f"two-DOF c={c} kc={kc}: mu0 to 1e-10", rel(j["critical_value"], mu0) < 1e-10,
+              f"{j['critical_value']} vs {mu0}")
+        check(f"two-DOF c={c} kc={kc}: omega0 to 1e-10", rel(j["omega_rad_s"], w0) < 1e-10,
+              f"{j['omega_rad_s']} vs {w0}")
+
+
+def simulate_vs_hb():
+    hb = json.loads(run("limit-cycle", "--json").stdout)
+    check("hb converged", hb["status"] == "converged", hb.get("message"))
+    main_dofs = ["xs", "xr", "ths", "thr", "pss", "psr", "phis"]
+    for method in ("adaptive", "implicit", "rk4"):
+        s = json.loads(run("simulate", "--mu-factor", "1.1", "--method", method, "--json", "--quiet").stdout)
+        check(f"{method}: settled", s["settled"], s.get("message"))
+        worst = max(rel(s["half_peak_to_peak"][d], hb["half_peak_to_peak"][d]) for d in main_dofs)
+        check(f"{method}: amplitudes agree with full HB to 0.5 %", worst < 5e-3, f"worst {worst:.2e}")
+        check(f"{method}: frequency agrees with full HB to 0.1 %", rel(s["frequency_hz"], hb["frequency_hz"]) < 1e-3,
+              f"{s['frequency_hz']} vs {hb['frequency_hz']}")
+        check(f"{method}: discs stay in contact", not s["contact"]["lost"])
+
+
+{"errors": errors, "hopf_reference": hopf_reference, "simulate_vs_hb": simulate_vs_hb}[CHECK]()
+print(f"{passed} passed, {len(failures)} failed")
+sys.exit(1 if failures else 0)

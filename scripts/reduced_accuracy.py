@@ -51,7 +51,8 @@ def main():
         if use_sim:
             reference[f], source[f] = sim, "time integration"
         elif hb.get("status") == "converged":
-            reference[f], source[f] = hb, "full HB"
+            why = "integration not settled by t_end" if not sim.get("settled") else "integration left the period-1 cycle"
+            reference[f], source[f] = hb, f"full HB ({why})"
         else:
             reference[f], source[f] = None, "none"
         print(f"reference at {f} mu0: {source[f]}", file=sys.stderr)

@@ -739,7 +739,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
 
   // ---------------------------------------------------------------- the branch
   const std::vector<double> factors = fast ? std::vector<double>{1.02, 1.1} : std::vector<double>{1.01, 1.02, 1.05, 1.1, 1.15, 1.2, 1.3};
-  const double to_factor = fast ? 1.2 : 1.4;
+  const double to_factor = fast ? 1.12 : 1.4;
   std::optional<BranchResult> branch;
   if (hopf.ok() && options.branch) {
     ctx.run("limit-cycle branch", [&]() -> std::pair<Status, std::string> {

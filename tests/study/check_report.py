@@ -31,7 +31,7 @@ FAILURES = []
 CHECKS = [0]
 
 # The report and the commands run the same deterministic computations; they may
-# differ only by round-off and, for the maps (threaded, warm
+# differ only by the commands' CSV output (12 significant digits, apps/cli.hpp) and and, for the maps (threaded, warm
 # started from neighbouring grid points), by the equilibrium solver's tolerance.
 REL_EXACT = 1e-9
 REL_MAP = 1e-6
@@ -194,7 +194,9 @@ def check_cycles():
         check(len(r1) == len(r2), "time history length")
         scale = max(abs(float(x)) for r in r2 for x in r[1:])
         for a, b in zip(r1, r2):
-            check(all(close(float(x), float(y), REL_EXACT, scale) for x, y in zip(a, b)), f"time history at t = {b[0]}")
+            check(close(float(a[0]), float(b[0]), REL_EXACT), f"time history: t = {a[0]} vs {b[0]}")
+            check(all(close(float(x), float(y), REL_EXACT, scale) for x, y in zip(a[1:], b[1:])),
+                  f"time history at t = {b[0]}")
 
 
 # ------------------------------------------------------------------------- study

@@ -30,6 +30,11 @@ constexpr double k1 = 1.0, k2 = 1.5, kc = 0.3, c = 0.05;
 /// a 4x4 state matrix carry round-off only.
 constexpr double kHopfTolerance = 1e-9;
 constexpr double kEigenTolerance = 1e-9;
+/// model.md: "half peak-to-peak of x1 about ... 0.51 at 1.1 mu0, by time integration" (two digits).
+constexpr double kModelMdAmplitude = 0.51, kModelMdDigits = 0.01;
+/// The settled RK4 run (relative settling 1e-4 per period, step T/800) and the full HB
+/// (H = 7) are independent approximations of the same cycle.
+constexpr double kHbVsIntegration = 1e-3;
 
 whirl::Model two_dof() { return whirl::Model::from_file(fs::path(WHIRL_TEST_MODELS_DIR) / "two-dof-mode-coupling.toml"); }
 
@@ -96,12 +101,29 @@ TEST(Report, TwoDofDataMatchClosedForm) {
   // The model has no P, alpha, K2: no maps, no pressure study, and no stage claims otherwise.
   EXPECT_TRUE(s["maps"].empty());
   EXPECT_FALSE(s.contains("study"));
-  // The cycles exist (supercritical Hopf) and the reduced chain agrees with the full HB
-  // near onset on this weakly non-linear model (model.md: a continuous, supercritical branch).
-  ASSERT_TRUE(s["cycles"]["hb"]["status"] == "converged") << s["cycles"]["hb"].dump();
-  ASSERT_TRUE(s["cycles"]["reduced_pade"]["status"] == "converged");
+  // The cycle at 1.1 mu0: model.md gives the half peak-to-peak of x1 as about 0.51
+  // (two digits) by time integration; the report's RK4 run and its full HB, two
+  // independent methods, must agree with it and with each other.
+  const auto& sim = s["simulation"];
+  ASSERT_EQ(sim["status"], "converged") << sim.dump();
+  EXPECT_NEAR(sim["half_peak_to_peak"]["x1"].get<double>(), kModelMdAmplitude, kModelMdDigits);
+  ASSERT_EQ(s["cycles"]["hb"]["status"], "converged");
+  for (const char* d : {"x1", "x2"})
+    EXPECT_NEAR(s["cycles"]["hb"]["half_peak_to_peak"][d].get<double>(), sim["half_peak_to_peak"][d].get<double>(),
+                kHbVsIntegration * sim["half_peak_to_peak"][d].get<double>())
+        << d;
   EXPECT_TRUE(fs::exists(fs::path(o.directory) / "cycle_hb.csv"));
+  EXPECT_TRUE(fs::exists(fs::path(o.directory) / "cycle_integration.csv"));
   EXPECT_TRUE(fs::exists(fs::path(o.directory) / "fig13_20_amplitudes.csv"));
+
+  // Failure path: with only cubic terms the SOD Pade [3/2] does not exist (errata 15).
+  // The report records the stage as singular, says so in its status, and still
+  // writes everything else.
+  EXPECT_EQ(s["cycles"]["reduced_pade"]["status"], "singular");
+  EXPECT_EQ(r.status, whirl::Status::Singular) << r.message;
+  EXPECT_NE(r.message.find("Pade"), std::string::npos) << r.message;
+  EXPECT_FALSE(s.contains("table1"));  // no coefficients to show
+  EXPECT_EQ(s["cycles"]["reduced_poly"]["status"], "converged");
 }
 
 TEST(Report, InvalidOptionsThrow) {

@@ -27,6 +27,14 @@ class Model;
 /// A sparse real vector as (index, value) pairs.
 using SparseVector = std::vector<std::pair<Eigen::Index, double>>;
 
+/// a . y for a sparse a and a dense (real or complex) y.
+template <typename Vector>
+[[nodiscard]] auto sparse_dot(const SparseVector& a, const Vector& y) {
+  typename Vector::Scalar s{0.0};
+  for (const auto& [i, v] : a) s += v * y[i];
+  return s;
+}
+
 /// One symmetric rank-one term c * p_hat^parameter_power * (a . y)^degree * b.
 /// degree >= 1 and degree + parameter_power >= 2 (linear terms live in A, A_l).
 struct PolynomialTerm {

@@ -411,7 +411,7 @@ def phase_figure(png, paper_fig, cap, dofs, variant, variant_label, style, paper
     for ax, dn in zip(axes[0], dofs):
         q, v = dof_col(dn), vel_col(dn)
         if hb is not None:
-            ax.plot(hb[q], hb[v], label="full system: harmonic balance H = 7", **HB)
+            ax.plot(hb[q], hb[v], label=f"full system: harmonic balance H = {get(cycles, 'hb', 'harmonics')}", **HB)
         if ref is not None:
             ax.plot(ref[q], ref[v], label="original system: RK4, last period", **FULL)
         if rd is not None:
@@ -553,8 +553,8 @@ def branch_figure():
             a.plot([1.0], [0.0], "ko", ms=5, label=f"Hopf point ({MU_L}0 = {g(br['critical_value'])})")
             for bif in br.get("bifurcations", []):
                 a.axvline(bif["factor"], color="tab:orange", lw=1, ls="-.")
-                a.annotate(bif["type"], (bif["factor"], 0.95), xycoords=("data", "axes fraction"), fontsize=7,
-                           rotation=90, ha="right", va="top")
+                a.annotate(bif["type"], (bif["factor"], 0.03), xycoords=("data", "axes fraction"), fontsize=7,
+                           rotation=90, ha="right", va="bottom")
     if red and os.path.exists(path(red["file"])):
         d = read_csv(red["file"])
         for variant, st, lab in (("reduced_pade", dict(color="tab:red", ls="--", marker="o"), "m=2 + Padé [3/2], H=1"),

@@ -11,12 +11,6 @@
 namespace whirl {
 namespace {
 
-double dot(const SparseVector& a, const Eigen::Ref<const Eigen::VectorXd>& q) {
-  double s = 0.0;
-  for (const auto& [i, v] : a) s += v * q[i];
-  return s;
-}
-
 /// Horner evaluation of N(g) = sum_{k>=1} law[k-1] g^k.
 double law_value(const std::vector<double>& law, double g) {
   double s = 0.0;
@@ -35,7 +29,7 @@ void add_nonlinear_force(const std::vector<PolynomialElement>& elements, const E
                          Eigen::Ref<Eigen::VectorXd> out) {
   for (const auto& el : elements)
     for (const auto& p : el.points) {
-      const double f = p.weight * law_value(el.law, dot(p.a, q));
+      const double f = p.weight * law_value(el.law, sparse_dot(p.a, q));
       for (const auto& [i, v] : p.b) out[i] += f * v;
     }
 }
@@ -46,7 +40,7 @@ void add_nonlinear_jacobian(const std::vector<PolynomialElement>& elements, cons
                             double scale, const Eigen::VectorXd* row_scale, Block&& out) {
   for (const auto& el : elements)
     for (const auto& p : el.points) {
-      const double k = scale * p.weight * law_slope(el.law, dot(p.a, q));
+      const double k = scale * p.weight * law_slope(el.law, sparse_dot(p.a, q));
       for (const auto& [i, bv] : p.b) {
         const double ki = k * bv * (row_scale ? (*row_scale)[i] : 1.0);
         for (const auto& [j, av] : p.a) out(i, j) += ki * av;
@@ -118,7 +112,7 @@ PolynomialSystem MechanicalSystem::expand(const Eigen::VectorXd& q0) const {
   const Eigen::Index n = size();
   for (const auto& el : elements)
     for (const auto& p : el.points) {
-      const double g0 = dot(p.a, q0);
+      const double g0 = sparse_dot(p.a, q0);
       double factorial = 1.0;
       for (int d = 2; d <= el.degree(); ++d) {
         factorial *= d;

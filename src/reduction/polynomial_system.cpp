@@ -6,21 +6,6 @@
 #include <string>
 
 namespace whirl {
-namespace {
-
-double dot(const SparseVector& a, const Eigen::Ref<const Eigen::VectorXd>& y) {
-  double s = 0.0;
-  for (const auto& [i, v] : a) s += v * y[i];
-  return s;
-}
-
-std::complex<double> dot(const SparseVector& a, const Eigen::VectorXcd& y) {
-  std::complex<double> s{0.0, 0.0};
-  for (const auto& [i, v] : a) s += v * y[i];
-  return s;
-}
-
-}  // namespace
 
 void PolynomialSystem::rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const {
   dydt.noalias() = linear * y;
@@ -31,7 +16,7 @@ void PolynomialSystem::rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Re
   }
   for (const auto& t : terms) {
     const double scale = t.coefficient * std::pow(parameter_offset, t.parameter_power) *
-                         std::pow(dot(t.a, y), t.degree);
+                         std::pow(sparse_dot(t.a, y), t.degree);
     for (const auto& [i, v] : t.b) dydt[i] += scale * v;
   }
 }
@@ -45,7 +30,7 @@ void PolynomialSystem::jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eige
   }
   for (const auto& t : terms) {
     const double scale = t.coefficient * std::pow(parameter_offset, t.parameter_power) * t.degree *
-                         std::pow(dot(t.a, y), t.degree - 1);
+                         std::pow(sparse_dot(t.a, y), t.degree - 1);
     for (const auto& [i, bv] : t.b)
       for (const auto& [j, av] : t.a) jac(i, j) += scale * bv * av;
   }
@@ -59,7 +44,7 @@ Eigen::VectorXcd PolynomialSystem::multilinear(int degree, const std::vector<Eig
   for (const auto& t : terms) {
     if (t.degree != degree || t.parameter_power != 0) continue;
     std::complex<double> prod = t.coefficient;
-    for (const auto& u : arguments) prod *= dot(t.a, u);
+    for (const auto& u : arguments) prod *= sparse_dot(t.a, u);
     for (const auto& [i, v] : t.b) out[i] += prod * v;
   }
   return out;

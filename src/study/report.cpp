@@ -519,7 +519,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
       o.y_parameter = spec.y;
       std::tie(o.x_from, o.x_to) = range(spec.x);
       std::tie(o.y_from, o.y_to) = range(spec.y);
-      o.x_steps = o.y_steps = fast ? 9 : 61;
+      o.x_steps = o.y_steps = fast ? 9 : 81;
       o.threads = options.threads;
       o.progress = [&](int done, int total) { ctx.progress(stage, done, total); };
       for (const auto& s : std::vector<std::string>{"--x-from", num(o.x_from), "--x-to", num(o.x_to), "--y-from",
@@ -739,7 +739,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
 
   // ---------------------------------------------------------------- the branch
   const std::vector<double> factors = fast ? std::vector<double>{1.02, 1.1} : std::vector<double>{1.01, 1.02, 1.05, 1.1, 1.15, 1.2, 1.3};
-  const double to_factor = fast ? 1.12 : 1.4;
+  const double to_factor = fast ? 1.12 : 1.5;
   std::optional<BranchResult> branch;
   if (hopf.ok() && options.branch) {
     ctx.run("limit-cycle branch", [&]() -> std::pair<Status, std::string> {

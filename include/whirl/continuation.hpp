@@ -101,7 +101,7 @@ struct ContinuationOptions {
   /// Check points: factors of p0 at which the cycle is compared with the full
   /// time integration (and with the reduced chain if compare_reduced). Each must lie in
   /// [start_factor, to_factor].
-  std::vector<double> check_factors{1.1};
+  std::vector<double> check_factors{1.05, 1.1};
   bool compare_reduced = true;  ///< at the check points, also run the paper's reduced chain
 
   // ---- core (continue_branch) ----

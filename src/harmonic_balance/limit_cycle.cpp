@@ -272,6 +272,11 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
   }
   out.diagnostics.conjugacy_error = rs->conjugacy_error(vc);
   out.diagnostics.pade_min_denominator = rs->min_denominator(vc);
+  // d_00 = 1: a denominator this small on the cycle means a pole of the approximant nearby.
+  if (out.diagnostics.pade_min_denominator < 1e-2)
+    out.diagnostics.warnings.push_back("the Pade denominator nearly vanishes on the cycle (min |Q| = " +
+                                       std::to_string(out.diagnostics.pade_min_denominator) +
+                                       "): the approximant has a pole close to the orbit");
   physical_measures(x, op_p.equilibrium.q, std::max(3, 2 * H), out);
   out.times_s = Eigen::VectorXd::LinSpaced(N, 0.0, (N - 1) * (2 * std::numbers::pi / out.omega_rad_s) / N);
   out.displacements = x.transpose();

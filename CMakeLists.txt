@@ -7,7 +7,6 @@ include(GNUInstallDirs)
 option(WHIRL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(WHIRL_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(WHIRL_BUILD_EXAMPLES "Build the examples" ON)
-option(WHIRL_BUILD_PYTHON "Build the pybind11 module" OFF)
 option(WHIRL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -44,9 +43,6 @@ if(WHIRL_BUILD_BENCH)
 endif()
 if(WHIRL_BUILD_EXAMPLES)
   add_subdirectory(examples)
-endif()
-if(WHIRL_BUILD_PYTHON)
-  add_subdirectory(python)
 endif()
 
 # Installable, exported package: find_package(whirl) gives whirl::whirl.

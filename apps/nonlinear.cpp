@@ -52,7 +52,7 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
                   "rk4 (fixed step, the paper's), adaptive (ARKODE explicit Verner 6(5), error-controlled) or "
                   "implicit (CVODE BDF, for stiff models)")
       ->capture_default_str();
-  sub->add_option("--step", o->integration.step_s, "rk4 step in s (default: 1/800 of the linear period)");
+  sub->add_option("--step", o->integration.step_s, "rk4 step in s (default: min(1/200 of the linear period, 1/max|eigenvalue|))");
   sub->add_option("--rtol", o->integration.rtol, "relative tolerance (adaptive, implicit)")->capture_default_str();
   sub->add_option("--atol", o->integration.atol, "absolute tolerance (adaptive, implicit)")->capture_default_str();
   sub->add_option("--settle-tolerance", o->integration.settle_tolerance,

@@ -49,8 +49,11 @@ int main(int argc, char** argv) {
   }
   whirl::LimitCycleOptions reduced;
   reduced.method = whirl::LimitCycleMethod::Reduced;
-  rows.push_back({"reduced chain (m=2, simplified, Pade [3/2], H=1)",
-                  best_of(20 * repeats, [&] { (void)whirl::compute_limit_cycle(brake, reduced); })});
+  double hopf_s = 0.0;
+  rows.push_back({"reduced chain (m=2, simplified, Pade [3/2], H=1)", best_of(20 * repeats, [&] {
+                    hopf_s = whirl::compute_limit_cycle(brake, reduced).timings_s.at("hopf_s");
+                  })});
+  rows.push_back({"  of which after the Hopf point (expansion to amplitudes)", rows.back().seconds - hopf_s});
   whirl::LimitCycleOptions full;
   full.convergence_check = false;
   rows.push_back({"full-system harmonic balance (H=7)", best_of(repeats, [&] { (void)whirl::compute_limit_cycle(brake, full); })});

@@ -242,6 +242,10 @@ struct HarmonicBalanceOptions {
   /// After convergence, re-evaluate the relative residual with 2N samples and
   /// report it as aliasing_residual (pitfall 3: doubling N must change nothing).
   bool check_aliasing = true;
+  /// Reuse the Newton matrix's factorisation while each step still reduces the
+  /// merit tenfold (chord iterations): far cheaper per iteration for large systems
+  /// started close to the solution; plain Newton (false) converges quadratically.
+  bool reuse_jacobian = false;
 
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;

@@ -74,7 +74,7 @@ struct LimitCycleOptions {
   /// Harmonics: 0 = the method's default (reduced: 1, as the paper; hb: 7).
   int harmonics = 0;
   int time_samples = 0;                ///< AFT samples, 0 = automatic (64 or more)
-  int continuation_steps = 6;          ///< hb: parameter steps from the Hopf point to p
+  int continuation_steps = 3;          ///< hb: parameter steps from the Hopf point to p
   bool convergence_check = true;       ///< hb: re-solve with H + 2 and report the amplitude change
   int output_samples = 256;            ///< samples of one period in the result
   void validate() const;

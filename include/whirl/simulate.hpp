@@ -27,7 +27,9 @@ struct SimulationOptions {
   double perturbation = 1e-2;
   std::optional<Eigen::VectorXd> initial_state;  ///< or a full state (q, q') given by the user
   /// Integration settings; t_end_s defaults to 14 s (the paper's run) and
-  /// sample_dt_s, when 0, to 1/200 of the linear period of the least stable mode.
+  /// sample_dt_s, when 0, to 1/200 of the linear period of the least stable mode;
+  /// the RK4 step, when 0, to min(sample_dt_s, 1 / max |lambda|) over the eigenvalues
+  /// of the linearisation (stable and resolving the fastest mode).
   IntegrationOptions integration = default_integration();
   int cycle_samples = 400;  ///< samples of the final period for the contact check
   static IntegrationOptions default_integration();

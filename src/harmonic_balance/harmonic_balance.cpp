@@ -691,6 +691,8 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
   Eigen::MatrixXd jac(size, size);
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(size);
   Eigen::VectorXd row_scale(size), col_scale(size);
+  bool factorise = true;  // false: reuse the last factorisation (chord step, options.reuse_jacobian)
+  double rcond = 0.0;
 
   // Merit: ||R_hb|| / amplitude (scaled) or ||R_hb||, plus the phase row.
   auto merit = [&](const Eigen::VectorXd& zz, const Eigen::VectorXd& rr) {
@@ -717,28 +719,30 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
     const double amplitude = problem.oscillation_amplitude(z);
     const double merit0 = merit(z, r);
 
-    if (options.amplitude_scaled_residual) {
-      // Newton on F = [R_hb / A; R_phase]: multiplying its rows by A gives
-      // (J_hb - (R_hb / A) grad(A)^T) dz = -R_hb, a rank-one change of the Jacobian.
-      grad.setZero();
-      grad.segment(n, m - n) = z.segment(n, m - n) / amplitude;
-      jac.topRows(m).noalias() -= (r.head(m) / amplitude) * grad.transpose();
+    if (factorise) {
+      if (options.amplitude_scaled_residual) {
+        // Newton on F = [R_hb / A; R_phase]: multiplying its rows by A gives
+        // (J_hb - (R_hb / A) grad(A)^T) dz = -R_hb, a rank-one change of the Jacobian.
+        grad.setZero();
+        grad.segment(n, m - n) = z.segment(n, m - n) / amplitude;
+        jac.topRows(m).noalias() -= (r.head(m) / amplitude) * grad.transpose();
+      }
+      // Equilibrate rows and columns before factorising: a mechanical state mixes
+      // displacements (~1e-4 m), velocities and stiffness/inertia ratios (~1e9), and
+      // the raw matrix looks singular (rcond ~1e-15) while the scaled one is benign.
+      // The Newton step is the same in exact arithmetic.
+      col_scale = jac.cwiseAbs().colwise().maxCoeff().transpose();
+      for (Eigen::Index k = 0; k < size; ++k) col_scale[k] = col_scale[k] > 0.0 ? 1.0 / col_scale[k] : 1.0;
+      jac = jac * col_scale.asDiagonal();
+      row_scale = jac.cwiseAbs().rowwise().maxCoeff();
+      for (Eigen::Index k = 0; k < size; ++k) row_scale[k] = row_scale[k] > 0.0 ? 1.0 / row_scale[k] : 1.0;
+      jac = row_scale.asDiagonal() * jac;
+      lu.compute(jac);
+      rcond = lu.rcond();
+      if (!(rcond >= options.singular_rcond) || !std::isfinite(rcond))
+        return finish(Status::Singular, "the Newton matrix is singular (rcond " + sci(rcond) + ") at iteration " +
+                                            std::to_string(it));
     }
-    // Equilibrate rows and columns before factorising: a mechanical state mixes
-    // displacements (~1e-4 m), velocities and stiffness/inertia ratios (~1e9), and
-    // the raw matrix looks singular (rcond ~1e-15) while the scaled one is benign.
-    // The Newton step is the same in exact arithmetic.
-    col_scale = jac.cwiseAbs().colwise().maxCoeff().transpose();
-    for (Eigen::Index k = 0; k < size; ++k) col_scale[k] = col_scale[k] > 0.0 ? 1.0 / col_scale[k] : 1.0;
-    jac = jac * col_scale.asDiagonal();
-    row_scale = jac.cwiseAbs().rowwise().maxCoeff();
-    for (Eigen::Index k = 0; k < size; ++k) row_scale[k] = row_scale[k] > 0.0 ? 1.0 / row_scale[k] : 1.0;
-    jac = row_scale.asDiagonal() * jac;
-    lu.compute(jac);
-    const double rcond = lu.rcond();
-    if (!(rcond >= options.singular_rcond) || !std::isfinite(rcond))
-      return finish(Status::Singular, "the Newton matrix is singular (rcond " + sci(rcond) + ") at iteration " +
-                                          std::to_string(it));
     dz.noalias() = lu.solve(-(row_scale.asDiagonal() * r));
     dz.array() *= col_scale.array();
     if (!dz.allFinite())
@@ -815,7 +819,10 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
       }
       return result;
     }
-    problem.jacobian(z, jac);
+    // Chord iterations: keep the factorisation while it still contracts the merit
+    // tenfold per step (the caller's start is close); otherwise a fresh Jacobian.
+    factorise = !(options.reuse_jacobian && merit(z, r) < 0.1 * merit0);
+    if (factorise) problem.jacobian(z, jac);
   }
   return finish(Status::MaxIterations, "tolerances not met after " + std::to_string(options.max_iterations) +
                                            " iterations");

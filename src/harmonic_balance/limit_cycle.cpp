@@ -313,6 +313,8 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
   const int Hc = std::min(H, 3);
   HarmonicBalanceOptions ho;
   ho.harmonics = Hc;
+  ho.reuse_jacobian = true;  // predictor and start are close: chord steps on one factorisation
+  ho.check_aliasing = false;  // intermediate cycles; the final one is checked
   ho.time_samples = o.time_samples;
   Eigen::Index phase = 0;
   hopf.right_eigenvector.head(n).cwiseAbs().maxCoeff(&phase);
@@ -365,6 +367,7 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
     c_prev = trial.coefficients; w_prev = trial.omega_rad_s; s_prev = s;
     hb = std::move(trial);
   }
+  ho.check_aliasing = true;
   if (Hc < H) {
     ho.harmonics = H;
     HarmonicBalanceResult full = solve_full_harmonic_balance(m, resize_harmonics(hb.coefficients, H), hb.omega_rad_s, ho);

@@ -67,7 +67,13 @@ SimulationResult simulate(Model model, const SimulationOptions& options) {
   IntegrationOptions io = options.integration;
   const double omega = std::max(std::abs(mode.eigenvalue.imag()), 1e-12);
   if (io.sample_dt_s <= 0.0) io.sample_dt_s = 2.0 * std::numbers::pi / omega / 200.0;
-  if (io.method == IntegrationMethod::Rk4 && io.step_s <= 0.0) io.step_s = io.sample_dt_s / 4.0;
+  if (io.method == IntegrationMethod::Rk4 && io.step_s <= 0.0) {
+    // One step per sample, but never h |lambda|_max > 1: RK4 stays stable (limit 2.8)
+    // and resolves even the fastest (unexcited) modes of the linearisation.
+    double radius = 0.0;
+    for (const Mode& md : stab.modes) radius = std::max(radius, std::abs(md.eigenvalue));
+    io.step_s = std::min(io.sample_dt_s, 1.0 / std::max(radius, 1e-300));
+  }
   if (io.monitor.empty())
     for (Eigen::Index i = 0; i < n; ++i) io.monitor.push_back(i);
   out.integration = integrate(StateSpaceSystem(op.system), y0, io);

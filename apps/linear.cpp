@@ -167,7 +167,8 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
                   {"direction", h.direction}, {"margin", h.margin},
                   {"nearest_other_eigenvalue", {h.nearest_other_eigenvalue.real(), h.nearest_other_eigenvalue.imag()}},
                   {"critical_mode_dofs", dofs}, {"equilibrium", by_dof(h.dof_names, h.equilibrium)},
-                  {"evaluations", h.evaluations}, {"iterations", h.iterations}});
+                  {"evaluations", h.evaluations}, {"full_eigen_problems", h.full_eigen_problems},
+                  {"iterations", h.iterations}});
       }
       print_json(j);
     } else {

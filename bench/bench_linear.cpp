@@ -33,13 +33,15 @@ BENCHMARK(BM_LinearisationBaseline)->Unit(benchmark::kMicrosecond);
 /// One Hopf point in mu with the default options (scan + Brent + characterisation).
 void BM_HopfPoint(benchmark::State& state) {
   const whirl::Model m = brake();
-  int evaluations = 0;
+  int evaluations = 0, full = 0;
   for (auto _ : state) {
     const whirl::HopfResult h = whirl::find_hopf(m);
     evaluations = h.evaluations;
+    full = h.full_eigen_problems;
     benchmark::DoNotOptimize(h.critical_value);
   }
   state.counters["eigen_problems"] = evaluations;
+  state.counters["full_eigen_problems"] = full;
 }
 BENCHMARK(BM_HopfPoint)->Unit(benchmark::kMillisecond);
 

@@ -86,6 +86,12 @@ struct LiftedState {
   double imaginary_norm = 0.0;  ///< ||Im(y)||_2: round-off when vc2 = conj(vc1) (a conjugacy check)
 };
 
+/// Many lifted states at once (e.g. the samples of a cycle).
+struct LiftedStates {
+  Eigen::MatrixXd states;       ///< column k: Re(y) at point k
+  double imaginary_norm = 0.0;  ///< max over the points of ||Im(y)||_2
+};
+
 /// The first Lyapunov coefficient of the Hopf point (method.md section 12),
 /// computed from the reduced series at p0 written as
 /// vc1' = i omega0 vc1 + sum f_ij vc1^i vc2^j:
@@ -186,6 +192,10 @@ class CentreManifold {
 
   /// y = V [vc; h(vc, p_hat)], real part, with the size of the imaginary part.
   [[nodiscard]] LiftedState lift(std::complex<double> vc1, std::complex<double> vc2, double p_hat = 0.0) const;
+  /// The same at every point (vc1, vc2), through the state-space coefficients
+  /// V [e; a_ij(p_hat)] of each monomial: no n x n product per point.
+  [[nodiscard]] LiftedStates lift(const std::vector<std::array<std::complex<double>, 2>>& points,
+                                  double p_hat = 0.0) const;
 
   /// A few lines: status, n, omega0, m, unfolding, conditioning, warnings.
   [[nodiscard]] std::string report() const;

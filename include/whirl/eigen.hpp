@@ -71,6 +71,28 @@ struct EigenDecomposition {
 /// (method.md section 13, pitfall 1).
 [[nodiscard]] Eigen::VectorXcd normalise_eigenvector(const Eigen::VectorXcd& v);
 
+/// One eigenpair of a second-order state matrix A = [[0, I], [X, Y]] (every
+/// MechanicalSystem::state_matrix), refined from a guess by Newton's method on the
+/// quadratic eigenproblem T(lambda) u = (lambda^2 I - lambda Y - X) u = 0 with
+/// c^H u = 1 (c the starting u): one (n + 1)-square complex solve per iteration on
+/// half the state dimension, quadratic convergence, no full eigen-decomposition.
+struct Eigenpair {
+  bool converged = false;
+  int iterations = 0;
+  std::complex<double> value;     ///< lambda (1/s)
+  Eigen::VectorXcd vector;        ///< right state eigenvector (u, lambda u), normalised by normalise_eigenvector
+  Eigen::VectorXcd left;          ///< w with w^T A = lambda w^T, w^T vector = 1 (when requested)
+  double residual = 0.0;          ///< ||A v - lambda v|| / ||A||_F for the unit vector v
+};
+
+/// Refine the eigenpair of `A` nearest to `guess` (a start for u: `start`, the
+/// displacement half of a state eigenvector; unset: one inverse-iteration step at
+/// the guess), with the left eigenvector when `left`. Converged: the last Newton
+/// step below 1e-9 relative (the error after it is round-off). Throws std::invalid_argument when A lacks the
+/// [[0, I], [X, Y]] form.
+[[nodiscard]] Eigenpair refine_eigenpair(const Eigen::MatrixXd& A, std::complex<double> guess,
+                                         const Eigen::VectorXcd* start = nullptr, bool left = false);
+
 /// Options of a one-parameter sweep.
 struct SweepOptions {
   std::string parameter = "mu";

@@ -47,15 +47,18 @@ struct HopfResult {
   std::vector<std::string> dof_names;
   std::vector<std::pair<std::string, double>> dominant_dofs;  ///< of the critical mode
   double range_from = 0.0, range_to = 0.0;
-  int evaluations = 0;   ///< eigenvalue problems solved
-  int iterations = 0;    ///< Brent iterations
+  int evaluations = 0;          ///< linearisations with an eigenvalue problem (full or tracked)
+  int full_eigen_problems = 0;  ///< of which full eigen-decompositions (the scan, the final check)
+  int iterations = 0;           ///< Brent iterations
   [[nodiscard]] bool ok() const { return status == Status::Converged; }
   [[nodiscard]] std::string report() const;
 };
 
-/// Bracket the first crossing of the imaginary axis on a scan of the range, refine
-/// it to full precision by Brent's method on the largest real part, then
-/// characterise it. A crossing by a real eigenvalue (static divergence) is
+/// Bracket the first crossing of the imaginary axis on a scan of the range (full
+/// spectra), refine it to full precision by Brent's method on the real part of the
+/// crossing eigenvalue, tracked by refine_eigenpair (checked against the full
+/// spectrum at p0; Brent on the largest real part itself when the check fails),
+/// then characterise it. A crossing by a real eigenvalue (static divergence) is
 /// reported as NotFound with a message, not as a Hopf point.
 [[nodiscard]] HopfResult find_hopf(Model model, const HopfOptions& options = {});
 

@@ -21,6 +21,7 @@
 
 #include "whirl/centre_manifold.hpp"
 #include "whirl/harmonic_balance.hpp"
+#include "whirl/hopf.hpp"
 #include "whirl/model.hpp"
 #include "whirl/pade.hpp"
 #include "whirl/series.hpp"
@@ -77,6 +78,9 @@ struct LimitCycleOptions {
   int continuation_steps = 3;          ///< hb: parameter steps from the Hopf point to p
   bool convergence_check = true;       ///< hb: re-solve with H + 2 and report the amplitude change
   int output_samples = 256;            ///< samples of one period in the result
+  /// The Hopf point of `parameter` for this model, when known (find_hopf with the
+  /// same model): skips the search, e.g. for studies over several factors.
+  std::optional<HopfResult> hopf;
   void validate() const;
 };
 

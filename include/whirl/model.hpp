@@ -65,6 +65,7 @@ struct PolynomialElement {
   bool is_contact = false;
   double inner_radius = 0.0, outer_radius = 0.0;
   Eigen::Index x_stator = -1, theta_stator = -1, psi_stator = -1, x_rotor = -1, theta_rotor = -1, psi_rotor = -1;
+  std::vector<double> stationary_gaps;  ///< real roots of N'(g), where the law can have an interior extremum
 
   [[nodiscard]] int degree() const { return static_cast<int>(law.size()); }
   /// N(g) and its derivatives: N^(order)(g).
@@ -99,11 +100,11 @@ class MechanicalSystem {
   /// The polynomial form about the equilibrium q0 (eqs. 41-45): A plus exact
   /// rank-one quadratic, cubic, ... terms in y = (q - q0, q').
   [[nodiscard]] PolynomialSystem expand(const Eigen::VectorXd& q0) const;
-  /// Smallest contact stress N (Pa) over every contact annulus at q (a 2-D grid
-  /// over r and theta, exact at the extremes in r); +infinity without contacts.
+  /// Smallest contact stress N (Pa) over every contact annulus at q, exact: the law's
+  /// minimum over the range of the gap on the annulus; +infinity without contacts.
   [[nodiscard]] double min_contact_stress(const Eigen::VectorXd& q) const;
   /// Contact stress N (Pa) averaged over every contact annulus at q (the static
-  /// reference for contact margins); 0 without contacts.
+  /// reference for contact margins; exact, by the contact quadrature); 0 without contacts.
   [[nodiscard]] double mean_contact_stress(const Eigen::VectorXd& q) const;
   [[nodiscard]] bool has_contact() const;
 };

@@ -145,9 +145,9 @@ struct PadeResult {
 [[nodiscard]] int required_series_degree(int numerator_degree, int denominator_degree);
 
 /// The SOD Pade approximant [M/N] of f (eqs. 54-58 with the symmetric eq. 58 of
-/// errata 15): d_ij from the square system of eqs. 56-58 solved by SVD (its
-/// condition number reported, Status::Singular if it exceeds
-/// 1 / singular_tolerance), then n_ab = sum_{(i,j) in S_N} d_ij c_{a-i, b-j}
+/// errata 15): d_ij from the square system of eqs. 56-58 solved by column-pivoted
+/// Householder QR (its SVD condition number reported, Status::Singular if it
+/// exceeds 1 / singular_tolerance), then n_ab = sum_{(i,j) in S_N} d_ij c_{a-i, b-j}
 /// on S_M (eq. 55).
 ///
 /// Throws std::invalid_argument if the options are invalid (PadeOptions::validate),

@@ -1,6 +1,7 @@
 #include "whirl/eigen.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -58,6 +59,83 @@ Eigen::VectorXcd normalise_eigenvector(const Eigen::VectorXcd& v) {
   const std::complex<double> phase = std::abs(v[k]) > 0 ? std::conj(v[k]) / std::abs(v[k]) : 1.0;
   Eigen::VectorXcd out = (v * phase) / v.norm();
   out[k] = std::abs(out[k]);  // exactly real and positive, not up to round-off
+  return out;
+}
+
+Eigenpair refine_eigenpair(const Eigen::MatrixXd& A, std::complex<double> guess, const Eigen::VectorXcd* start,
+                           bool left) {
+  const Eigen::Index N = A.rows(), n = N / 2;
+  if (A.cols() != N || N % 2 != 0 || !A.topLeftCorner(n, n).isZero(0.0) ||
+      !A.topRightCorner(n, n).isIdentity(0.0))
+    throw std::invalid_argument("refine_eigenpair: the matrix is not a state matrix [[0, I], [X, Y]]");
+  const auto X = A.bottomLeftCorner(n, n);
+  const auto Y = A.bottomRightCorner(n, n);
+  // T(lambda) = lambda^2 I - lambda Y - X.
+  auto T = [&](std::complex<double> l) {
+    Eigen::MatrixXcd t = (-l) * Y.cast<std::complex<double>>() - X.cast<std::complex<double>>();
+    t.diagonal().array() += l * l;
+    return t;
+  };
+  Eigenpair out;
+  std::complex<double> lambda = guess;
+  Eigen::VectorXcd u;
+  if (start && start->size() == n) {
+    u = *start;
+  } else {
+    // Inverse iteration at the guess: each solve with the nearly singular T(guess)
+    // shrinks the other eigen-directions by |guess - lambda| / |guess - lambda_other|.
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(T(lambda));
+    u = Eigen::VectorXcd::Ones(n);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::VectorXcd next = lu.solve(u);
+      if (!next.allFinite()) break;
+      u = next / next.norm();
+    }
+  }
+  u /= u.norm();
+  const Eigen::VectorXcd c = u;  // c^H u = 1 fixes the scale of u
+  Eigen::MatrixXcd J(n + 1, n + 1);
+  Eigen::VectorXcd rhs(n + 1);
+  // Newton converges quadratically, e_(k+1) ~ K e_k^2 with K ~ |lambda| / (distance to
+  // the next eigenvalue): after a step of relative size 1e-9 the error is round-off.
+  constexpr int kMaxIterations = 30;
+  constexpr double kLastStep = 1e-9;
+  for (int it = 0; it < kMaxIterations; ++it) {
+    ++out.iterations;
+    J.topLeftCorner(n, n) = T(lambda);
+    rhs.head(n).noalias() = -J.topLeftCorner(n, n) * u;
+    rhs[n] = 1.0 - c.dot(u);
+    J.topRightCorner(n, 1) = 2.0 * lambda * u - Y * u;
+    J.bottomLeftCorner(1, n) = c.adjoint();
+    J(n, n) = 0.0;
+    const Eigen::VectorXcd step = Eigen::PartialPivLU<Eigen::MatrixXcd>(J).solve(rhs);
+    if (!step.allFinite()) break;
+    u += step.head(n);
+    lambda += step[n];
+    if (std::abs(step[n]) <= kLastStep * std::abs(lambda) && step.head(n).norm() <= kLastStep * u.norm()) {
+      out.converged = true;
+      break;
+    }
+  }
+  Eigen::VectorXcd v(N);
+  v << u, lambda * u;
+  out.value = lambda;
+  out.vector = normalise_eigenvector(v);
+  out.residual = (A * out.vector - lambda * out.vector).norm() / A.norm();
+  if (!left) return out;
+  // Left: w = (w1, w2) with w2^T T(lambda) = 0 and w1^T = w2^T (lambda I - Y); two
+  // inverse-iteration steps on T(lambda)^T, singular to working precision.
+  Eigen::VectorXcd w2;
+  for (const double shift : {0.0, 1e-12}) {  // a zero pivot (exact singularity): shift off it
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(T(lambda * (1.0 + shift)).transpose());
+    w2 = lu.solve(Eigen::VectorXcd::Ones(n));
+    w2 = lu.solve(w2 / w2.norm());
+    if (w2.allFinite()) break;
+  }
+  out.left.resize(N);
+  out.left << lambda * w2 - Y.transpose() * w2, w2;
+  out.left /= (out.left.transpose() * out.vector).value();
+  out.converged = out.converged && out.left.allFinite();
   return out;
 }
 

@@ -51,14 +51,6 @@ void contact_measures(const MechanicalSystem& s, const Eigen::VectorXd& x0, cons
                          " Pa): the model's permanent-contact assumption is violated");
 }
 
-/// The eigenvalue of A nearest to `target`.
-std::complex<double> nearest_eigenvalue(const Eigen::MatrixXd& A, std::complex<double> target) {
-  const EigenDecomposition es = eigen_decompose(A, false);
-  Eigen::Index k = 0;
-  (es.values.array() - target).abs().minCoeff(&k);
-  return es.values[k];
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------- ReducedSystem
@@ -140,6 +132,8 @@ void LimitCycleOptions::validate() const {
   if (continuation_steps < 1) throw std::invalid_argument("LimitCycleOptions::continuation_steps must be >= 1");
   if (output_samples < 16) throw std::invalid_argument("LimitCycleOptions::output_samples must be >= 16");
   if (pade) pade->validate();
+  if (hopf && (!hopf->ok() || hopf->parameter != parameter))
+    throw std::invalid_argument("LimitCycleOptions::hopf must be a converged Hopf point in '" + parameter + "'");
 }
 
 // ---------------------------------------------------------------- full HB
@@ -187,7 +181,11 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
        << std::abs(w.denominator) << " rad/s = " << 100 * w.relative_distance << " % of omega0";
     out.diagnostics.warnings.push_back(os.str());
   }
-  const std::complex<double> lambda_p = nearest_eigenvalue(op_p.state_matrix, cm.critical_eigenvalue);
+  // The critical eigenvalue at p, followed from p0 by Newton (refine_eigenpair).
+  const Eigen::VectorXcd start = hopf.right_eigenvector.head(op_p.system.size());
+  const Eigenpair at_p = refine_eigenpair(op_p.state_matrix, cm.critical_eigenvalue, &start);
+  if (!at_p.converged) return fail(out, Status::MaxIterations, "the critical eigenvalue at p could not be followed from p0");
+  const std::complex<double> lambda_p = at_p.value;
   const auto series = cm.reduced_series(p_hat, lambda_p);
   out.timings_s["centre_manifold_s"] = seconds_since(stage);
   stage = Clock::now();
@@ -246,21 +244,21 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
   const Eigen::Index n = op_p.system.size();
   const Eigen::VectorXd& reference = o.unfold ? op_p.equilibrium.q : hopf.equilibrium;
   const double lift_p_hat = o.unfold ? p_hat : 0.0;
-  Eigen::MatrixXd x(n, N), xd(n, N);
   std::vector<std::complex<double>> vc(static_cast<std::size_t>(N));
   std::vector<std::array<std::complex<double>, 2>> points(static_cast<std::size_t>(N));
   for (int k = 0; k < N; ++k) {
     const std::complex<double> z(s(0, k), s(1, k));
     vc[static_cast<std::size_t>(k)] = z;
     points[static_cast<std::size_t>(k)] = {z, std::conj(z)};
-    const LiftedState ls = cm.lift(z, std::conj(z), lift_p_hat);
-    out.diagnostics.lift_imaginary = std::max(out.diagnostics.lift_imaginary, ls.imaginary_norm);
-    x.col(k) = reference + ls.state.head(n);
-    xd.col(k) = ls.state.tail(n);
   }
-  // The residual and the contact vary smoothly over the cycle: every 4th sample suffices.
+  const LiftedStates lifted = cm.lift(points, lift_p_hat);
+  out.diagnostics.lift_imaginary = lifted.imaginary_norm;
+  const Eigen::MatrixXd x = lifted.states.topRows(n).colwise() + reference;
+  const Eigen::MatrixXd xd = lifted.states.bottomRows(n);
+  // The residual varies smoothly over the cycle (harmonics up to the series degree):
+  // 32 samples per period resolve its maximum.
   std::vector<std::array<std::complex<double>, 2>> coarse;
-  for (std::size_t k = 0; k < points.size(); k += 4) coarse.push_back(points[k]);
+  for (std::size_t k = 0; k < points.size(); k += std::max<std::size_t>(1, points.size() / 32)) coarse.push_back(points[k]);
   out.diagnostics.invariance_residual = cm.max_invariance_residual(coarse, lift_p_hat).max_relative;
   out.diagnostics.out_of_depth = out.diagnostics.invariance_residual > o.invariance_warning;
   if (out.diagnostics.out_of_depth) {
@@ -331,12 +329,13 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
   const double sigma1 = hopf.transversality * (at(s_prev) - p0);
   const double r1 = std::sqrt(std::max(sigma1, 0.0) / -out.lyapunov->c1.real());
   const int Ng = default_time_samples(Hc);
-  Eigen::MatrixXd y(2 * n, Ng);
+  std::vector<std::array<std::complex<double>, 2>> circle(static_cast<std::size_t>(Ng));
   for (int k = 0; k < Ng; ++k) {
     const std::complex<double> z = std::polar(r1, 2 * std::numbers::pi * k / Ng);
-    y.col(k) = cm.lift(z, std::conj(z)).state;
-    y.col(k).head(n) += hopf.equilibrium;
+    circle[static_cast<std::size_t>(k)] = {z, std::conj(z)};
   }
+  Eigen::MatrixXd y = cm.lift(circle).states;
+  y.topRows(n).colwise() += hopf.equilibrium;
   Eigen::MatrixXd guess = samples_to_fourier(y, Hc);
   double omega = hopf.omega_rad_s + out.lyapunov->c1.imag() * r1 * r1;
   HarmonicBalanceResult hb = solve_full_harmonic_balance(m, guess, omega, ho);
@@ -427,7 +426,7 @@ LimitCycleResult compute_limit_cycle(Model model, const LimitCycleOptions& optio
   out.parameter = options.parameter;
   HopfOptions hopt;
   hopt.parameter = options.parameter;
-  const HopfResult hopf = find_hopf(model, hopt);
+  const HopfResult hopf = options.hopf ? *options.hopf : find_hopf(model, hopt);
   out.timings_s["hopf_s"] = seconds_since(stage);
   stage = Clock::now();
   if (!hopf.ok()) {

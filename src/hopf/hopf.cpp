@@ -81,29 +81,37 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
   out.range_to = hi;
 
   std::optional<Eigen::VectorXd> guess;
-  auto sigma = [&](double p) {
+  // The full spectrum at p (equilibrium warm-started along the scan).
+  auto spectrum = [&](double p) {
     model.set(options.parameter, p);
     ++out.evaluations;
-    return max_real_part(model, guess);
+    ++out.full_eigen_problems;
+    const OperatingPoint op = linearise(model, guess);
+    guess = op.equilibrium.q;
+    return eigen_decompose(op.state_matrix, false).values;
   };
+  auto sigma = [&](double p) { return spectrum(p).real().maxCoeff(); };
 
   // Scan for the first sign change of the largest real part.
   double a = lo, fa = 0.0, b = lo, fb = 0.0;
+  Eigen::VectorXcd values_b;
   bool bracketed = false;
   double smin = std::numeric_limits<double>::infinity(), smax = -smin;
   try {
     for (int k = 0; k < options.scan_steps; ++k) {
       const double p = lo + (hi - lo) * k / (options.scan_steps - 1);
-      const double s = sigma(p);
+      Eigen::VectorXcd values = spectrum(p);
+      const double s = values.real().maxCoeff();
       smin = std::min(smin, s);
       smax = std::max(smax, s);
-      if (k > 0 && (s > 0) != (fb > 0)) {
-        a = b; fa = fb; b = p; fb = s;
+      const bool crossed = k > 0 && (s > 0) != (fb > 0);
+      if (crossed) a = b, fa = fb;
+      b = p, fb = s;
+      values_b = std::move(values);
+      if (crossed) {
         bracketed = true;
         break;
       }
-      b = p;
-      fb = s;
     }
   } catch (const std::exception& e) {
     out.status = Status::NotFound;
@@ -119,25 +127,69 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     out.message = os.str();
     return out;
   }
-  // Warm start the refinement from the bracket's left end.
-  model.set(options.parameter, a);
-  guess.reset();
-  (void)max_real_part(model, guess);
-  const double p0 = brent(sigma, a, b, fa, fb, options.parameter_tolerance, options.max_iterations, out.iterations);
+
+  // Refinement: Brent on the real part of the eigenvalue that sets the largest real
+  // part at the unstable end of the bracket, tracked by Newton (refine_eigenpair)
+  // instead of a full eigen-decomposition per iterate.
+  OperatingPoint op;
+  auto linearise_at = [&](double p) {
+    model.set(options.parameter, p);
+    ++out.evaluations;
+    op = linearise(model, guess);
+    guess = op.equilibrium.q;
+  };
+  Eigen::Index kb = 0;
+  values_b.real().maxCoeff(&kb);
+  Eigenpair tracked;
+  tracked.value = values_b[kb];
+  if (tracked.value.imag() < 0) tracked.value = std::conj(tracked.value);
+  auto track = [&](double p) {
+    linearise_at(p);
+    const Eigen::Index n = op.system.size();
+    const Eigen::VectorXcd start = tracked.vector.size() ? Eigen::VectorXcd(tracked.vector.head(n)) : Eigen::VectorXcd();
+    Eigenpair e = refine_eigenpair(op.state_matrix, tracked.value, tracked.vector.size() ? &start : nullptr);
+    if (!e.converged) throw std::runtime_error("the critical eigenvalue could not be tracked");
+    tracked = std::move(e);
+    return tracked.value.real();
+  };
+  double p0 = 0.0;
+  bool tracked_ok = false;
+  try {
+    const double fb_t = track(b);
+    const double fa_t = track(a);
+    if ((fa_t > 0) != (fb_t > 0)) {
+      p0 = brent(track, a, b, fa_t, fb_t, options.parameter_tolerance, options.max_iterations, out.iterations);
+      (void)track(p0);
+      const Eigen::VectorXcd start = tracked.vector.head(op.system.size());
+      tracked = refine_eigenpair(op.state_matrix, tracked.value, &start, true);
+      // The tracked mode must be the least stable one at p0; otherwise another mode
+      // crossed inside the bracket first.
+      const Eigen::VectorXcd all = eigen_decompose(op.state_matrix, false).values;
+      ++out.full_eigen_problems;
+      const double tol = 1e-8 * std::abs(tracked.value);
+      tracked_ok = (all.array() - tracked.value).abs().minCoeff() <= tol &&
+                   all.real().maxCoeff() <= tracked.value.real() + tol;
+      if (tracked_ok) values_b = all;
+    }
+  } catch (const std::exception&) {
+    tracked_ok = false;
+  }
+  if (!tracked_ok) {
+    // Safe path: Brent on the largest real part itself.
+    model.set(options.parameter, a);
+    guess.reset();
+    (void)sigma(a);
+    p0 = brent(sigma, a, b, fa, fb, options.parameter_tolerance, options.max_iterations, out.iterations);
+    linearise_at(p0);
+    values_b = eigen_decompose(op.state_matrix, false).values;
+    ++out.full_eigen_problems;
+    values_b.real().maxCoeff(&kb);
+    tracked = refine_eigenpair(op.state_matrix, values_b[kb].imag() < 0 ? std::conj(values_b[kb]) : values_b[kb],
+                               nullptr, true);
+  }
 
   // Characterise the crossing at p0.
-  model.set(options.parameter, p0);
-  const OperatingPoint op = linearise(model, guess);
-  const EigenDecomposition right = eigen_decompose(op.state_matrix, true);
-  Eigen::Index k = 0;
-  right.values.real().maxCoeff(&k);
-  std::complex<double> lambda = right.values[k];
-  if (lambda.imag() < 0) {
-    // take the member of the pair with positive imaginary part
-    for (Eigen::Index j = 0; j < right.values.size(); ++j)
-      if (std::abs(right.values[j] - std::conj(lambda)) < 1e-9 * std::abs(lambda) + 1e-12) { k = j; break; }
-    lambda = right.values[k];
-  }
+  const std::complex<double> lambda = tracked.value;
   if (std::abs(lambda.imag()) <= 1e-9 * std::max(1.0, std::abs(lambda))) {
     out.status = Status::NotFound;
     std::ostringstream os;
@@ -147,13 +199,8 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     out.critical_value = p0;
     return out;
   }
-  const Eigen::VectorXcd phi = normalise_eigenvector(right.vectors.col(k));
-  // Left eigenvector: A^T w = lambda w, so psi^H = w^T.
-  const EigenDecomposition left = eigen_decompose(op.state_matrix.transpose(), true);
-  Eigen::Index kl = 0;
-  (left.values.array() - lambda).abs().minCoeff(&kl);
-  Eigen::VectorXcd w = left.vectors.col(kl);
-  w /= (w.transpose() * phi).value();  // w^T phi = 1
+  const Eigen::VectorXcd& phi = tracked.vector;
+  const Eigen::VectorXcd& w = tracked.left;  // w^T A = lambda w^T, w^T phi = 1
   // Total derivative of A along the equilibrium branch, central differences.
   const double h = 1e-6 * std::max(std::abs(p0), 1e-3);
   model.set(options.parameter, p0 + h);
@@ -173,8 +220,8 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
   out.equilibrium = op.equilibrium.q;
   out.dof_names = op.system.dof_names();
   out.margin = std::numeric_limits<double>::infinity();
-  for (Eigen::Index j = 0; j < right.values.size(); ++j) {
-    const auto v = right.values[j];
+  for (Eigen::Index j = 0; j < values_b.size(); ++j) {
+    const auto v = values_b[j];
     if (std::abs(v - lambda) < 1e-6 * std::abs(lambda) || std::abs(v - std::conj(lambda)) < 1e-6 * std::abs(lambda))
       continue;
     if (std::abs(v.real()) < out.margin) {
@@ -182,7 +229,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
       out.nearest_other_eigenvalue = v;
     }
   }
-  const auto n = op.system.size();
+  const Eigen::Index n = op.system.size();
   const Eigen::VectorXd share = phi.head(n).cwiseAbs2();
   for (Eigen::Index i = 0; i < n; ++i)
     out.dominant_dofs.emplace_back(out.dof_names[static_cast<std::size_t>(i)], share[i] / share.sum());
@@ -201,7 +248,8 @@ std::string HopfResult::report() const {
     return os.str();
   }
   os << std::setprecision(10);
-  os << "Hopf bifurcation (" << evaluations << " eigenvalue problems, " << iterations << " Brent iterations)\n"
+  os << "Hopf bifurcation (" << evaluations << " eigenvalue problems, " << full_eigen_problems << " of them full, "
+     << iterations << " Brent iterations)\n"
      << "  " << parameter << "0 = " << critical_value << "   (searched [" << range_from << ", " << range_to << "])\n"
      << "  frequency = " << std::setprecision(7) << frequency_hz << " Hz  (omega0 = " << omega_rad_s << " rad/s)\n"
      << "  transversality d(sigma)/d" << parameter << " = " << transversality << " 1/s  -> " << direction

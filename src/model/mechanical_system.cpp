@@ -1,6 +1,7 @@
 // Forces, tangents, the state-space form and the exact polynomial expansion of a
 // MechanicalSystem (model.md "Equations"; method.md sections 2, 3, 5).
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -134,44 +135,33 @@ bool MechanicalSystem::has_contact() const {
   return false;
 }
 
-namespace {
-// Samples of the annulus for contact checks: N is monotonic in the gap for the usual
-// laws, and the gap is affine in r at fixed theta, so the extremes sit on the rims;
-// interior radii are sampled as well for non-monotonic laws.
-constexpr int kContactRadii = 9;
-constexpr int kContactAngles = 72;
-
-template <typename F>
-void for_each_contact_sample(const MechanicalSystem& s, const Eigen::VectorXd& q, F&& f) {
-  for (const auto& el : s.elements) {
+double MechanicalSystem::min_contact_stress(const Eigen::VectorXd& q) const {
+  // The gap u - r (sin(theta) a + cos(theta) b) takes every value of [u - R rho, u + R rho]
+  // over the annulus (R the outer radius, rho = |(a, b)|), so the smallest stress is
+  // the law's minimum on that interval: at an end or at a stationary point inside.
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& el : elements) {
     if (!el.is_contact) continue;
     const double u = q[el.x_stator] - q[el.x_rotor];
-    const double a = q[el.theta_stator] - q[el.theta_rotor];
-    const double b = q[el.psi_stator] - q[el.psi_rotor];
-    for (int i = 0; i < kContactRadii; ++i) {
-      const double r = el.inner_radius + (el.outer_radius - el.inner_radius) * i / (kContactRadii - 1);
-      for (int k = 0; k < kContactAngles; ++k) {
-        const double th = 2.0 * std::numbers::pi * k / kContactAngles;
-        f(law_value(el.law, u - r * std::sin(th) * a - r * std::cos(th) * b), r);
-      }
-    }
+    const double spread = el.outer_radius * std::hypot(q[el.theta_stator] - q[el.theta_rotor], q[el.psi_stator] - q[el.psi_rotor]);
+    m = std::min({m, law_value(el.law, u - spread), law_value(el.law, u + spread)});
+    for (const double g : el.stationary_gaps)
+      if (std::abs(g - u) <= spread) m = std::min(m, law_value(el.law, g));
   }
-}
-}  // namespace
-
-double MechanicalSystem::min_contact_stress(const Eigen::VectorXd& q) const {
-  double m = std::numeric_limits<double>::infinity();
-  for_each_contact_sample(*this, q, [&](double N, double) { m = std::min(m, N); });
   return m;
 }
 
 double MechanicalSystem::mean_contact_stress(const Eigen::VectorXd& q) const {
-  double sum = 0.0, weight = 0.0;
-  for_each_contact_sample(*this, q, [&](double N, double r) {
-    sum += N * r;
-    weight += r;
-  });
-  return weight > 0.0 ? sum / weight : 0.0;
+  // The contact quadrature integrates N exactly over the annulus (its weights hold r dr dtheta).
+  double sum = 0.0, area = 0.0;
+  for (const auto& el : elements) {
+    if (!el.is_contact) continue;
+    for (const auto& p : el.points) {
+      sum += p.weight * law_value(el.law, sparse_dot(p.a, q));
+      area += p.weight;
+    }
+  }
+  return area > 0.0 ? sum / area : 0.0;
 }
 
 // ---------------------------------------------------------------- state space

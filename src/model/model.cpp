@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <Eigen/Eigenvalues>
+#include <unsupported/Eigen/Polynomials>
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -380,6 +381,19 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> gauss_legendre(int n) {
   return {es.eigenvalues(), w};
 }
 
+/// Real roots of N'(g) for N(g) = sum law[k-1] g^k (the companion-matrix roots of Eigen's PolynomialSolver).
+std::vector<double> stationary_points(const std::vector<double>& law) {
+  std::size_t degree = law.size();
+  while (degree > 0 && law[degree - 1] == 0.0) --degree;
+  if (degree < 2) return {};
+  Eigen::VectorXd slope(static_cast<Eigen::Index>(degree));  // coefficients of g^0 .. g^(degree-1)
+  for (std::size_t k = 1; k <= degree; ++k) slope[static_cast<Eigen::Index>(k - 1)] = static_cast<double>(k) * law[k - 1];
+  Eigen::PolynomialSolver<double, Eigen::Dynamic> solver(slope);
+  std::vector<double> roots;
+  solver.realRoots(roots);
+  return roots;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- Model
@@ -512,6 +526,7 @@ MechanicalSystem Model::assemble() const {
          << el.inner_radius << " and " << el.outer_radius;
       throw ModelError(os.str());
     }
+    el.stationary_gaps = stationary_points(el.law);
     const double mu = c.friction.evaluate(values_);
     // Exact quadrature: N(x) has degree D in (r, sin, cos); the integrands of eqs. 5-8
     // are polynomials of degree <= D + 2 in r (Gauss-Legendre with ceil((D + 3) / 2)

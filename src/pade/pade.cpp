@@ -4,6 +4,7 @@
 
 #include "whirl/pade.hpp"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -250,7 +251,8 @@ PadeResult sod_pade(const BivariateSeries& f, const PadeOptions& options) {
       throw std::logic_error("sod_pade: internal error, built " + std::to_string(row) + " rows for " + name +
                              ", expected " + std::to_string(size));
 
-    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    // Singular values for the conditioning; the solve itself by Householder QR.
+    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(a);
     const Eigen::VectorXd& s = svd.singularValues();
     const double s_max = s(0);
     const double s_min = s(s.size() - 1);
@@ -264,7 +266,7 @@ PadeResult sod_pade(const BivariateSeries& f, const PadeOptions& options) {
                        "errata 15)";
       return result;
     }
-    const Eigen::VectorXcd d = svd.solve(b);
+    const Eigen::VectorXcd d = a.colPivHouseholderQr().solve(b);
     const double scale = s_max * d.norm() + b.norm();
     result.linear_residual = scale > 0.0 ? (a * d - b).norm() / scale : 0.0;
     for (int k = 0; k < size; ++k) denominator((k + 1) / (n + 1), (k + 1) % (n + 1)) = d(k);

@@ -440,16 +440,42 @@ MaxInvarianceResidual CentreManifold::max_invariance_residual(
 }
 
 LiftedState CentreManifold::lift(std::complex<double> vc1, std::complex<double> vc2, double p_hat) const {
+  const LiftedStates one = lift(std::vector<std::array<std::complex<double>, 2>>{{vc1, vc2}}, p_hat);
+  return {one.states.col(0), one.imaginary_norm};
+}
+
+LiftedStates CentreManifold::lift(const std::vector<std::array<std::complex<double>, 2>>& points, double p_hat) const {
   require_converged("lift");
   const auto& d = *data_;
-  Eigen::VectorXcd v(d.n);
-  v[0] = vc1;
-  v[1] = vc2;
-  Eigen::VectorXcd h;
-  detail::evaluate_h(d, vc1, vc2, p_hat, h, nullptr, nullptr);
-  v.tail(d.ns) = h;
-  const Eigen::VectorXcd y = d.V * v;
-  return {y.real(), y.imag().norm()};
+  // y = sum over monomials vc1^i vc2^j of Y_ij, with Y_10 = V e1, Y_01 = V e2 and
+  // Y_ij = V_s sum_l p_hat^l a_ijl (V_s the stable columns of V).
+  const int m = d.layout.degree;
+  const detail::MonomialLayout plane(m, false);
+  Eigen::MatrixXcd a = Eigen::MatrixXcd::Zero(d.ns, plane.size());
+  for (Eigen::Index r = 0; r < d.layout.size(); ++r) {
+    const auto [i, j, l] = d.layout.exponents[r];
+    a.col(plane.index(i, j, 0)) += detail::ipow(p_hat, l) * d.h.row(r).transpose();
+  }
+  Eigen::MatrixXcd Y = d.V.rightCols(d.ns) * a;
+  Y.col(plane.index(1, 0, 0)) += d.V.col(0);
+  Y.col(plane.index(0, 1, 0)) += d.V.col(1);
+  LiftedStates out;
+  out.states.resize(d.n, static_cast<Eigen::Index>(points.size()));
+  Eigen::VectorXcd monomials(plane.size());
+  std::vector<std::complex<double>> P1(static_cast<std::size_t>(m) + 1), P2(P1.size());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    P1[0] = P2[0] = 1.0;
+    for (std::size_t e = 1; e < P1.size(); ++e) {
+      P1[e] = P1[e - 1] * points[k][0];
+      P2[e] = P2[e - 1] * points[k][1];
+    }
+    for (Eigen::Index r = 0; r < plane.size(); ++r)
+      monomials[r] = P1[static_cast<std::size_t>(plane.exponents[r][0])] * P2[static_cast<std::size_t>(plane.exponents[r][1])];
+    const Eigen::VectorXcd y = Y * monomials;
+    out.states.col(static_cast<Eigen::Index>(k)) = y.real();
+    out.imaginary_norm = std::max(out.imaginary_norm, y.imag().norm());
+  }
+  return out;
 }
 
 std::string CentreManifold::report() const {

@@ -309,4 +309,56 @@ TEST(Sweep, InvalidOptionsThrow) {
   EXPECT_THROW((void)whirl::sweep(two_dof(), o), std::invalid_argument);
 }
 
+// ---------------------------------------------------------------- refine_eigenpair
+
+TEST(RefineEigenpair, ConvergesToTheFullSpectrumEigenpairOfTheBrake) {
+  // Reference: the balanced full decomposition. From a guess a tenth of the way to
+  // the nearest other eigenvalue, without and with a start vector, Newton lands on
+  // the same eigenvalue to round-off.
+  whirl::Model m = brake();
+  m.set("mu", 0.4);
+  const Eigen::MatrixXd A = whirl::linearise(m).state_matrix;
+  const whirl::EigenDecomposition full = whirl::eigen_decompose(A, true);
+  const double size = A.norm();
+  for (Eigen::Index k = 0; k < full.values.size(); ++k) {
+    const std::complex<double> lambda = full.values[k];
+    if (lambda.imag() <= 0.0 || std::abs(lambda) > 2e4) continue;  // the low-frequency pairs
+    double gap = INFINITY;
+    for (Eigen::Index j = 0; j < full.values.size(); ++j)
+      if (j != k) gap = std::min(gap, std::abs(full.values[j] - lambda));
+    const whirl::Eigenpair e = whirl::refine_eigenpair(A, lambda + std::complex<double>(0.07, 0.07) * gap, nullptr, true);
+    ASSERT_TRUE(e.converged) << lambda;
+    EXPECT_NEAR(std::abs(e.value - lambda), 0.0, 1e-9 * std::abs(lambda)) << lambda;
+    EXPECT_LE((A * e.vector - e.value * e.vector).norm(), 1e-12 * size);
+    EXPECT_NEAR(e.vector.norm(), 1.0, 1e-14);
+    // The left vector: w^T A = lambda w^T with w^T v = 1.
+    EXPECT_LE((e.left.transpose() * A - e.value * e.left.transpose()).norm(), 1e-9 * size * e.left.norm());
+    EXPECT_NEAR(std::abs((e.left.transpose() * e.vector).value() - 1.0), 0.0, 1e-12);
+    // The same direction as the full solver's eigenvector (|v^H x| = 1 for unit vectors).
+    const Eigen::VectorXcd x = full.vectors.col(k).normalized();
+    EXPECT_NEAR(std::abs(e.vector.dot(x)), 1.0, 1e-9);
+    const Eigen::VectorXcd start = e.vector.head(A.rows() / 2);
+    const whirl::Eigenpair warm = whirl::refine_eigenpair(A, e.value, &start);
+    EXPECT_TRUE(warm.converged);
+    EXPECT_LE(warm.iterations, 2);
+    EXPECT_NEAR(std::abs(warm.value - lambda), 0.0, 1e-9 * std::abs(lambda));
+  }
+}
+
+TEST(RefineEigenpair, OscillatorEigenvalueIsTheClosedForm) {
+  // x'' + c x' + k x = 0 (m = 2): lambda = -c/(2m) + i sqrt(k/m - (c/(2m))^2).
+  const double mass = 2.0, k = 8.0, c = 0.4;
+  const Eigen::MatrixXd A = whirl::linearise(oscillator(mass, k, c)).state_matrix;
+  const std::complex<double> exact(-c / (2 * mass), std::sqrt(k / mass - c * c / (4 * mass * mass)));
+  const whirl::Eigenpair e = whirl::refine_eigenpair(A, {0.0, 1.5});
+  ASSERT_TRUE(e.converged);
+  EXPECT_NEAR(e.value.real(), exact.real(), 1e-14);
+  EXPECT_NEAR(e.value.imag(), exact.imag(), 1e-14);
+}
+
+TEST(RefineEigenpair, RejectsAMatrixWithoutTheStateForm) {
+  EXPECT_THROW((void)whirl::refine_eigenpair(Eigen::MatrixXd::Identity(4, 4), {0.0, 1.0}), std::invalid_argument);
+  EXPECT_THROW((void)whirl::refine_eigenpair(Eigen::MatrixXd::Zero(3, 3), {0.0, 1.0}), std::invalid_argument);
+}
+
 }  // namespace

@@ -265,6 +265,49 @@ damping = "c"
   EXPECT_NEAR(r.critical_value, 0.0, 1e-12);
 }
 
+TEST(Hopf, AnEarlierCrossingInsideTheBracketIsNotMissed) {
+  // Two uncoupled two-DOF pairs: A crosses at mu0 = 0.7292, B at mu0 = 0.85 but grows
+  // faster, so B sets the largest real part at the bracket's unstable end. Following B
+  // finds 0.85; the check against the full spectrum there sees A unstable and the
+  // search falls back to Brent on the largest real part: the first crossing, A's.
+  const std::string text = R"toml(dofs = [
+  { name = "a1", inertia = 1.0 }, { name = "a2", inertia = 1.0 },
+  { name = "b1", inertia = 1.0 }, { name = "b2", inertia = 1.0 },
+]
+[parameters]
+mu = 0.5
+kcb = 0.5463832
+[[block]]
+dofs = ["a1", "a2"]
+stiffness = [[1.0, "-mu * 0.3"], [0.3, 1.5]]
+damping = [[0.05, 0.0], [0.0, 0.05]]
+[[block]]
+dofs = ["b1", "b2"]
+stiffness = [[1.0, "-mu * kcb"], ["kcb", 2.0]]
+damping = [[0.05, 0.0], [0.0, 0.05]]
+)toml";
+  const whirl::Model model = whirl::Model::from_string(text, "two-pairs.toml");
+  TwoDof a;
+  TwoDof b{1.0, 2.0, 0.5463832, 0.05, 1.0};
+  ASSERT_GT(b.mu0(), 0.84);
+  ASSERT_LT(b.mu0(), 1.0);
+  b.mu = 1.0;
+  a.mu = 1.0;
+  ASSERT_GT(b.sigma(), a.sigma());  // B leads at the bracket's end
+  whirl::HopfOptions o;
+  o.from = 0.6;
+  o.to = 1.0;
+  o.scan_steps = 2;  // one bracket holding both crossings
+  const whirl::HopfResult r = whirl::find_hopf(model, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_NEAR(r.critical_value, a.mu0(), kHopfTolerance * a.mu0());
+  EXPECT_NEAR(r.omega_rad_s, a.omega0(), kHopfTolerance * a.omega0());
+  EXPECT_GE(r.full_eigen_problems, 4);  // 2 scan points, the failed check, the safe path
+  whirl::Model at_p0 = model;
+  at_p0.set("mu", r.critical_value);
+  expect_eigenvectors(r, at_p0);
+}
+
 TEST(Hopf, BadArgumentsThrow) {
   whirl::HopfOptions o;
   o.parameter = "friction";

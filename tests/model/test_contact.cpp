@@ -13,6 +13,9 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -215,6 +218,75 @@ TEST(Contact, MinimumContactStressIsTheOuterRimValue) {
   EXPECT_LT(s.min_contact_stress(q), 0.0);
   EXPECT_NEAR(s.min_contact_stress(q), N(1.1e-4 - p.R_o * 2e-3), 1e-12 * std::abs(N(1.1e-4 - p.R_o * 2e-3)));
   EXPECT_TRUE(s.has_contact());
+}
+
+/// Brute force over a fine (r, theta) grid of the annulus: min and r-weighted mean of N.
+/// u = xs - xr, a = ths - thr, b = pss - psr.
+std::pair<double, double> sampled_contact_stress(const std::function<double(double)>& N, double u, double a, double b,
+                                                 double R_i, double R_o) {
+  double lowest = std::numeric_limits<double>::infinity(), sum = 0.0, area = 0.0;
+  constexpr int kRadii = 401, kAngles = 2000;
+  for (int i = 0; i < kRadii; ++i) {
+    const double r = R_i + (R_o - R_i) * i / (kRadii - 1);
+    const double w = (i == 0 || i == kRadii - 1) ? 0.5 : 1.0;  // trapezoid in r
+    for (int k = 0; k < kAngles; ++k) {
+      const double th = 2.0 * std::numbers::pi * k / kAngles;
+      const double n = N(u - r * std::sin(th) * a - r * std::cos(th) * b);
+      lowest = std::min(lowest, n);
+      sum += w * r * n;
+      area += w * r;
+    }
+  }
+  return {lowest, sum / area};
+}
+
+TEST(Contact, ContactStressExtremesAndMeanMatchAFineGrid) {
+  // Tilts in both planes, at an angle off any regular grid: the exact minimum is
+  // N(u - R_o |(a, b)|); the fine grid approaches it from above.
+  whirl::Model model = brake();
+  BrakeParameters p;
+  auto N = [&](double x) { return p.K1 * x + p.K2 * x * x + p.K3 * x * x * x; };
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(kBrakeDofs);
+  q[xs] = 1.2e-4, q[xr] = 1e-5, q[ths] = 4e-4, q[thr] = -1e-4, q[pss] = 3.3e-4, q[psr] = 1.1e-4;
+  const whirl::MechanicalSystem s = model.assemble();
+  const double exact = N(q[xs] - q[xr] - p.R_o * std::hypot(5e-4, 2.2e-4));
+  EXPECT_NEAR(s.min_contact_stress(q), exact, 1e-12 * std::abs(exact));
+  const auto [grid_min, grid_mean] = sampled_contact_stress(N, q[xs] - q[xr], q[ths] - q[thr], q[pss] - q[psr], p.R_i, p.R_o);
+  EXPECT_GE(grid_min, s.min_contact_stress(q));
+  EXPECT_NEAR(grid_min, s.min_contact_stress(q), 1e-4 * std::abs(exact));
+  // The mean: the trapezoid rule in r errs by ~ (dr)^2, 1e-5 relative here.
+  EXPECT_NEAR(s.mean_contact_stress(q), grid_mean, 1e-4 * std::abs(grid_mean));
+}
+
+TEST(Contact, MinimumOfANonMonotonicLawIsItsInteriorMinimum) {
+  // N(g) = g - 3 g^2 + 2 g^3 (g in mm-free units): N' = 1 - 6 g + 6 g^2 has roots
+  // g = (3 -+ sqrt 3) / 6; the local minimum at g+ = 0.7887 lies inside the gap range.
+  const std::string text = R"toml(dofs = [
+  { name = "xs", inertia = 1.0 }, { name = "ths", inertia = 1.0 }, { name = "pss", inertia = 1.0 },
+  { name = "xr", inertia = 1.0 }, { name = "thr", inertia = 1.0 }, { name = "psr", inertia = 1.0 },
+]
+[parameters]
+R = 1.0
+[[contact]]
+inner_radius = 0.5
+outer_radius = "R"
+law = [1.0, -3.0, 2.0]
+stator = { x = "xs", theta = "ths", psi = "pss" }
+rotor = { x = "xr", theta = "thr", psi = "psr" }
+)toml";
+  const whirl::MechanicalSystem s = whirl::Model::from_string(text, "wavy.toml").assemble();
+  auto N = [](double g) { return g - 3 * g * g + 2 * g * g * g; };
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  q[0] = 0.8;   // u: the gap spans [0.8 - 0.25, 0.8 + 0.25], containing g+
+  q[1] = 0.15;  // theta tilt
+  q[2] = 0.2;   // psi tilt: |(a, b)| = 0.25
+  const double g_plus = (3.0 + std::sqrt(3.0)) / 6.0;
+  EXPECT_NEAR(s.min_contact_stress(q), N(g_plus), 1e-14);
+  const auto [grid_min, grid_mean] = sampled_contact_stress(N, 0.8, 0.15, 0.2, 0.5, 1.0);
+  EXPECT_NEAR(grid_min, N(g_plus), 1e-6);
+  EXPECT_NEAR(s.mean_contact_stress(q), grid_mean, 1e-5 * std::abs(grid_mean));
+  q[0] = 2.0;  // the gap stays above g+: the minimum is at the lower end of the range
+  EXPECT_NEAR(s.min_contact_stress(q), N(2.0 - 0.25), 1e-12);
 }
 
 // ---------------------------------------------------------------- tangents

@@ -565,6 +565,32 @@ TEST(CentreManifold, LiftOfExactSystem) {
   EXPECT_NEAR(std::abs(cm.manifold(z, std::conj(z))[0]), y.state[2], 1e-15);
 }
 
+TEST(CentreManifold, BatchLiftIsVTimesTheModalState) {
+  // The batch lift goes through per-monomial state vectors; the reference is the
+  // definition y = V [vc1; vc2; h(vc1, vc2, p_hat)] from the public basis and manifold.
+  const auto sys = random_system(7);
+  CentreManifoldOptions opt;
+  opt.order = 3;
+  opt.unfold = true;
+  const auto cm = whirl::compute_centre_manifold(sys, opt);
+  ASSERT_EQ(cm.status, Status::Converged);
+  std::vector<std::array<cd, 2>> points;
+  for (int k = 0; k < 5; ++k) points.push_back({0.1 * std::exp(cd(0.0, 1.3 * k)), 0.08 * std::exp(cd(0.0, -1.1 * k))});
+  const double p_hat = 0.04;
+  const auto batch = cm.lift(points, p_hat);
+  ASSERT_EQ(batch.states.cols(), 5);
+  double imaginary = 0.0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    Eigen::VectorXcd v(cm.dimension);
+    v << points[k][0], points[k][1], cm.manifold(points[k][0], points[k][1], p_hat);
+    const Eigen::VectorXcd y = cm.modal_basis * v;
+    EXPECT_LT((batch.states.col(static_cast<Eigen::Index>(k)) - y.real()).norm(), kRoundOff * y.norm());
+    imaginary = std::max(imaginary, y.imag().norm());
+  }
+  EXPECT_NEAR(batch.imaginary_norm, imaginary, kRoundOff * imaginary);  // vc2 != conj(vc1): a real imaginary part
+  EXPECT_GT(imaginary, 1e-3);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Near-resonance
 

@@ -1,6 +1,6 @@
 // Issues 3 and 4: wall time to the limit cycle of the brake at 1.1 mu0 by every
-// route, as ratios against the full time integration to a settled cycle measured
-// in the same run (the reference the paper compares with).
+// route from the Hopf point, as ratios against the full time integration to a
+// settled cycle measured in the same run (the reference the paper compares with).
 //
 //   build/bench/bench_limit_cycle [repeats]
 
@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "whirl/hopf.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/simulate.hpp"
 
@@ -38,29 +39,36 @@ int main(int argc, char** argv) {
     double seconds;
   };
   std::vector<Row> rows;
+  // Every route starts from the Hopf point of the linear analysis (computed once per
+  // model, shared by every factor of a study); its own cost is the first row.
+  whirl::HopfResult hopf;
+  rows.push_back({"Hopf search (find_hopf; shared by every route)", best_of(50 * repeats, [&] { hopf = whirl::find_hopf(brake); })});
+  whirl::Model at = brake;
+  at.set("mu", 1.1 * hopf.critical_value);
   for (auto method : {whirl::IntegrationMethod::Adaptive, whirl::IntegrationMethod::Implicit,
                       whirl::IntegrationMethod::Rk4}) {
     whirl::SimulationOptions o;
-    o.factor = 1.1;
     o.integration.method = method;
-    const double t = best_of(method == whirl::IntegrationMethod::Adaptive ? repeats : 1,
-                             [&] { (void)whirl::simulate(brake, o); });
+    const double t = best_of(method == whirl::IntegrationMethod::Implicit ? 1 : repeats, [&] { (void)whirl::simulate(at, o); });
     rows.push_back({"time integration to a settled cycle (" + std::string(whirl::to_string(method)) + ")", t});
   }
   whirl::LimitCycleOptions reduced;
   reduced.method = whirl::LimitCycleMethod::Reduced;
-  double hopf_s = 0.0;
-  rows.push_back({"reduced chain (m=2, simplified, Pade [3/2], H=1)", best_of(20 * repeats, [&] {
-                    hopf_s = whirl::compute_limit_cycle(brake, reduced).timings_s.at("hopf_s");
+  reduced.hopf = hopf;
+  rows.push_back({"reduced chain (m=2, simplified, Pade [3/2], H=1)", best_of(50 * repeats, [&] {
+                    (void)whirl::compute_limit_cycle(brake, reduced);
                   })});
-  rows.push_back({"  of which after the Hopf point (expansion to amplitudes)", rows.back().seconds - hopf_s});
+  rows.push_back({"  the same with the Hopf search", rows.front().seconds + rows.back().seconds});
   whirl::LimitCycleOptions full;
   full.convergence_check = false;
+  full.hopf = hopf;
   rows.push_back({"full-system harmonic balance (H=7)", best_of(repeats, [&] { (void)whirl::compute_limit_cycle(brake, full); })});
 
-  const double baseline = rows.front().seconds;
-  std::printf("brake at 1.1 mu0, best of %d; baseline = %s\n\n", repeats, rows.front().name.c_str());
-  std::printf("%-62s %12s %14s\n", "route", "wall (s)", "speed-up");
-  for (const auto& r : rows) std::printf("%-62s %12.6f %13.1fx\n", r.name.c_str(), r.seconds, baseline / r.seconds);
+  const double adaptive = rows[1].seconds, rk4 = rows[3].seconds;
+  std::printf("brake at 1.1 mu0, best of %d; speed-up against the adaptive (error-controlled, the default) "
+              "and the fixed-step RK4 integration\n\n", repeats);
+  std::printf("%-58s %12s %12s %12s\n", "route", "wall (s)", "vs adaptive", "vs rk4");
+  for (const auto& r : rows)
+    std::printf("%-58s %12.6f %11.1fx %11.1fx\n", r.name.c_str(), r.seconds, adaptive / r.seconds, rk4 / r.seconds);
   return 0;
 }

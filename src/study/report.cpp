@@ -613,6 +613,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
     ctx.run(name, [&]() -> std::pair<Status, std::string> {
       o.parameter = bp;
       o.factor = options.factor;
+      o.hopf = hopf;
       std::vector<std::string> args{"limit-cycle", "--json", "--parameter", bp, "--mu-factor", f_text};
       args.insert(args.end(), extra.begin(), extra.end());
       out = compute_limit_cycle(base, o);
@@ -807,6 +808,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
         LimitCycleOptions o;
         o.parameter = bp;
         o.factor = fac;
+        o.hopf = hopf;
         o.method = LimitCycleMethod::Reduced;
         variants.emplace_back("reduced_pade", o);
         o.pade.reset();
@@ -815,6 +817,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
           LimitCycleOptions h;
           h.parameter = bp;
           h.factor = fac;
+          h.hopf = hopf;
           variants.emplace_back("hb", h);
         }
         for (auto& [name, vo] : variants) {

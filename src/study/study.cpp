@@ -32,10 +32,12 @@ StudyResult run_study(const Model& model, const StudyOptions& options) {
     p.hopf = find_hopf(m, ho);
     if (!p.hopf.ok()) out.status = p.hopf.status;
     if (p.hopf.ok() && options.limit_cycles) {
-      p.cycle = compute_limit_cycle(m, options.cycle);
+      LimitCycleOptions c = options.cycle;
+      c.hopf = p.hopf;
+      p.cycle = compute_limit_cycle(m, c);
       if (!p.cycle->ok() && out.status == Status::Converged) out.status = p.cycle->status;
       if (options.reduced_too && options.cycle.method != LimitCycleMethod::Reduced) {
-        LimitCycleOptions r = options.cycle;
+        LimitCycleOptions r = c;
         r.method = LimitCycleMethod::Reduced;
         r.harmonics = 0;
         p.reduced = compute_limit_cycle(m, r);

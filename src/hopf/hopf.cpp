@@ -94,7 +94,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
 
   // Scan for the first sign change of the largest real part.
   double a = lo, fa = 0.0, b = lo, fb = 0.0;
-  Eigen::VectorXcd values_b;
+  Eigen::VectorXcd values_a, values_b;  // the spectra at the bracket's ends
   bool bracketed = false;
   double smin = std::numeric_limits<double>::infinity(), smax = -smin;
   try {
@@ -105,7 +105,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
       smin = std::min(smin, s);
       smax = std::max(smax, s);
       const bool crossed = k > 0 && (s > 0) != (fb > 0);
-      if (crossed) a = b, fa = fb;
+      if (crossed) a = b, fa = fb, values_a = std::move(values_b);
       b = p, fb = s;
       values_b = std::move(values);
       if (crossed) {
@@ -138,10 +138,12 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     op = linearise(model, guess);
     guess = op.equilibrium.q;
   };
+  const bool unstable_at_b = fb > 0;  // else the crossing restabilises: follow a's unstable mode
+  const Eigen::VectorXcd& unstable_end = unstable_at_b ? values_b : values_a;
   Eigen::Index kb = 0;
-  values_b.real().maxCoeff(&kb);
+  unstable_end.real().maxCoeff(&kb);
   Eigenpair tracked;
-  tracked.value = values_b[kb];
+  tracked.value = unstable_end[kb];
   if (tracked.value.imag() < 0) tracked.value = std::conj(tracked.value);
   auto track = [&](double p) {
     linearise_at(p);
@@ -155,8 +157,9 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
   double p0 = 0.0;
   bool tracked_ok = false;
   try {
-    const double fb_t = track(b);
-    const double fa_t = track(a);
+    const double first = track(unstable_at_b ? b : a);
+    const double second = track(unstable_at_b ? a : b);
+    const double fa_t = unstable_at_b ? second : first, fb_t = unstable_at_b ? first : second;
     if ((fa_t > 0) != (fb_t > 0)) {
       p0 = brent(track, a, b, fa_t, fb_t, options.parameter_tolerance, options.max_iterations, out.iterations);
       (void)track(p0);

@@ -107,6 +107,9 @@ TEST(Hopf, TwoDofMatchesTheClosedForm) {
   EXPECT_DOUBLE_EQ(r.range_to, 1.5);
   EXPECT_GT(r.evaluations, 0);
   EXPECT_GT(r.iterations, 0);
+  // The modes coalesce (an exceptional point) inside the bracket below mu0, where the
+  // Newton tracking of one eigenvalue breaks down: the safe path answers.
+  EXPECT_GT(r.full_eigen_problems, 13);
   EXPECT_EQ(r.equilibrium.size(), 2);
   EXPECT_EQ(r.equilibrium.norm(), 0.0);
   EXPECT_EQ(r.dof_names, (std::vector<std::string>{"x1", "x2"}));
@@ -165,6 +168,10 @@ TEST(Hopf, CrossingInTheDampingAtFixedFriction) {
   EXPECT_LT(slope, 0.0);
   EXPECT_NEAR(r.transversality, slope, kTransversalityTolerance * std::abs(slope));
   EXPECT_EQ(r.direction, "unstable-to-stable");
+  // The refinement followed the mode that is unstable at the bracket's left end:
+  // the scan's spectra up to the bracket plus one final check, no safe-path fallback.
+  const int scan_points = static_cast<int>(std::ceil((t.c0() - 0.01) / ((0.5 - 0.01) / 23))) + 1;
+  EXPECT_EQ(r.full_eigen_problems, scan_points + 1);
   // find_hopf works on a copy: the caller's model keeps its parameters
   EXPECT_DOUBLE_EQ(model.parameter("c"), 0.05);
   EXPECT_DOUBLE_EQ(model.parameter("mu"), 0.9);
@@ -203,6 +210,9 @@ TEST(Hopf, BrakeHopfPointsAreInModelMdRange) {
     EXPECT_GT(r.margin, 0.0);
     if (row.pressure == 1.0e6) {
       EXPECT_NEAR(r.frequency_hz, 171.0, 1.0);
+      // The refinement tracked the critical mode: the scan's spectra plus one check.
+      const int scan_points = static_cast<int>(std::ceil((r.critical_value - 0.05) / ((1.5 - 0.05) / 23))) + 1;
+      EXPECT_EQ(r.full_eigen_problems, scan_points + 1);
       // transversality against a central difference of the largest real part
       const double h = 1e-4;
       std::optional<Eigen::VectorXd> guess;

@@ -22,14 +22,15 @@ void HopfOptions::validate() const {
                                 "] must be finite with from < to");
 }
 
-double max_real_part(const Model& model, std::optional<Eigen::VectorXd>& guess) {
+namespace {
+
+/// Eigenvalues of the state matrix at the model's current parameters (the
+/// equilibrium warm-started from `guess`, updated on return).
+Eigen::VectorXcd spectrum_at(const Model& model, std::optional<Eigen::VectorXd>& guess) {
   const OperatingPoint op = linearise(model, guess);
   guess = op.equilibrium.q;
-  const EigenDecomposition es = eigen_decompose(op.state_matrix, false);
-  return es.values.real().maxCoeff();
+  return eigen_decompose(op.state_matrix, false).values;
 }
-
-namespace {
 
 /// Brent's method on f over [a, b] with f(a) f(b) < 0 (Brent 1973, "zero").
 template <typename F>
@@ -59,6 +60,10 @@ double brent(F&& f, double a, double b, double fa, double fb, double rtol, int m
 
 }  // namespace
 
+double max_real_part(const Model& model, std::optional<Eigen::VectorXd>& guess) {
+  return spectrum_at(model, guess).real().maxCoeff();
+}
+
 HopfResult find_hopf(Model model, const HopfOptions& options) {
   options.validate();
   HopfResult out;
@@ -86,9 +91,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     model.set(options.parameter, p);
     ++out.evaluations;
     ++out.full_eigen_problems;
-    const OperatingPoint op = linearise(model, guess);
-    guess = op.equilibrium.q;
-    return eigen_decompose(op.state_matrix, false).values;
+    return spectrum_at(model, guess);
   };
   auto sigma = [&](double p) { return spectrum(p).real().maxCoeff(); };
 
@@ -145,16 +148,17 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
   Eigenpair tracked;
   tracked.value = unstable_end[kb];
   if (tracked.value.imag() < 0) tracked.value = std::conj(tracked.value);
-  auto track = [&](double p) {
+  auto track = [&](double p, bool left = false) {
     linearise_at(p);
     const Eigen::Index n = op.system.size();
     const Eigen::VectorXcd start = tracked.vector.size() ? Eigen::VectorXcd(tracked.vector.head(n)) : Eigen::VectorXcd();
-    Eigenpair e = refine_eigenpair(op.state_matrix, tracked.value, tracked.vector.size() ? &start : nullptr);
+    Eigenpair e = refine_eigenpair(op.state_matrix, tracked.value, tracked.vector.size() ? &start : nullptr, left);
     if (!e.converged) throw std::runtime_error("the critical eigenvalue could not be tracked");
     tracked = std::move(e);
     return tracked.value.real();
   };
   double p0 = 0.0;
+  Eigen::VectorXcd at_p0;  // the full spectrum at p0
   bool tracked_ok = false;
   try {
     const double first = track(unstable_at_b ? b : a);
@@ -162,9 +166,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     const double fa_t = unstable_at_b ? second : first, fb_t = unstable_at_b ? first : second;
     if ((fa_t > 0) != (fb_t > 0)) {
       p0 = brent(track, a, b, fa_t, fb_t, options.parameter_tolerance, options.max_iterations, out.iterations);
-      (void)track(p0);
-      const Eigen::VectorXcd start = tracked.vector.head(op.system.size());
-      tracked = refine_eigenpair(op.state_matrix, tracked.value, &start, true);
+      (void)track(p0, true);
       // The tracked mode must be the least stable one at p0; otherwise another mode
       // crossed inside the bracket first.
       const Eigen::VectorXcd all = eigen_decompose(op.state_matrix, false).values;
@@ -172,7 +174,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
       const double tol = 1e-8 * std::abs(tracked.value);
       tracked_ok = (all.array() - tracked.value).abs().minCoeff() <= tol &&
                    all.real().maxCoeff() <= tracked.value.real() + tol;
-      if (tracked_ok) values_b = all;
+      if (tracked_ok) at_p0 = all;
     }
   } catch (const std::exception&) {
     tracked_ok = false;
@@ -184,11 +186,10 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     (void)sigma(a);
     p0 = brent(sigma, a, b, fa, fb, options.parameter_tolerance, options.max_iterations, out.iterations);
     linearise_at(p0);
-    values_b = eigen_decompose(op.state_matrix, false).values;
+    at_p0 = eigen_decompose(op.state_matrix, false).values;
     ++out.full_eigen_problems;
-    values_b.real().maxCoeff(&kb);
-    tracked = refine_eigenpair(op.state_matrix, values_b[kb].imag() < 0 ? std::conj(values_b[kb]) : values_b[kb],
-                               nullptr, true);
+    at_p0.real().maxCoeff(&kb);
+    tracked = refine_eigenpair(op.state_matrix, at_p0[kb].imag() < 0 ? std::conj(at_p0[kb]) : at_p0[kb], nullptr, true);
   }
 
   // Characterise the crossing at p0.
@@ -223,8 +224,8 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
   out.equilibrium = op.equilibrium.q;
   out.dof_names = op.system.dof_names();
   out.margin = std::numeric_limits<double>::infinity();
-  for (Eigen::Index j = 0; j < values_b.size(); ++j) {
-    const auto v = values_b[j];
+  for (Eigen::Index j = 0; j < at_p0.size(); ++j) {
+    const auto v = at_p0[j];
     if (std::abs(v - lambda) < 1e-6 * std::abs(lambda) || std::abs(v - std::conj(lambda)) < 1e-6 * std::abs(lambda))
       continue;
     if (std::abs(v.real()) < out.margin) {

@@ -239,18 +239,21 @@ Eigen::VectorXcd modal_full(const CentreManifoldData& d, const Eigen::VectorXcd&
   return out;
 }
 
+/// z^0, z^1, ..., z^m.
+template <typename T>
+std::vector<T> powers(T z, int m) {
+  std::vector<T> out(static_cast<std::size_t>(m) + 1, T(1.0));
+  for (std::size_t k = 1; k < out.size(); ++k) out[k] = out[k - 1] * z;
+  return out;
+}
+
 /// h and its vc-derivatives at a numeric point.
 void evaluate_h(const CentreManifoldData& d, std::complex<double> vc1, std::complex<double> vc2, double p_hat,
                 Eigen::VectorXcd& h, Eigen::VectorXcd* dh1, Eigen::VectorXcd* dh2) {
   const MonomialLayout& L = d.layout;
   const int m = L.degree;
-  std::vector<std::complex<double>> P1(static_cast<std::size_t>(m) + 1), P2(P1.size()), Pp(P1.size());
-  P1[0] = P2[0] = Pp[0] = 1.0;
-  for (std::size_t k = 1; k < P1.size(); ++k) {
-    P1[k] = P1[k - 1] * vc1;
-    P2[k] = P2[k - 1] * vc2;
-    Pp[k] = Pp[k - 1] * p_hat;
-  }
+  const auto P1 = powers(vc1, m), P2 = powers(vc2, m);
+  const auto Pp = powers(std::complex<double>(p_hat), m);
   h.setZero(d.ns);
   if (dh1) dh1->setZero(d.ns);
   if (dh2) dh2->setZero(d.ns);
@@ -462,13 +465,8 @@ LiftedStates CentreManifold::lift(const std::vector<std::array<std::complex<doub
   LiftedStates out;
   out.states.resize(d.n, static_cast<Eigen::Index>(points.size()));
   Eigen::VectorXcd monomials(plane.size());
-  std::vector<std::complex<double>> P1(static_cast<std::size_t>(m) + 1), P2(P1.size());
   for (std::size_t k = 0; k < points.size(); ++k) {
-    P1[0] = P2[0] = 1.0;
-    for (std::size_t e = 1; e < P1.size(); ++e) {
-      P1[e] = P1[e - 1] * points[k][0];
-      P2[e] = P2[e - 1] * points[k][1];
-    }
+    const auto P1 = detail::powers(points[k][0], m), P2 = detail::powers(points[k][1], m);
     for (Eigen::Index r = 0; r < plane.size(); ++r)
       monomials[r] = P1[static_cast<std::size_t>(plane.exponents[r][0])] * P2[static_cast<std::size_t>(plane.exponents[r][1])];
     const Eigen::VectorXcd y = Y * monomials;

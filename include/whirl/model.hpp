@@ -117,6 +117,9 @@ class StateSpaceSystem final : public FirstOrderSystem {
   [[nodiscard]] Eigen::Index dimension() const override { return 2 * system_.size(); }
   void rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const override;
   void jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> jac) const override;
+  /// A = [[0, I], [-M^-1 K, -M^-1 C]] (the structure and rods, without the polynomial
+  /// elements); the non-linear inputs are the displacements the elements' gaps read.
+  [[nodiscard]] std::optional<LinearSplit> linear_split() const override;
   [[nodiscard]] const MechanicalSystem& mechanics() const { return system_; }
 
  private:

@@ -4,8 +4,17 @@
 /// autonomous first-order system y' = f(y) (method.md section 1, state-space form).
 
 #include <Eigen/Core>
+#include <optional>
+#include <vector>
 
 namespace whirl {
+
+/// f(y) = A y + g(y), where g depends only on a few states (the inputs of the
+/// non-linear forces, e.g. the contact DOFs' displacements).
+struct LinearSplit {
+  Eigen::MatrixXd linear;                    ///< A = df/dy minus the Jacobian of g (constant), n x n
+  std::vector<Eigen::Index> nonlinear_inputs;  ///< the states g depends on, increasing
+};
 
 /// An autonomous first-order system y' = f(y), y in R^n.
 ///
@@ -27,6 +36,11 @@ class FirstOrderSystem {
   /// jac = df/dy at y, an n x n matrix (analytic where the system knows it).
   virtual void jacobian(const Eigen::Ref<const Eigen::VectorXd>& y,
                         Eigen::Ref<Eigen::MatrixXd> jac) const = 0;
+
+  /// The split f = A y + g(y) when the system knows it (solvers may exploit it:
+  /// the harmonic balance condenses its Newton systems onto the non-linear
+  /// inputs); std::nullopt (the default) when f is to be treated as dense.
+  [[nodiscard]] virtual std::optional<LinearSplit> linear_split() const { return std::nullopt; }
 };
 
 }  // namespace whirl

@@ -192,4 +192,20 @@ void StateSpaceSystem::jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eige
   add_nonlinear_jacobian(system_.elements, y.head(n), 1.0, &inverse_mass_, block);
 }
 
+std::optional<LinearSplit> StateSpaceSystem::linear_split() const {
+  const Eigen::Index n = system_.size();
+  LinearSplit split;
+  split.linear = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  split.linear.topRightCorner(n, n).setIdentity();
+  split.linear.bottomLeftCorner(n, n) = -(inverse_mass_.asDiagonal() * system_.stiffness);
+  split.linear.bottomRightCorner(n, n) = -(inverse_mass_.asDiagonal() * system_.damping);
+  std::vector<bool> used(static_cast<std::size_t>(n), false);
+  for (const auto& el : system_.elements)
+    for (const auto& p : el.points)
+      for (const auto& [j, av] : p.a) used[static_cast<std::size_t>(j)] = true;
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (used[static_cast<std::size_t>(j)]) split.nonlinear_inputs.push_back(j);
+  return split;
+}
+
 }  // namespace whirl

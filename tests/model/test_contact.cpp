@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -332,6 +333,37 @@ TEST(ContactJacobian, StateSpaceJacobianMatchesCentralDifferences) {
     // and the same matrix as the state matrix of eq. 43 at q (jacobian does not depend on q')
     EXPECT_LE((J - ss.mechanics().state_matrix(y.head(kBrakeDofs))).norm(), kRoundOff * J.norm());
   }
+}
+
+TEST(ContactJacobian, LinearSplitSeparatesTheContactFromTheStructure) {
+  // f(y) = A y + g(q_inputs): moving any state outside the inputs changes f by exactly
+  // A times the move, and the Jacobian minus A vanishes outside the input columns.
+  std::mt19937_64 rng(14);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  whirl::Model model = brake();
+  model.set("mu", 0.45);
+  const whirl::StateSpaceSystem ss(model.assemble());
+  const auto split = ss.linear_split();
+  ASSERT_TRUE(split.has_value());
+  // The contact gap reads xs, ths, pss, xr, thr, psr (model.md "Contact"), nothing else.
+  const std::vector<Eigen::Index> contact{0, 1, 2, 4, 5, 6};
+  EXPECT_EQ(split->nonlinear_inputs, contact);
+  const Eigen::Index n = 2 * kBrakeDofs;
+  Eigen::VectorXd y(n), f0(n), f1(n);
+  y.head(kBrakeDofs) = random_state(rng, true);
+  for (Eigen::Index i = 0; i < kBrakeDofs; ++i) y[kBrakeDofs + i] = 1e-2 * unit(rng);
+  Eigen::VectorXd move = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (std::find(contact.begin(), contact.end(), j) == contact.end()) move[j] = 1e-4 * unit(rng);
+  ss.rhs(y, f0);
+  ss.rhs(y + move, f1);
+  EXPECT_LE((f1 - f0 - split->linear * move).norm(), kRoundOff * f0.norm());
+  Eigen::MatrixXd J(n, n);
+  ss.jacobian(y, J);
+  const Eigen::MatrixXd nonlinear = J - split->linear;
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (std::find(contact.begin(), contact.end(), j) == contact.end())
+      EXPECT_EQ(nonlinear.col(j).norm(), 0.0) << "column " << j;
 }
 
 TEST(ContactJacobian, ConservativeWithoutFrictionAndFrictionOnlyInThePhiRow) {

@@ -29,6 +29,7 @@
 /// exact even when N is small enough to alias.
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <complex>
 #include <memory>
 #include <string>
@@ -177,6 +178,27 @@ class HarmonicBalanceProblem {
   void residual_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> r,
                              Eigen::Ref<Eigen::MatrixXd> jac);
 
+  /// Evaluate df/dy at the time samples of the cycle z and transform it: the first
+  /// half of jacobian(), which jacobian_block() and active_rows() then read.
+  void prepare_jacobian(const Eigen::Ref<const Eigen::VectorXd>& z);
+
+  /// dF_NL/dV (Appendix D's J) of the df/dy prepared last, restricted to the states
+  /// `rows` (equations) and `cols` (unknowns), with the constant n x n matrix
+  /// `constant` subtracted from df/dy first (pass an empty matrix for none):
+  /// |rows|(2H+1) x |cols|(2H+1), coefficient-major like z (entry c |rows| + i is
+  /// state rows[i] in coefficient column c).
+  [[nodiscard]] Eigen::MatrixXd jacobian_block(const std::vector<Eigen::Index>& rows,
+                                               const std::vector<Eigen::Index>& cols,
+                                               const Eigen::MatrixXd& constant) const;
+
+  /// The mean of df/dy over the time samples of the df/dy prepared last (n x n).
+  [[nodiscard]] const Eigen::MatrixXd& mean_jacobian() const;
+
+  /// The states i for which df_i/dy_j - constant(i, j) is non-zero for some j in
+  /// `cols` at some time sample of the df/dy prepared last (increasing).
+  [[nodiscard]] std::vector<Eigen::Index> active_rows(const std::vector<Eigen::Index>& cols,
+                                                      const Eigen::MatrixXd& constant) const;
+
   /// Amplitude of the non-constant harmonics, sqrt(sum_{k>=1} |a_k|^2 + |b_k|^2)
   /// (the quantity that vanishes on the trivial solution V = [y_eq, 0, ...]).
   [[nodiscard]] double oscillation_amplitude(const Eigen::Ref<const Eigen::VectorXd>& z) const;
@@ -195,6 +217,71 @@ class HarmonicBalanceProblem {
   Eigen::Index phase_coordinate_;
   std::unique_ptr<detail::HarmonicBalanceWorkspace> work_;
 };
+
+/// The Newton matrix of a harmonic-balance problem bordered by k extra rows and
+/// columns (the frequency, a continuation parameter, the phase and arclength rows):
+///
+///     K = [[D(w) - dF_NL/dV, C], [B^T, E]]      ((n(2H+1) + k) square),
+///
+/// dF_NL/dV at the coefficients of z. When the system has a LinearSplit
+/// (f = A y + g(y), g reading m of the n states) K is factorised by condensation:
+/// L0 = D(w) - I (x) A is block-diagonal over the harmonics (one LU per harmonic;
+/// on harmonic 0, A plus the mean tangent of g over the cycle, since a structure
+/// held only by its contact has a singular A), the rest of dF_NL/dV is non-zero
+/// only in the m(2H+1) columns of the inputs, and the
+/// Woodbury identity leaves one dense m(2H+1) system (the capacitance matrix) in
+/// place of the n(2H+1) one. Every solve is refined once against K applied exactly
+/// and its componentwise backward error is measured; if it exceeds
+/// kCondensedBackwardError (a harmonic of L0 near resonance), or without a split,
+/// K is factorised densely instead (row and column equilibrated partial-pivot LU).
+class BorderedNewtonMatrix {
+ public:
+  /// Factorise K at z (problem.prepare_jacobian(z) is called here). C and B are
+  /// n(2H+1) x k, E is k x k. Returns Singular if K is numerically singular
+  /// (reciprocal condition estimate of a factor below rcond_floor), else Converged.
+  /// Throws std::invalid_argument on inconsistent sizes.
+  Status factorise(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
+                   const Eigen::MatrixXd& C, const Eigen::MatrixXd& B, const Eigen::MatrixXd& E,
+                   double rcond_floor = 1e-14);
+  /// x = K^-1 rhs (rhs of size n(2H+1) + k).
+  [[nodiscard]] Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const;
+  /// Whether the last factorisation is the condensed one (else dense).
+  [[nodiscard]] bool condensed() const noexcept { return condensed_; }
+  /// Size of the dense system factorised last: m(2H+1) + 2k condensed, n(2H+1) + k dense.
+  [[nodiscard]] Eigen::Index dense_size() const noexcept;
+
+ private:
+  Eigen::VectorXd solve_once(const Eigen::VectorXd& rhs) const;
+  Eigen::VectorXd apply(const Eigen::VectorXd& x) const;           // K x, condensed form
+  Eigen::VectorXd apply_abs(const Eigen::VectorXd& x) const;       // |K| |x|, condensed form
+  Eigen::VectorXd apply_l0(const Eigen::VectorXd& x, bool absolute) const;  // (|)L0(|) x
+  Eigen::VectorXd solve_l0(const Eigen::VectorXd& b, bool transpose) const;
+  bool factorise_condensed(HarmonicBalanceProblem& problem, const LinearSplit& split, double w, double rcond_floor);
+  Status factorise_dense(HarmonicBalanceProblem& problem, double w, double rcond_floor);
+
+  Eigen::Index n_ = 0, nc_ = 0, k_ = 0;
+  int harmonics_ = 0;
+  double omega_ = 0.0;
+  bool condensed_ = false;
+  Eigen::MatrixXd C_, B_, E_;
+  // condensed factors
+  Eigen::MatrixXd a_, abs_a_;                  // A of the split, |A|
+  Eigen::MatrixXd a0_, abs_a0_;                // A + the mean tangent of g (harmonic 0), |.|
+  std::vector<Eigen::Index> in_, out_;         // input states S, active rows R
+  std::vector<Eigen::Index> in_z_, out_z_;     // their indices in z, coefficient-major
+  std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> blocks_;  // per harmonic, row-equilibrated
+  std::vector<Eigen::VectorXd> block_rows_;    // the row scales of each block
+  Eigen::MatrixXd bn_;                         // (dF_NL/dV - I (x) A) on rows R x columns S
+  Eigen::MatrixXd x_;                          // L0^-1 C
+  Eigen::PartialPivLU<Eigen::MatrixXd> cap_;   // the capacitance matrix, row-equilibrated
+  Eigen::VectorXd cap_rows_;
+  // dense factors
+  Eigen::PartialPivLU<Eigen::MatrixXd> dense_;
+  Eigen::VectorXd dense_rows_, dense_cols_;
+};
+
+/// Componentwise backward error above which a condensed solve is abandoned for the dense one.
+inline constexpr double kCondensedBackwardError = 1e-11;
 
 // ---------------------------------------------------------------------------
 // The solver

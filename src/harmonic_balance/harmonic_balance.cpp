@@ -85,6 +85,38 @@ T* fftw_array(std::size_t count) {
   return p;
 }
 
+/// The Toeplitz + Hankel assembly of Appendix D's J from the cosine and sine
+/// coefficients C_q, S_q (q = 0..2H) of a sampled matrix function J(t) (any block shape):
+///   (a0,a0)=C_0      (a0,a_m)=C_m                  (a0,b_m)=S_m
+///   (a_k,a0)=2C_k    (a_k,a_m)=C_{|k-m|}+C_{k+m}   (a_k,b_m)=S_{k+m}+S_{m-k}
+///   (b_k,a0)=2S_k    (b_k,a_m)=S_{k+m}+S_{k-m}     (b_k,b_m)=C_{|k-m|}-C_{k+m}
+void assemble_blocks(const std::vector<Eigen::MatrixXd>& C, const std::vector<Eigen::MatrixXd>& S, int h,
+                     Eigen::Ref<Eigen::MatrixXd> out) {
+  const Eigen::Index br = C[0].rows(), bc = C[0].cols();
+  auto blk = [&](Eigen::Index row_col, Eigen::Index col_col) { return out.block(row_col * br, col_col * bc, br, bc); };
+  blk(0, 0) = C[0];
+  for (int m = 1; m <= h; ++m) {
+    blk(0, cosine_column(m)) = C[static_cast<std::size_t>(m)];
+    blk(0, sine_column(m)) = S[static_cast<std::size_t>(m)];
+  }
+  for (int k = 1; k <= h; ++k) {
+    const Eigen::Index ak = cosine_column(k);
+    const Eigen::Index bk = sine_column(k);
+    blk(ak, 0) = 2.0 * C[static_cast<std::size_t>(k)];
+    blk(bk, 0) = 2.0 * S[static_cast<std::size_t>(k)];
+    for (int m = 1; m <= h; ++m) {
+      const Eigen::Index am = cosine_column(m);
+      const Eigen::Index bm = sine_column(m);
+      const auto d = static_cast<std::size_t>(std::abs(k - m)), sum = static_cast<std::size_t>(k + m);
+      const double sgn = (k >= m) ? 1.0 : -1.0;  // S_{k-m} = sgn * S_{|k-m|}
+      blk(ak, am) = C[d] + C[sum];
+      blk(bk, bm) = C[d] - C[sum];
+      blk(ak, bm) = S[sum] - sgn * S[d];
+      blk(bk, am) = S[sum] + sgn * S[d];
+    }
+  }
+}
+
 }  // namespace
 
 /// Buffers and plans of one HarmonicBalanceProblem (sizes fixed at construction).
@@ -218,40 +250,8 @@ struct HarmonicBalanceWorkspace {
     }
   }
 
-  const Eigen::MatrixXd& C(int q) const { return cos_coeff[static_cast<std::size_t>(q)]; }
-  // S_{-q} = -S_q
-  const Eigen::MatrixXd& S(int q) const { return sin_coeff[static_cast<std::size_t>(q)]; }
-
-  /// dF_NL/dV into out (n(2H+1) square), from C_q, S_q (Appendix D's J):
-  ///   (a0,a0)=C_0      (a0,a_m)=C_m                  (a0,b_m)=S_m
-  ///   (a_k,a0)=2C_k    (a_k,a_m)=C_{|k-m|}+C_{k+m}   (a_k,b_m)=S_{k+m}+S_{m-k}
-  ///   (b_k,a0)=2S_k    (b_k,a_m)=S_{k+m}+S_{k-m}     (b_k,b_m)=C_{|k-m|}-C_{k+m}
-  void assemble(Eigen::Ref<Eigen::MatrixXd> out) const {
-    const Eigen::Index nn = n;
-    const int h = harmonics;
-    auto blk = [&](Eigen::Index row_col, Eigen::Index col_col) { return out.block(row_col * nn, col_col * nn, nn, nn); };
-    blk(0, 0) = C(0);
-    for (int m = 1; m <= h; ++m) {
-      blk(0, cosine_column(m)) = C(m);
-      blk(0, sine_column(m)) = S(m);
-    }
-    for (int k = 1; k <= h; ++k) {
-      const Eigen::Index ak = cosine_column(k);
-      const Eigen::Index bk = sine_column(k);
-      blk(ak, 0) = 2.0 * C(k);
-      blk(bk, 0) = 2.0 * S(k);
-      for (int m = 1; m <= h; ++m) {
-        const Eigen::Index am = cosine_column(m);
-        const Eigen::Index bm = sine_column(m);
-        const int d = std::abs(k - m);
-        const double sgn = (k >= m) ? 1.0 : -1.0;  // S_{k-m} = sgn * S_{|k-m|}
-        blk(ak, am) = C(d) + C(k + m);
-        blk(bk, bm) = C(d) - C(k + m);
-        blk(ak, bm) = S(k + m) - sgn * S(d);
-        blk(bk, am) = S(k + m) + sgn * S(d);
-      }
-    }
-  }
+  /// dF_NL/dV into out (n(2H+1) square), from C_q, S_q (Appendix D's J).
+  void assemble(Eigen::Ref<Eigen::MatrixXd> out) const { assemble_blocks(cos_coeff, sin_coeff, harmonics, out); }
 };
 
 }  // namespace detail
@@ -537,6 +537,49 @@ void HarmonicBalanceProblem::residual_and_jacobian(const Eigen::Ref<const Eigen:
   work_->evaluate_jacobian(*system_);
   fill_residual(z, r);
   fill_jacobian(z, jac);
+}
+
+void HarmonicBalanceProblem::prepare_jacobian(const Eigen::Ref<const Eigen::VectorXd>& z) {
+  check_z(z, "prepare_jacobian");
+  synthesise(z.data());
+  work_->evaluate_jacobian(*system_);
+}
+
+Eigen::MatrixXd HarmonicBalanceProblem::jacobian_block(const std::vector<Eigen::Index>& rows,
+                                                       const std::vector<Eigen::Index>& cols,
+                                                       const Eigen::MatrixXd& constant) const {
+  const auto q_count = static_cast<std::size_t>(2 * harmonics_ + 1);
+  std::vector<Eigen::MatrixXd> c(q_count), s(q_count);
+  for (std::size_t q = 0; q < q_count; ++q) {
+    c[q] = work_->cos_coeff[q](rows, cols);
+    s[q] = work_->sin_coeff[q](rows, cols);
+  }
+  if (constant.size() != 0) c[0] -= constant(rows, cols);
+  const auto width = static_cast<Eigen::Index>(q_count);
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(rows.size()) * width, static_cast<Eigen::Index>(cols.size()) * width);
+  detail::assemble_blocks(c, s, harmonics_, out);
+  return out;
+}
+
+const Eigen::MatrixXd& HarmonicBalanceProblem::mean_jacobian() const { return work_->cos_coeff[0]; }
+
+std::vector<Eigen::Index> HarmonicBalanceProblem::active_rows(const std::vector<Eigen::Index>& cols,
+                                                              const Eigen::MatrixXd& constant) const {
+  std::vector<Eigen::Index> out;
+  const Eigen::Index nsq = n_ * n_;
+  for (Eigen::Index i = 0; i < n_; ++i) {
+    bool active = false;
+    for (int j = 0; j < samples_ && !active; ++j) {
+      const Eigen::Map<const Eigen::MatrixXd> jac(work_->j_time + static_cast<std::ptrdiff_t>(j) * nsq, n_, n_);
+      for (const Eigen::Index col : cols)
+        if (jac(i, col) != (constant.size() ? constant(i, col) : 0.0)) {
+          active = true;
+          break;
+        }
+    }
+    if (active) out.push_back(i);
+  }
+  return out;
 }
 
 double HarmonicBalanceProblem::oscillation_amplitude(const Eigen::Ref<const Eigen::VectorXd>& z) const {

@@ -1,0 +1,268 @@
+/// \file newton_matrix.cpp
+/// The bordered Newton matrix of the harmonic balance, factorised by condensation
+/// onto the inputs of the non-linear forces (Woodbury identity on the
+/// per-harmonic blocks of the linear part), with a dense fallback
+/// (harmonic_balance.hpp, BorderedNewtonMatrix).
+///
+/// Notation: z = [vec(V); extras], nc = n(2H+1) Fourier unknowns. L0 = D(w) - I (x) A:
+/// harmonic 0 is the block -A0 on a_0 (A0 = A with the mean tangent of g in the
+/// input columns), harmonic h >= 1 the block
+/// [[-A, h w I], [-h w I, -A]] on (a_h, b_h) (the pair is contiguous in z). With
+/// Bn = (dF_NL/dV - I (x) A - (A0 - A) on harmonic 0) on the active rows R' and
+/// input columns S', the Woodbury identity is applied to
+///   K = K1 + U W,   K1 = diag(L0, I_k),
+///   U = [[-P_R Bn, C, 0], [0, 0, I]],   W = [[P_S^T, 0], [0, I], [B^T, E - I]],
+///   K^-1 f = g - K1^-1 U Cap^-1 W g,   g = K1^-1 f,   Cap = I + W K1^-1 U,
+/// a (m(2H+1) + 2k)-square capacitance matrix, regular exactly when K is (the borders
+/// stay in the capacitance: L0 bordered by C and B can be singular when K is not).
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "whirl/harmonic_balance.hpp"
+
+namespace whirl {
+namespace {
+
+/// Row scales 1 / max |row| (1 for an empty row): partial pivoting then compares rows of
+/// one size, which matters in mechanical states (entries 1 next to stiffness / mass ~1e9).
+Eigen::VectorXd row_scales(const Eigen::MatrixXd& m) {
+  Eigen::VectorXd s = m.cwiseAbs().rowwise().maxCoeff();
+  for (Eigen::Index i = 0; i < s.size(); ++i) s[i] = s[i] > 0.0 ? 1.0 / s[i] : 1.0;
+  return s;
+}
+
+/// The first index in z of harmonic h's block, and its size.
+Eigen::Index block_start(int h, Eigen::Index n) { return h == 0 ? 0 : (2 * h - 1) * n; }
+Eigen::Index block_size(int h, Eigen::Index n) { return h == 0 ? n : 2 * n; }
+
+/// Entries of `states` in every coefficient column, coefficient-major (c |states| + i).
+std::vector<Eigen::Index> spread(const std::vector<Eigen::Index>& states, Eigen::Index n, int harmonics) {
+  std::vector<Eigen::Index> out;
+  out.reserve(states.size() * static_cast<std::size_t>(2 * harmonics + 1));
+  for (Eigen::Index c = 0; c < 2 * harmonics + 1; ++c)
+    for (const Eigen::Index s : states) out.push_back(c * n + s);
+  return out;
+}
+
+/// Backward error of x as a solution of K x = f: max_i |f - K x|_i / (|K| |x| + |f|)_i.
+double backward_error(const Eigen::VectorXd& residual, const Eigen::VectorXd& abs_kx, const Eigen::VectorXd& f) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < f.size(); ++i) {
+    const double scale = abs_kx[i] + std::abs(f[i]);
+    if (scale > 0.0) worst = std::max(worst, std::abs(residual[i]) / scale);
+  }
+  return worst;
+}
+
+}  // namespace
+
+Eigen::Index BorderedNewtonMatrix::dense_size() const noexcept {
+  return condensed_ ? static_cast<Eigen::Index>(in_z_.size()) + 2 * k_ : nc_ + k_;
+}
+
+Status BorderedNewtonMatrix::factorise(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
+                                       const Eigen::MatrixXd& C, const Eigen::MatrixXd& B, const Eigen::MatrixXd& E,
+                                       double rcond_floor) {
+  n_ = problem.dimension();
+  nc_ = problem.coefficient_count();
+  harmonics_ = problem.harmonics();
+  k_ = C.cols();
+  if (z.size() != problem.unknown_count() || C.rows() != nc_ || B.rows() != nc_ || B.cols() != k_ ||
+      E.rows() != k_ || E.cols() != k_)
+    throw std::invalid_argument("whirl::BorderedNewtonMatrix::factorise: z has " + std::to_string(z.size()) +
+                                " entries, C is " + std::to_string(C.rows()) + " x " + std::to_string(C.cols()) +
+                                ", B " + std::to_string(B.rows()) + " x " + std::to_string(B.cols()) + ", E " +
+                                std::to_string(E.rows()) + " x " + std::to_string(E.cols()) + "; expected z of " +
+                                std::to_string(problem.unknown_count()) + ", C and B of " + std::to_string(nc_) +
+                                " rows with k columns, E k x k");
+  C_ = C;
+  B_ = B;
+  E_ = E;
+  omega_ = z[problem.omega_index()];
+  problem.prepare_jacobian(z);
+  const auto split = problem.system().linear_split();
+  if (split && factorise_condensed(problem, *split, omega_, rcond_floor)) return Status::Converged;
+  return factorise_dense(problem, omega_, rcond_floor);
+}
+
+bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, const LinearSplit& split, double w,
+                                               double rcond_floor) {
+  condensed_ = false;
+  a_ = split.linear;
+  abs_a_ = a_.cwiseAbs();
+  in_ = split.nonlinear_inputs;
+  out_ = problem.active_rows(in_, a_);
+  in_z_ = spread(in_, n_, harmonics_);
+  out_z_ = spread(out_, n_, harmonics_);
+  if (in_.empty() || 2 * in_z_.size() > static_cast<std::size_t>(nc_)) return false;  // nothing to gain
+  bn_ = problem.jacobian_block(out_, in_, a_);
+  // Harmonic 0 takes the mean tangent of g into L0 (its columns are inputs, its rows
+  // active), and Bn loses it: K - L0 keeps its support on the input columns.
+  a0_ = a_;
+  a0_(Eigen::all, in_) = problem.mean_jacobian()(Eigen::all, in_);
+  abs_a0_ = a0_.cwiseAbs();
+  const Eigen::Index ns = static_cast<Eigen::Index>(in_.size()), nr = static_cast<Eigen::Index>(out_.size());
+  bn_.topLeftCorner(nr, ns) -= (a0_ - a_)(out_, in_);
+
+  // One LU per harmonic of L0.
+  blocks_.resize(static_cast<std::size_t>(harmonics_ + 1));
+  block_rows_.resize(blocks_.size());
+  for (int h = 0; h <= harmonics_; ++h) {
+    const Eigen::Index size = block_size(h, n_);
+    Eigen::MatrixXd blk = Eigen::MatrixXd::Zero(size, size);
+    blk.topLeftCorner(n_, n_) = h == 0 ? -a0_ : -a_;
+    if (h > 0) {
+      blk.bottomRightCorner(n_, n_) = -a_;
+      blk.topRightCorner(n_, n_).diagonal().setConstant(h * w);
+      blk.bottomLeftCorner(n_, n_).diagonal().setConstant(-h * w);
+    }
+    const auto i = static_cast<std::size_t>(h);
+    block_rows_[i] = row_scales(blk);
+    blocks_[i].compute(block_rows_[i].asDiagonal() * blk);
+    if (!(blocks_[i].rcond() >= rcond_floor)) return false;
+  }
+
+  // The borders: X = L0^-1 C and B^T L0^-1 P_R Bn.
+  const Eigen::Index m = static_cast<Eigen::Index>(in_z_.size());
+  x_.resize(nc_, k_);
+  Eigen::MatrixXd y(nc_, k_);
+  for (Eigen::Index j = 0; j < k_; ++j) {
+    x_.col(j) = solve_l0(C_.col(j), false);
+    y.col(j) = solve_l0(B_.col(j), true);
+  }
+  // The capacitance matrix (see the file comment), (m + 2k) square:
+  //   [[I - G0 Bn, X_S, 0], [0, I, I], [-(B^T L0^-1 P_R) Bn, B^T X, E]].
+  Eigen::MatrixXd cap = Eigen::MatrixXd::Zero(m + 2 * k_, m + 2 * k_);
+  cap.topLeftCorner(m, m).setIdentity();
+  cap.block(0, m, m, k_) = x_(in_z_, Eigen::all);
+  cap.block(m, m, k_, k_).setIdentity();
+  cap.block(m, m + k_, k_, k_).setIdentity();
+  cap.block(m + k_, 0, k_, m) = -(y(out_z_, Eigen::all).transpose() * bn_);
+  cap.block(m + k_, m, k_, k_) = B_.transpose() * x_;
+  cap.block(m + k_, m + k_, k_, k_) = E_;
+  // G0 Bn, G0 = P_S^T L0^-1 P_R block by block: L0_h^-1 on the unit vectors of R.
+  for (int h = 0; h <= harmonics_; ++h) {
+    const Eigen::Index size = block_size(h, n_), width = h == 0 ? 1 : 2;
+    const Eigen::Index first_col = h == 0 ? 0 : 2 * h - 1;  // first coefficient column of the block
+    Eigen::MatrixXd units = Eigen::MatrixXd::Zero(size, nr * width);
+    for (Eigen::Index c = 0; c < width; ++c)
+      for (Eigen::Index i = 0; i < nr; ++i) units(c * n_ + out_[static_cast<std::size_t>(i)], c * nr + i) = 1.0;
+    const auto& lu = blocks_[static_cast<std::size_t>(h)];
+    const Eigen::MatrixXd zr = lu.solve(block_rows_[static_cast<std::size_t>(h)].asDiagonal() * units);
+    std::vector<Eigen::Index> s_local;
+    for (Eigen::Index c = 0; c < width; ++c)
+      for (const Eigen::Index s : in_) s_local.push_back(c * n_ + s);
+    cap.block(first_col * ns, 0, width * ns, m) -= zr(s_local, Eigen::all) * bn_.middleRows(first_col * nr, width * nr);
+  }
+  cap_rows_ = row_scales(cap);
+  cap_.compute(cap_rows_.asDiagonal() * cap);
+  if (!(cap_.rcond() >= rcond_floor)) return false;
+  condensed_ = true;
+  // Accept the condensation only if a refined solve is backward stable.
+  const Eigen::VectorXd f = Eigen::VectorXd::Ones(nc_ + k_);
+  const Eigen::VectorXd sol = solve(f);
+  condensed_ = sol.allFinite() && backward_error(f - apply(sol), apply_abs(sol), f) <= kCondensedBackwardError;
+  return condensed_;
+}
+
+Status BorderedNewtonMatrix::factorise_dense(HarmonicBalanceProblem& problem, double w, double rcond_floor) {
+  condensed_ = false;
+  std::vector<Eigen::Index> all(static_cast<std::size_t>(n_));
+  for (Eigen::Index i = 0; i < n_; ++i) all[static_cast<std::size_t>(i)] = i;
+  Eigen::MatrixXd k(nc_ + k_, nc_ + k_);
+  k.topLeftCorner(nc_, nc_) = -problem.jacobian_block(all, all, Eigen::MatrixXd());
+  for (int h = 1; h <= harmonics_; ++h) {
+    const Eigen::Index a = cosine_column(h) * n_, b = sine_column(h) * n_;
+    k.block(a, b, n_, n_).diagonal().array() += h * w;
+    k.block(b, a, n_, n_).diagonal().array() -= h * w;
+  }
+  k.topRightCorner(nc_, k_) = C_;
+  k.bottomLeftCorner(k_, nc_) = B_.transpose();
+  k.bottomRightCorner(k_, k_) = E_;
+  dense_cols_ = row_scales(k.transpose());
+  k = k * dense_cols_.asDiagonal();
+  dense_rows_ = row_scales(k);
+  dense_.compute(dense_rows_.asDiagonal() * k);
+  const double rcond = dense_.rcond();
+  return rcond >= rcond_floor && std::isfinite(rcond) ? Status::Converged : Status::Singular;
+}
+
+Eigen::VectorXd BorderedNewtonMatrix::solve(const Eigen::VectorXd& rhs) const {
+  if (rhs.size() != nc_ + k_)
+    throw std::invalid_argument("whirl::BorderedNewtonMatrix::solve: rhs has " + std::to_string(rhs.size()) +
+                                " entries, expected " + std::to_string(nc_ + k_));
+  if (!condensed_) return dense_cols_.cwiseProduct(dense_.solve(dense_rows_.cwiseProduct(rhs)));
+  Eigen::VectorXd x = solve_once(rhs);
+  x += solve_once(rhs - apply(x));  // one step of iterative refinement
+  return x;
+}
+
+Eigen::VectorXd BorderedNewtonMatrix::solve_once(const Eigen::VectorXd& rhs) const {
+  // K = K1 + U W, K1 = diag(L0, I): x = g - K1^-1 U Cap^-1 W g, g = K1^-1 rhs.
+  const Eigen::Index m = static_cast<Eigen::Index>(in_z_.size());
+  const Eigen::VectorXd g = solve_l0(rhs.head(nc_), false);
+  Eigen::VectorXd wg(m + 2 * k_);
+  wg.head(m) = g(in_z_);
+  wg.segment(m, k_) = rhs.tail(k_);
+  wg.tail(k_) = B_.transpose() * g + E_ * rhs.tail(k_) - rhs.tail(k_);
+  const Eigen::VectorXd t = cap_.solve(cap_rows_.cwiseProduct(wg));
+  Eigen::VectorXd scattered = Eigen::VectorXd::Zero(nc_);
+  scattered(out_z_) = bn_ * t.head(m);
+  Eigen::VectorXd x(nc_ + k_);
+  x.head(nc_) = g + solve_l0(scattered, false) - x_ * t.segment(m, k_);
+  x.tail(k_) = rhs.tail(k_) - t.tail(k_);
+  return x;
+}
+
+Eigen::VectorXd BorderedNewtonMatrix::solve_l0(const Eigen::VectorXd& b, bool transpose) const {
+  Eigen::VectorXd x(nc_);
+  for (int h = 0; h <= harmonics_; ++h) {
+    const Eigen::Index start = block_start(h, n_), size = block_size(h, n_);
+    const auto i = static_cast<std::size_t>(h);
+    if (transpose) {
+      const Eigen::VectorXd w = blocks_[i].transpose().solve(b.segment(start, size));
+      x.segment(start, size) = block_rows_[i].cwiseProduct(w);
+    } else {
+      x.segment(start, size) = blocks_[i].solve(block_rows_[i].cwiseProduct(b.segment(start, size)));
+    }
+  }
+  return x;
+}
+
+Eigen::VectorXd BorderedNewtonMatrix::apply_l0(const Eigen::VectorXd& x, bool absolute) const {
+  // L0 x = -A a_0 on harmonic 0 and (-A a_h + h w b_h, -A b_h - h w a_h) on harmonic h;
+  // |L0| |x| takes every term with its modulus (w > 0).
+  const double sign = absolute ? 1.0 : -1.0;
+  const Eigen::MatrixXd& a = absolute ? abs_a_ : a_;
+  const Eigen::VectorXd v = absolute ? Eigen::VectorXd(x.cwiseAbs()) : x;
+  Eigen::VectorXd out(nc_);
+  out.head(n_) = sign * ((absolute ? abs_a0_ : a0_) * v.head(n_));
+  for (int h = 1; h <= harmonics_; ++h) {
+    const Eigen::Index ca = cosine_column(h) * n_, cb = sine_column(h) * n_;
+    const double kw = h * omega_;
+    out.segment(ca, n_) = sign * (a * v.segment(ca, n_)) + kw * v.segment(cb, n_);
+    out.segment(cb, n_) = sign * (a * v.segment(cb, n_) + kw * v.segment(ca, n_));
+  }
+  return out;
+}
+
+Eigen::VectorXd BorderedNewtonMatrix::apply(const Eigen::VectorXd& x) const {
+  Eigen::VectorXd out(nc_ + k_);
+  out.head(nc_) = apply_l0(x.head(nc_), false) + C_ * x.tail(k_);
+  out.head(nc_)(out_z_) -= bn_ * x(in_z_);
+  out.tail(k_) = B_.transpose() * x.head(nc_) + E_ * x.tail(k_);
+  return out;
+}
+
+Eigen::VectorXd BorderedNewtonMatrix::apply_abs(const Eigen::VectorXd& x) const {
+  Eigen::VectorXd out(nc_ + k_);
+  const Eigen::VectorXd ax = x.cwiseAbs();
+  out.head(nc_) = apply_l0(x.head(nc_), true) + C_.cwiseAbs() * ax.tail(k_);
+  out.head(nc_)(out_z_) += bn_.cwiseAbs() * ax(in_z_);
+  out.tail(k_) = B_.cwiseAbs().transpose() * ax.head(nc_) + E_.cwiseAbs() * ax.tail(k_);
+  return out;
+}
+
+}  // namespace whirl

@@ -3,8 +3,6 @@
 // output (text, --json, CSV), progress on stderr, exit codes. No numerics here.
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-#include <Eigen/Core>
 
 #include <fstream>
 #include <functional>
@@ -13,13 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "whirl/json.hpp"
 #include "whirl/model.hpp"
 #include "whirl/status.hpp"
 
 namespace whirl::cli {
-
-/// JSON objects keep the order in which keys are written (status first).
-using json = nlohmann::ordered_json;
 
 /// Exit codes: distinct per failure class (STYLE.md: "The CLI maps statuses to distinct exit codes").
 enum Exit : int {
@@ -43,9 +39,7 @@ struct Common {
 };
 
 /// Print a JSON document (one object on stdout).
-void print_json(const json& j);
-/// {dof name: value} for a vector over the DOFs.
-[[nodiscard]] json by_dof(const std::vector<std::string>& names, const Eigen::VectorXd& values);
+void print_json(const Json& j);
 /// Open a CSV file for writing, throwing std::invalid_argument naming the path on failure.
 [[nodiscard]] std::ofstream open_csv(const std::string& path);
 

@@ -14,14 +14,6 @@
 namespace whirl::cli {
 namespace {
 
-json mode_json(const Mode& m) {
-  json dofs = json::array();
-  for (std::size_t k = 0; k < 3 && k < m.dominant_dofs.size(); ++k)
-    dofs.push_back({{"dof", m.dominant_dofs[k].first}, {"share", m.dominant_dofs[k].second}});
-  return {{"frequency_hz", m.frequency_hz}, {"real_part", m.real_part}, {"imag_rad_s", m.eigenvalue.imag()},
-          {"damping_ratio", m.damping_ratio}, {"unstable", m.real_part > 0}, {"dominant_dofs", dofs}};
-}
-
 void add_equilibrium(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
   auto* sub = app.add_subcommand("equilibrium", "static equilibrium under the static loads (method.md section 2)");
   auto c = std::make_shared<Common>();
@@ -31,10 +23,7 @@ void add_equilibrium(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     const MechanicalSystem s = model.assemble();
     const EquilibriumResult eq = solve_equilibrium(s);
     if (c->json) {
-      print_json({{"status", to_string(eq.status)}, {"message", eq.message}, {"model", model.name()},
-                  {"residual_norm", eq.residual_norm}, {"iterations", eq.iterations},
-                  {"load_steps", eq.load_steps}, {"equilibrium", by_dof(s.dof_names(), eq.q)},
-                  {"min_contact_stress_pa", s.has_contact() ? json(s.min_contact_stress(eq.q)) : json()}});
+      print_json(to_json(eq, s, model));
     } else {
       std::cout << "model " << model.name() << '\n' << eq.report(s);
       if (s.has_contact())
@@ -57,12 +46,7 @@ void add_eigen(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
     const OperatingPoint op = linearise(model);
     const StabilityResult r = analyse_stability(op);
     if (c->json) {
-      json modes = json::array();
-      for (const auto& m : r.modes) modes.push_back(mode_json(m));
-      print_json({{"status", to_string(r.status)}, {"model", model.name()}, {"stable", r.stable},
-                  {"unstable_modes", r.unstable_modes}, {"max_real_part", r.max_real_part},
-                  {"least_stable_mode", r.least_stable + 1},
-                  {"equilibrium", by_dof(op.system.dof_names(), op.equilibrium.q)}, {"modes", modes}});
+      print_json(to_json(r, op, model));
     } else {
       std::cout << "model " << model.name() << '\n' << r.report(*count);
     }
@@ -103,17 +87,7 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
         }
     }
     if (c->json) {
-      json branches = json::array();
-      for (std::size_t b = 0; b < r.branches(); ++b) {
-        std::vector<double> re, f;
-        for (const auto& row : r.eigenvalues) {
-          re.push_back(row[b].real());
-          f.push_back(std::abs(row[b].imag()) / (2 * std::numbers::pi));
-        }
-        branches.push_back({{"branch", b + 1}, {"dominant_dofs", r.branch_dofs[b]}, {"real_part", re}, {"frequency_hz", f}});
-      }
-      print_json({{"status", to_string(r.status)}, {"message", r.message}, {"parameter", r.parameter},
-                  {"values", r.values}, {"branches", branches}});
+      print_json(to_json(r, model));
     } else {
       std::cout << r.message << '\n';
       if (r.status == Status::Converged) {
@@ -156,21 +130,7 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
     if (t->count()) options.to = *to;
     const HopfResult h = find_hopf(model, options);
     if (c->json) {
-      json j = {{"status", to_string(h.status)}, {"message", h.message}, {"model", model.name()},
-                          {"parameter", h.parameter}, {"range", {h.range_from, h.range_to}}};
-      if (h.ok()) {
-        json dofs = json::array();
-        for (std::size_t k = 0; k < 4 && k < h.dominant_dofs.size(); ++k)
-          dofs.push_back({{"dof", h.dominant_dofs[k].first}, {"share", h.dominant_dofs[k].second}});
-        j.update({{"critical_value", h.critical_value}, {"frequency_hz", h.frequency_hz},
-                  {"omega_rad_s", h.omega_rad_s}, {"transversality", h.transversality},
-                  {"direction", h.direction}, {"margin", h.margin},
-                  {"nearest_other_eigenvalue", {h.nearest_other_eigenvalue.real(), h.nearest_other_eigenvalue.imag()}},
-                  {"critical_mode_dofs", dofs}, {"equilibrium", by_dof(h.dof_names, h.equilibrium)},
-                  {"evaluations", h.evaluations}, {"full_eigen_problems", h.full_eigen_problems},
-                  {"iterations", h.iterations}});
-      }
-      print_json(j);
+      print_json(to_json(h, model));
     } else {
       if (h.ok()) std::cout << "model " << model.name() << '\n' << h.report();
     }
@@ -222,21 +182,7 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
         for (const auto& p : m.boundary[b]) f << b + 1 << ',' << p.x << ',' << p.y << ',' << p.frequency_hz << '\n';
     }
     if (c->json) {
-      json grid = json::array();
-      for (Eigen::Index j = 0; j < m.max_real_part.rows(); ++j) {
-        json r = json::array();
-        for (Eigen::Index i = 0; i < m.max_real_part.cols(); ++i) r.push_back(m.max_real_part(j, i));
-        grid.push_back(r);
-      }
-      json curves = json::array();
-      for (const auto& b : m.boundary) {
-        json pts = json::array();
-        for (const auto& p : b) pts.push_back({{"x", p.x}, {"y", p.y}, {"frequency_hz", p.frequency_hz}});
-        curves.push_back(pts);
-      }
-      print_json({{"status", to_string(m.status)}, {"message", m.message}, {"x_parameter", m.x_parameter},
-                  {"y_parameter", m.y_parameter}, {"x", m.x}, {"y", m.y}, {"max_real_part", grid},
-                  {"boundary", curves}, {"failed_points", m.failed_points}, {"wall_s", m.wall_s}});
+      print_json(to_json(m, model));
     } else {
       std::cout << m.report();
     }

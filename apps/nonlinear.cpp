@@ -88,26 +88,7 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
       }
     }
     if (c->json) {
-      json j = {{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
-                {"settled", r.settled}, {"method", to_string(options.integration.method)}, {"parameter", r.parameter},
-                {r.parameter, r.value}};
-      if (r.parameter != "mu") j["value"] = r.value;
-      if (r.critical_value) j["critical_value"] = *r.critical_value;
-      j["frequency_hz"] = r.frequency_hz;
-      if (r.half_peak_to_peak.size()) {
-        j["half_peak_to_peak"] = by_dof(r.dof_names, r.half_peak_to_peak);
-        j["mean_offset"] = by_dof(r.dof_names, r.mean_offset);
-      }
-      j["equilibrium"] = by_dof(r.dof_names, r.equilibrium);
-      j["growth_rate_per_s"] = r.growth_rate_per_s ? json(*r.growth_rate_per_s) : json();
-      j["linear_growth_rate_per_s"] = r.linear_growth_rate_per_s;
-      j["steps"] = r.integration.steps;
-      j["rhs_evaluations"] = r.integration.rhs_evaluations;
-      j["t_final_s"] = r.integration.t_final_s;
-      j["wall_s"] = r.integration.wall_s;
-      j["contact"] = {{"min_stress_pa", r.min_contact_stress_pa}, {"static_stress_pa", r.static_contact_stress_pa},
-                      {"lost", r.contact_lost}};
-      print_json(j);
+      print_json(to_json(r, model));
     } else {
       std::cout << "model " << model.name() << '\n' << r.report();
     }
@@ -134,58 +115,6 @@ void apply_pade(const std::string& text, LimitCycleOptions& options) {
     throw std::invalid_argument("--pade expects M/N or none, got '" + text + "'");
   }
   options.pade = po;
-}
-
-json limit_cycle_json(const LimitCycleResult& r, const std::string& model_name) {
-  const auto& d = r.diagnostics;
-  json diag = {{"newton_iterations", d.newton_iterations}, {"final_residual", d.final_residual},
-               {"step_norm", d.step_norm}, {"contact_margin", d.contact_margin},
-               {"min_contact_stress_pa", d.min_contact_stress_pa}, {"static_contact_stress_pa", d.static_contact_stress_pa},
-               {"contact_lost", d.contact_lost}};
-  if (r.method == LimitCycleMethod::Reduced) {
-    diag["invariance_residual"] = d.invariance_residual;
-    diag["out_of_depth"] = d.out_of_depth;
-    diag["pade_condition"] = {d.pade_condition[0], d.pade_condition[1]};
-    diag["pade_min_denominator"] = d.pade_min_denominator;
-    diag["conjugacy_error"] = d.conjugacy_error;
-    diag["lift_imaginary"] = d.lift_imaginary;
-    json res = json::array();
-    for (const auto& w : d.resonances)
-      res.push_back({{"stable_eigenvalue", {w.stable_eigenvalue.real(), w.stable_eigenvalue.imag()}},
-                     {"monomial", {w.i, w.j, w.l}}, {"relative_distance", w.relative_distance}});
-    diag["resonances"] = res;
-  }
-  if (d.amplitude_change_h_plus_2) diag["amplitude_change_h_plus_2"] = *d.amplitude_change_h_plus_2;
-  diag["warnings"] = d.warnings;
-  json j = {{"status", to_string(r.status)}, {"message", r.message}, {"model", model_name},
-            {"method", to_string(r.method)}, {"variant", r.variant}, {"parameter", r.parameter}, {r.parameter, r.value}};
-  if (r.parameter != "mu") j["value"] = r.value;
-  j["critical_value"] = r.critical_value;
-  j["factor"] = r.critical_value != 0 ? r.value / r.critical_value : 0.0;
-  j["frequency_hz"] = r.frequency_hz;
-  j["omega_rad_s"] = r.omega_rad_s;
-  j["harmonics"] = r.harmonics;
-  if (r.half_peak_to_peak.size()) {
-    j["half_peak_to_peak"] = by_dof(r.dof_names, r.half_peak_to_peak);
-    j["mean_offset"] = by_dof(r.dof_names, r.mean_offset);
-    json harm = json::object();
-    for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
-      const auto row = r.harmonic_amplitudes.row(static_cast<Eigen::Index>(i));
-      std::vector<double> v;
-      for (Eigen::Index k = 0; k < row.size(); ++k) v.push_back(row[k]);
-      harm[r.dof_names[i]] = v;
-    }
-    j["harmonic_amplitudes"] = harm;
-  }
-  j["equilibrium"] = by_dof(r.dof_names, r.equilibrium);
-  j["lyapunov_coefficient"] = r.lyapunov ? json(r.lyapunov->l1) : json();
-  if (r.lyapunov) j["c1"] = {r.lyapunov->c1.real(), r.lyapunov->c1.imag()};
-  j["criticality"] = r.criticality;
-  json t = json::object();
-  for (const auto& [k, v] : r.timings_s) t[k] = v;
-  j["timings"] = t;
-  j["diagnostics"] = diag;
-  return j;
 }
 
 void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
@@ -230,7 +159,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
       }
     }
     if (c->json)
-      print_json(limit_cycle_json(r, model.name()));
+      print_json(to_json(r, model));
     else
       std::cout << "model " << model.name() << '\n' << r.report();
     if (!r.ok()) std::cerr << "whirl limit-cycle: " << r.message << '\n';
@@ -288,20 +217,7 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
       }
     }
     if (c->json) {
-      json pts = json::array();
-      for (const auto& p : r.points) {
-        json j = {{"value", p.value}, {"hopf_status", to_string(p.hopf.status)}};
-        if (p.hopf.ok())
-          j.update({{"critical_value", p.hopf.critical_value}, {"frequency_hz", p.hopf.frequency_hz},
-                    {"transversality", p.hopf.transversality}});
-        else
-          j["message"] = p.hopf.message;
-        if (p.cycle) j["cycle"] = limit_cycle_json(*p.cycle, model.name());
-        if (p.reduced) j["reduced"] = limit_cycle_json(*p.reduced, model.name());
-        pts.push_back(j);
-      }
-      print_json({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
-                  {"parameter", r.parameter}, {"bifurcation_parameter", options.cycle.parameter}, {"points", pts}});
+      print_json(to_json(r, model));
     } else {
       std::cout << "model " << model.name() << '\n' << r.report();
     }
@@ -352,38 +268,7 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
       }
     }
     if (c->json) {
-      json pts = json::array();
-      for (const auto& p : r.points) {
-        std::vector<double> moduli(p.floquet_moduli.data(), p.floquet_moduli.data() + p.floquet_moduli.size());
-        pts.push_back({{r.parameter, p.value}, {"factor", p.value / r.critical_value}, {"frequency_hz", p.frequency_hz},
-                       {"half_peak_to_peak", by_dof(r.dof_names, p.half_peak_to_peak)}, {"stable", p.stable},
-                       {"floquet_moduli", moduli}, {"trivial_error", p.trivial_error}});
-        if (r.parameter != "mu") pts.back()["value"] = p.value;
-      }
-      json bifs = json::array();
-      for (const auto& b : r.bifurcations)
-        bifs.push_back({{"type", b.type}, {r.parameter, b.value}, {"factor", b.value / r.critical_value},
-                        {"frequency_hz", b.frequency_hz}, {"located", b.located},
-                        {"multiplier", {b.multiplier.real(), b.multiplier.imag()}}});
-      json checks = json::array();
-      for (const auto& k : r.checks) {
-        json j = {{r.parameter, k.value}, {"status", to_string(k.status)}, {"message", k.message},
-                  {"branch_half_peak_to_peak", by_dof(r.dof_names, k.branch_half_peak_to_peak)},
-                  {"integration_half_peak_to_peak", by_dof(r.dof_names, k.integration_half_peak_to_peak)},
-                  {"branch_frequency_hz", k.branch_frequency_hz}, {"integration_frequency_hz", k.integration_frequency_hz},
-                  {"max_relative_difference", k.max_relative_difference}};
-        if (k.reduced_half_peak_to_peak) {
-          j["reduced_half_peak_to_peak"] = by_dof(r.dof_names, *k.reduced_half_peak_to_peak);
-          j["reduced_max_relative_difference"] = k.reduced_max_relative_difference;
-        }
-        checks.push_back(j);
-      }
-      json t = json::object();
-      for (const auto& [k, v] : r.timings_s) t[k] = v;
-      print_json({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
-                  {"parameter", r.parameter}, {"critical_value", r.critical_value}, {"harmonics", r.harmonics},
-                  {"points", pts}, {"bifurcations", bifs}, {"checks", checks},
-                  {"max_trivial_error", r.max_trivial_error}, {"timings", t}});
+      print_json(to_json(r, model));
     } else {
       std::cout << "model " << model.name() << '\n' << r.report();
     }

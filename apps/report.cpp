@@ -89,6 +89,7 @@ void register_report_command(CLI::App& app, std::vector<std::pair<CLI::App*, Run
   commands.emplace_back(sub, [c, o] {
     const Model model = c->load();
     ReportOptions options = *o;
+    options.quiet = c->quiet;
     // The recorded commands must select the same model.
     if (c->model != kDefaultModel) options.model_arguments = {"--model", c->model};
     for (const auto& s : c->set) {
@@ -99,12 +100,7 @@ void register_report_command(CLI::App& app, std::vector<std::pair<CLI::App*, Run
     options.progress = [printer](const std::string& stage, int done, int total) { (*printer)(stage, done, total); };
     const ReportResult r = write_report(model, options);
     if (c->json) {
-      json stages = json::array();
-      for (const auto& s : r.stages)
-        stages.push_back({{"name", s.name}, {"status", to_string(s.status)}, {"message", s.message}, {"wall_s", s.wall_s}});
-      print_json({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
-                  {"directory", r.directory.string()}, {"figures", r.figures}, {"data_files", r.data_files},
-                  {"stages", stages}, {"wall_s", r.wall_s}});
+      print_json(to_json(r, model));
     } else {
       std::cout << "model " << model.name() << '\n' << r.report();
       if (!r.figures.empty()) std::cout << "open " << (r.directory / "index.html").string() << '\n';

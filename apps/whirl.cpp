@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "cli.hpp"
+#include "whirl/version.hpp"
 
 namespace whirl::cli {
 
@@ -34,13 +35,7 @@ Model Common::load() const {
   return m;
 }
 
-void print_json(const json& j) { std::cout << j.dump(2) << std::endl; }
-
-json by_dof(const std::vector<std::string>& names, const Eigen::VectorXd& values) {
-  json j = json::object();
-  for (std::size_t i = 0; i < names.size(); ++i) j[names[i]] = values[static_cast<Eigen::Index>(i)];
-  return j;
-}
+void print_json(const Json& j) { std::cout << j.dump(2) << std::endl; }
 
 std::ofstream open_csv(const std::string& path) {
   std::ofstream out(path);
@@ -79,6 +74,7 @@ int main(int argc, char** argv) {
   using namespace whirl::cli;
   CLI::App app{"whirl: non-linear stability analysis of friction-induced vibration (brake whirl and squeal).\n"
                "Default model: the bundled 15-DOF brake 'brake-sinou2004'. SI units throughout."};
+  app.set_version_flag("--version", std::string("whirl ") + whirl::version());
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, Runner>> commands;
   register_linear_commands(app, commands);
@@ -86,9 +82,7 @@ int main(int argc, char** argv) {
   register_report_command(app, commands);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
+  } catch (const CLI::Success& e) {  // --help, --help-all, --version
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "whirl: %s\n", e.what());

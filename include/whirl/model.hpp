@@ -10,10 +10,13 @@
 /// as a `MechanicalSystem`. All quantities are SI.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "whirl/polynomial_system.hpp"
@@ -136,6 +139,12 @@ class Model {
   [[nodiscard]] const std::string& description() const;
   [[nodiscard]] const std::string& origin() const;
   [[nodiscard]] const std::vector<Dof>& dofs() const;
+  /// FNV-1a 64 hash of the model text (the file's bytes, as read): identifies the
+  /// definition across builds and machines (the provenance of every JSON output).
+  [[nodiscard]] std::uint64_t source_hash() const;
+  /// The base parameters given a value by set() since the model was read (the CLI's
+  /// --set values), with their current values, in the order of parameters().
+  [[nodiscard]] std::vector<std::pair<std::string, double>> overrides() const;
   /// All parameters, base then derived, with values at the current settings.
   [[nodiscard]] std::vector<Parameter> parameters() const;
   [[nodiscard]] bool has_parameter(const std::string& name) const;
@@ -154,6 +163,7 @@ class Model {
  private:
   std::shared_ptr<const Definition> definition_;
   std::vector<double> values_;  ///< base parameters then derived, in definition order
+  std::vector<bool> overridden_;  ///< per base parameter: given a value by set()
   void update_derived();
 };
 
@@ -164,6 +174,8 @@ class Model {
 [[nodiscard]] std::filesystem::path find_model(const std::string& name_or_path);
 /// `Model::from_file(find_model(name_or_path))`.
 [[nodiscard]] Model load_model(const std::string& name_or_path);
+/// FNV-1a 64 (Fowler-Noll-Vo, offset basis 0xcbf29ce484222325, prime 0x100000001b3) of `bytes`.
+[[nodiscard]] std::uint64_t fnv1a_64(std::string_view bytes) noexcept;
 /// The bundled paper brake.
 inline constexpr const char* kDefaultModel = "brake-sinou2004";
 

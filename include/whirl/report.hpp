@@ -57,6 +57,7 @@ struct ReportOptions {
   bool plot = true;     ///< run the plotting script (false: data and summary.json only)
   std::string python = "/usr/bin/python3";  ///< interpreter of the plotting script
   std::string script;   ///< path of make_report.py; empty: find_report_script()
+  bool quiet = false;   ///< the plotting script prints nothing (its line otherwise goes to stderr)
   int threads = 0;      ///< worker threads of the maps (0: all cores)
   /// Command-line arguments that select the same model (e.g. {"--model", "my.toml",
   /// "--set", "P=2e6"}): summary.json records, for every data file, the `whirl`

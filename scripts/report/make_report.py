@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Draw the figures and index.html of `whirl report` from the data it wrote.
 
-Usage: /usr/bin/python3 make_report.py DIR
+Usage: /usr/bin/python3 make_report.py DIR [--quiet]   (the closing line goes to stderr; --quiet drops it)
 
 DIR holds summary.json and one CSV per figure, written by whirl::write_report
 (src/study/report.cpp). This script does no numerics: it plots the CSV columns
@@ -26,7 +26,9 @@ try:
 except ImportError as e:  # pragma: no cover - reported to the user in one line
     sys.exit(f"make_report.py: {e}; install matplotlib (Debian: apt-get install python3-matplotlib)")
 
-DIR = sys.argv[1] if len(sys.argv) > 1 else "."
+ARGS = [a for a in sys.argv[1:] if a not in ("-q", "--quiet")]
+QUIET = len(ARGS) < len(sys.argv) - 1  # -q / --quiet: no closing line
+DIR = ARGS[0] if ARGS else "."
 S = json.load(open(os.path.join(DIR, "summary.json")))
 
 # Line conventions of the paper: the original (full) system solid, the reduced methods dashed.
@@ -710,7 +712,8 @@ def main():
     study_figures()
     branch_figure()
     write_index()
-    print(f"make_report.py: {len(FIGURES)} figures and index.html in {DIR}")
+    if not QUIET:
+        print(f"make_report.py: {len(FIGURES)} figures and index.html in {DIR}", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ SimulationResult simulate(Model model, const SimulationOptions& options) {
   options.validate();
   SimulationResult out;
   out.parameter = options.parameter;
+  out.integration.method = options.integration.method;  // also when no run follows (reported in the JSON)
   if (options.factor) {
     HopfOptions ho;
     ho.parameter = options.parameter;

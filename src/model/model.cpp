@@ -58,6 +58,7 @@ struct SpringLawDef {
 
 struct Model::Definition {
   std::string name, description, origin;
+  std::uint64_t source_hash = 0;  // FNV-1a 64 of the model text
   std::vector<Parameter> parameters;  // base then derived (metadata; values live in Model)
   std::size_t base_count = 0;
   std::vector<std::size_t> derived_order;  // indices into parameters, dependencies first
@@ -398,9 +399,19 @@ std::vector<double> stationary_points(const std::vector<double>& law) {
 
 // ---------------------------------------------------------------- Model
 
+std::uint64_t fnv1a_64(std::string_view bytes) noexcept {
+  std::uint64_t h = 0xcbf29ce484222325ULL;  // the FNV-1a 64 offset basis
+  for (unsigned char b : bytes) {
+    h ^= b;
+    h *= 0x100000001b3ULL;  // the FNV 64 prime
+  }
+  return h;
+}
+
 Model Model::from_string(const std::string& text, const std::string& origin) {
   auto def = std::make_shared<Definition>();
   def->origin = origin;
+  def->source_hash = fnv1a_64(text);
   def->name = std::filesystem::path(origin).stem().string();
   toml::table root;
   try {
@@ -414,6 +425,7 @@ Model Model::from_string(const std::string& text, const std::string& origin) {
   Model m;
   m.values_.resize(def->parameters.size());
   for (std::size_t i = 0; i < def->base_count; ++i) m.values_[i] = def->parameters[i].value;
+  m.overridden_.assign(def->base_count, false);
   m.definition_ = std::move(def);
   m.update_derived();
   return m;
@@ -436,6 +448,14 @@ const std::string& Model::name() const { return definition_->name; }
 const std::string& Model::description() const { return definition_->description; }
 const std::string& Model::origin() const { return definition_->origin; }
 const std::vector<Dof>& Model::dofs() const { return definition_->dofs; }
+std::uint64_t Model::source_hash() const { return definition_->source_hash; }
+
+std::vector<std::pair<std::string, double>> Model::overrides() const {
+  std::vector<std::pair<std::string, double>> out;
+  for (std::size_t i = 0; i < overridden_.size(); ++i)
+    if (overridden_[i]) out.emplace_back(definition_->parameters[i].name, values_[i]);
+  return out;
+}
 
 std::vector<Parameter> Model::parameters() const {
   std::vector<Parameter> out = definition_->parameters;
@@ -465,6 +485,7 @@ void Model::set(const std::string& name, double value) {
                                 "); set the parameters it is computed from instead");
   if (!std::isfinite(value)) throw std::invalid_argument("parameter '" + name + "' must be finite");
   values_[static_cast<std::size_t>(i)] = value;
+  overridden_[static_cast<std::size_t>(i)] = true;
   update_derived();
 }
 

@@ -3,8 +3,6 @@
 
 #include "whirl/report.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +23,7 @@
 #include "whirl/eigen.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/integrate.hpp"
+#include "whirl/json.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/map.hpp"
 #include "whirl/simulate.hpp"
@@ -33,7 +32,7 @@
 namespace whirl {
 namespace {
 
-using json = nlohmann::ordered_json;
+using json = Json;
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
@@ -81,13 +80,6 @@ std::string base_unit(const Model& m, const std::string& name) {
 }
 
 std::string unit_per_second(const std::string& unit) { return unit == "-" ? "1/s" : unit + "/s"; }
-
-json vector_json(const std::vector<std::string>& names, const Eigen::VectorXd& v) {
-  json j = json::object();
-  for (std::size_t i = 0; i < names.size() && static_cast<Eigen::Index>(i) < v.size(); ++i)
-    j[names[i]] = v[static_cast<Eigen::Index>(i)];
-  return j;
-}
 
 /// Everything the stages share: the directory, the files written, the summary, progress.
 class Context {
@@ -151,10 +143,6 @@ class Context {
   std::vector<ReportStage> stages_;
 };
 
-json stage_json(const ReportStage& s) {
-  return {{"name", s.name}, {"status", std::string(to_string(s.status))}, {"message", s.message}, {"wall_s", s.wall_s}};
-}
-
 // ------------------------------------------------------------------ eigenvalues
 
 /// Indices of the branch that reaches the largest real part (the one that goes
@@ -212,25 +200,6 @@ json amplitude_errors(const std::vector<Dof>& dofs, const Eigen::VectorXd& a, co
     }
   }
   return {{"max_relative", worst}, {"max_dof", worst_dof}, {"per_dof", per}};
-}
-
-json cycle_json(const LimitCycleResult& r, const json& command) {
-  json j = {{"status", std::string(to_string(r.status))}, {"message", r.message}, {"command", command}};
-  if (!r.ok()) return j;
-  const auto& d = r.diagnostics;
-  j.update({{"method", std::string(to_string(r.method))}, {"variant", r.variant}, {"value", r.value},
-            {"critical_value", r.critical_value}, {"frequency_hz", r.frequency_hz}, {"harmonics", r.harmonics},
-            {"half_peak_to_peak", vector_json(r.dof_names, r.half_peak_to_peak)},
-            {"criticality", r.criticality}, {"contact_lost", d.contact_lost},
-            {"contact_margin", d.contact_margin}, {"warnings", d.warnings},
-            {"total_s", r.timings_s.count("total_s") ? r.timings_s.at("total_s") : 0.0}});
-  if (r.lyapunov) j["lyapunov_coefficient"] = r.lyapunov->l1;
-  if (r.method == LimitCycleMethod::Reduced) {
-    j["invariance_residual"] = d.invariance_residual;
-    j["out_of_depth"] = d.out_of_depth;
-  }
-  if (d.amplitude_change_h_plus_2) j["amplitude_change_h_plus_2"] = *d.amplitude_change_h_plus_2;
-  return j;
 }
 
 /// One period of every DOF, displacement and velocity: t_s, q_i (unit), q_i' (unit/s).
@@ -367,6 +336,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
 
   json summary;
   summary["model"] = base.name();
+  summary["whirl"] = provenance(base);
   summary["model_description"] = base.description();
   summary["fast"] = fast;
   {
@@ -401,17 +371,8 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
     HopfOptions ho;
     ho.parameter = bp;
     hopf = find_hopf(base, ho);
-    json j = {{"status", std::string(to_string(hopf.status))}, {"message", hopf.message},
-              {"command", ctx.command({"hopf", "--json", "--parameter", bp})}};
-    if (hopf.ok()) {
-      json dd = json::array();
-      for (std::size_t k = 0; k < 4 && k < hopf.dominant_dofs.size(); ++k)
-        dd.push_back({{"dof", hopf.dominant_dofs[k].first}, {"share", hopf.dominant_dofs[k].second}});
-      j.update({{"critical_value", hopf.critical_value}, {"frequency_hz", hopf.frequency_hz},
-                {"transversality", hopf.transversality}, {"direction", hopf.direction}, {"margin", hopf.margin},
-                {"critical_mode_dofs", dd}});
-    }
-    summary["hopf"] = j;
+    summary["hopf"] = summary_json(hopf);
+    summary["hopf"]["command"] = ctx.command({"hopf", "--json", "--parameter", bp});
     return std::pair{hopf.status, hopf.message};
   });
   const double p0 = hopf.ok() ? hopf.critical_value : 0.0;
@@ -617,7 +578,8 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
       std::vector<std::string> args{"limit-cycle", "--json", "--parameter", bp, "--mu-factor", f_text};
       args.insert(args.end(), extra.begin(), extra.end());
       out = compute_limit_cycle(base, o);
-      summary["cycles"][file] = cycle_json(*out, ctx.command(args));
+      summary["cycles"][file] = summary_json(*out);
+      summary["cycles"][file]["command"] = ctx.command(args);
       if (out->ok()) {
         write_cycle(ctx, "cycle_" + file + ".csv", dofs, *out);
         summary["cycles"][file]["file"] = "cycle_" + file + ".csv";
@@ -699,8 +661,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
         for (auto [c, name] : {std::pair{&p.cycle, "hb"}, std::pair{&p.reduced, "reduced_pade"}}) {
           if (!c->has_value()) continue;
           const LimitCycleResult& lc = **c;
-          pj[name] = cycle_json(lc, json());
-          pj[name].erase("command");
+          pj[name] = summary_json(lc);
           if (!lc.ok()) continue;
           amp << p.value << ',' << name;
           for (Eigen::Index i = 0; i < lc.half_peak_to_peak.size(); ++i) amp << ',' << lc.half_peak_to_peak[i];
@@ -778,8 +739,8 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
         json cj = {{"value", c.value}, {"factor", c.value / p0}, {"status", std::string(to_string(c.status))},
                    {"message", c.message}, {"max_relative_difference", c.max_relative_difference},
                    {"branch_frequency_hz", c.branch_frequency_hz}, {"integration_frequency_hz", c.integration_frequency_hz},
-                   {"branch_half_peak_to_peak", vector_json(b.dof_names, c.branch_half_peak_to_peak)},
-                   {"integration_half_peak_to_peak", vector_json(b.dof_names, c.integration_half_peak_to_peak)}};
+                   {"branch_half_peak_to_peak", by_dof(b.dof_names, c.branch_half_peak_to_peak)},
+                   {"integration_half_peak_to_peak", by_dof(b.dof_names, c.integration_half_peak_to_peak)}};
         if (c.reduced_half_peak_to_peak) cj["reduced_max_relative_difference"] = c.reduced_max_relative_difference;
         checks.push_back(cj);
       }
@@ -850,8 +811,8 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
                 {"min_contact_stress_pa", sim.min_contact_stress_pa},
                 {"static_contact_stress_pa", sim.static_contact_stress_pa}, {"contact_lost", sim.contact_lost}};
       if (sim.half_peak_to_peak.size()) {
-        j["half_peak_to_peak"] = vector_json(sim.dof_names, sim.half_peak_to_peak);
-        j["mean_offset"] = vector_json(sim.dof_names, sim.mean_offset);
+        j["half_peak_to_peak"] = by_dof(sim.dof_names, sim.half_peak_to_peak);
+        j["mean_offset"] = by_dof(sim.dof_names, sim.mean_offset);
       }
       // Time history of the DOFs of Figs 11-12 (xs, xr on the brake; the first two otherwise).
       std::vector<Eigen::Index> shown;
@@ -933,7 +894,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
   out.directory = dir;
   out.stages = ctx.stages();
   json stages = json::array();
-  for (const auto& s : out.stages) stages.push_back(stage_json(s));
+  for (const auto& s : out.stages) stages.push_back(to_json(s));
   summary["stages"] = stages;
   summary["data_wall_s"] = seconds_since(t_start);
   summary["data_files"] = ctx.files();
@@ -953,8 +914,10 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
     }
   if (options.plot) {
     ctx.progress("figures (matplotlib)", 0, 1);
-    const std::string cmd = "'" + options.python + "' '" + script.string() + "' '" + dir.string() + "'";
-    const int rc = std::system(cmd.c_str());
+    const std::string cmd = "'" + options.python + "' '" + script.string() + "' '" + dir.string() + "'" +
+                            (options.quiet ? " --quiet" : "");
+    // Whatever the script prints goes to stderr: stdout carries only the caller's output (one JSON object).
+    const int rc = std::system((cmd + " 1>&2").c_str());
     ctx.progress("figures (matplotlib)", 1, 1);
     if (rc != 0) {
       out.status = Status::InvalidInput;

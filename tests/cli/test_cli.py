@@ -10,10 +10,15 @@ usage: test_cli.py CHECK WHIRL_BINARY SOURCE_DIR
                   the two-DOF model against its closed form
   simulate_vs_hb  the settled time integration (every method) against the
                   full-system harmonic balance: two independent routes to one cycle
+  json            every command's --json stdout is exactly one JSON object with the
+                  provenance (version from CMakeLists.txt, model name, FNV-1a 64 of
+                  the model file computed here, the --set values); whirl --version;
+                  the report's plotting line on stderr only, silenced by -q
 """
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -26,7 +31,7 @@ passed = 0
 
 def run(*args, expect=0):
     p = subprocess.run([WHIRL, *args], capture_output=True, text=True, timeout=600)
-    if p.returncode != expect:
+    if expect is not None and p.returncode != expect:
         raise AssertionError(f"whirl {' '.join(args)}: exit {p.returncode}, expected {expect}\n{p.stderr}")
     return p
 
@@ -155,6 +160,70 @@ def simulate_vs_hb():
         check(f"{method}: discs stay in contact", not s["contact"]["lost"])
 
 
-{"errors": errors, "hopf_reference": hopf_reference, "simulate_vs_hb": simulate_vs_hb}[CHECK]()
+def fnv1a_64(data):
+    """FNV-1a 64 (offset basis 0xcbf29ce484222325, prime 0x100000001b3), written from its definition."""
+    h = 0xCBF29CE484222325
+    for b in data:
+        h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def one_object(name, p):
+    """stdout parses as exactly one JSON object (json.loads rejects text before or after it)."""
+    try:
+        j = json.loads(p.stdout)
+    except json.JSONDecodeError as e:
+        check(f"{name}: stdout is one JSON object", False, f"{e}: {p.stdout[:200]!r}")
+        return None
+    check(f"{name}: stdout is one JSON object", isinstance(j, dict), type(j).__name__)
+    return j if isinstance(j, dict) else None
+
+
+def provenance_of(model_file, overrides):
+    version = re.search(r"project\(whirl VERSION ([0-9.]+)", open(os.path.join(SOURCE, "CMakeLists.txt")).read())[1]
+    name = os.path.splitext(os.path.basename(model_file))[0]
+    digest = fnv1a_64(open(model_file, "rb").read())
+    return {"version": version, "model": name, "model_hash": f"fnv1a64:{digest:016x}", "overrides": overrides}
+
+
+def json_output():
+    version = provenance_of(os.path.join(SOURCE, "models", "two-dof-mode-coupling.toml"), {})["version"]
+    v = run("--version")
+    check("whirl --version prints the CMake project version", v.stdout.strip() == f"whirl {version}", v.stdout)
+
+    # Every command on the two-DOF model (seconds), with an override; the brake's hopf for its own hash.
+    two_dof = os.path.join(SOURCE, "models", "two-dof-mode-coupling.toml")
+    common = ["--model", two_dof, "--set", "k3=0.6", "--set", "c=0.04", "--json", "--quiet"]
+    expected = provenance_of(two_dof, {"c": 0.04, "k3": 0.6})
+    with tempfile.TemporaryDirectory() as d:
+        commands = [
+            ["equilibrium"], ["eigen"], ["sweep", "--steps", "5"], ["hopf"],
+            ["map", "--x", "mu", "--y", "kc", "--x-steps", "5", "--y-steps", "5", "--y-from", "0.2", "--y-to", "0.4"],
+            ["simulate", "--mu-factor", "1.1", "--t-end", "1500"], ["limit-cycle"], ["limit-cycle", "--method", "reduced", "--pade", "none"],
+            ["branch", "--to-factor", "1.05", "--no-checks"], ["study", "--parameter", "kc", "--values", "0.3", "--no-reduced"],
+            ["report", "--fast", "--no-branch", "--out", os.path.join(d, "report")],
+        ]
+        # The exit code is not this check's business: a command that fails prints its JSON all the same
+        # (the two-DOF report ends 'singular': its series has no Pade approximant).
+        for cmd in commands:
+            p = run(*cmd, *common, expect=None)
+            j = one_object(cmd[0], p)
+            if j is not None:
+                check(f"{' '.join(cmd)}: provenance", j.get("whirl") == expected, f"{j.get('whirl')} vs {expected}")
+        check("report -q: no plotting line", "make_report.py:" not in p.stderr, p.stderr[-300:])  # the last command
+        summary = json.load(open(os.path.join(d, "report", "summary.json")))
+        check("report summary.json: provenance", summary.get("whirl") == expected, f"{summary.get('whirl')}")
+        # Without -q the plotting script's closing line goes to stderr, never to stdout.
+        loud = run("report", "--fast", "--no-branch", "--json", "--model", two_dof, "--out", os.path.join(d, "loud"),
+                   expect=None)
+        one_object("report (not quiet)", loud)
+        check("report: the plotting line is on stderr", "make_report.py:" in loud.stderr, loud.stderr[-300:])
+    brake = os.path.join(SOURCE, "models", "brake-sinou2004.toml")
+    j = one_object("hopf (brake)", run("hopf", "--json", "--set", "P=1.5e6"))
+    if j is not None:
+        check("hopf (brake): provenance", j.get("whirl") == provenance_of(brake, {"P": 1.5e6}), f"{j.get('whirl')}")
+
+
+{"errors": errors, "hopf_reference": hopf_reference, "simulate_vs_hb": simulate_vs_hb, "json": json_output}[CHECK]()
 print(f"{passed} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)

@@ -1,0 +1,89 @@
+#pragma once
+/// \file json.hpp
+/// JSON form of every result: the object `whirl COMMAND --json` prints, one
+/// function per result type, shared by the command line and the language bindings
+/// (a binding's `to_dict()` is exactly the CLI's object). Keys keep the order in
+/// which they are written (status first); units are in the key names (`_hz`,
+/// `_rad_s`, `_pa`, `_s`) or SI; a value by DOF is an object {dof name: value}.
+///
+/// Every object `to_json(result, model)` returns ends with the provenance
+/// `"whirl": provenance(model)`, so that the result can be reproduced:
+///
+///     "whirl": {"version": "0.1.0", "model": "brake-sinou2004",
+///               "model_hash": "fnv1a64:9c1d...", "overrides": {"P": 1500000.0}}
+
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "whirl/continuation.hpp"
+#include "whirl/eigen.hpp"
+#include "whirl/equilibrium.hpp"
+#include "whirl/hopf.hpp"
+#include "whirl/limit_cycle.hpp"
+#include "whirl/map.hpp"
+#include "whirl/model.hpp"
+#include "whirl/report.hpp"
+#include "whirl/simulate.hpp"
+#include "whirl/study.hpp"
+
+namespace whirl {
+
+/// A JSON object that keeps its keys in insertion order.
+using Json = nlohmann::ordered_json;
+
+/// {"version": whirl version, "model": name, "model_hash": "fnv1a64:" + 16 hex digits
+/// of Model::source_hash() (FNV-1a 64 of the model file's bytes), "overrides":
+/// {parameter: value} for every Model::overrides() entry (the --set values, SI)}.
+[[nodiscard]] Json provenance(const Model& model);
+/// `hash` as "fnv1a64:" followed by 16 lower-case hex digits.
+[[nodiscard]] std::string hash_text(std::uint64_t hash);
+/// {names[i]: values[i]} for a vector over the DOFs (the first min(size) entries).
+[[nodiscard]] Json by_dof(const std::vector<std::string>& names, const Eigen::VectorXd& values);
+
+/// `whirl equilibrium --json`: status, residual, Newton iterations, load steps, q0
+/// by DOF (m, rad), the smallest contact stress (Pa; null without contact).
+[[nodiscard]] Json to_json(const EquilibriumResult& r, const MechanicalSystem& system, const Model& model);
+/// One complex mode: frequency (Hz), real part (1/s), imaginary part (rad/s),
+/// damping ratio, unstable flag and the three dominant DOFs with their energy shares.
+[[nodiscard]] Json to_json(const Mode& m);
+/// `whirl eigen --json`: stability at the operating point, q0 by DOF, every mode.
+[[nodiscard]] Json to_json(const StabilityResult& r, const OperatingPoint& op, const Model& model);
+/// `whirl sweep --json`: the parameter values and, per tracked branch, its dominant
+/// DOFs, real parts (1/s) and frequencies |Im| / 2 pi (Hz).
+[[nodiscard]] Json to_json(const SweepResult& r, const Model& model);
+/// `whirl hopf --json`: the search range and, when found, p0, omega0 (rad/s and Hz),
+/// transversality d sigma/dp, direction, margin, the critical mode and q0.
+[[nodiscard]] Json to_json(const HopfResult& h, const Model& model);
+/// `whirl map --json`: the grid (x, y), max real part per point (rows over y, null
+/// where a point failed), the Hopf boundary curves and the failed-point count.
+[[nodiscard]] Json to_json(const StabilityMap& m, const Model& model);
+/// `whirl simulate --json`: the settled cycle's frequency, amplitudes and offsets by
+/// DOF, growth rates (1/s), integration counters and the contact diagnostics.
+[[nodiscard]] Json to_json(const SimulationResult& r, const Model& model);
+/// `whirl limit-cycle --json`: the cycle's frequency, amplitudes by DOF, harmonic
+/// amplitudes, Lyapunov coefficient, criticality, timings and solver diagnostics.
+[[nodiscard]] Json to_json(const LimitCycleResult& r, const Model& model);
+/// `whirl branch --json`: every branch point (value, factor p/p0, frequency,
+/// amplitudes, Floquet moduli), the bifurcations and the time-integration checks.
+[[nodiscard]] Json to_json(const BranchResult& r, const Model& model);
+/// `whirl study --json`: per value, the Hopf point and the cycles (each the
+/// limit-cycle object without the provenance).
+[[nodiscard]] Json to_json(const StudyResult& r, const Model& model);
+/// `whirl report --json`: directory, figures, data files and every stage.
+[[nodiscard]] Json to_json(const ReportResult& r, const Model& model);
+/// One report stage: name, status, message, wall time (s).
+[[nodiscard]] Json to_json(const ReportStage& s);
+
+/// The compact forms in the report's summary.json.
+/// The Hopf point: status, message and, when found, p0, frequency, transversality,
+/// direction, margin and the four dominant DOFs of the critical mode.
+[[nodiscard]] Json summary_json(const HopfResult& h);
+/// A limit cycle: status, message and, when converged, method, value, frequency,
+/// amplitudes by DOF, criticality, contact diagnostics, warnings and total time (s).
+[[nodiscard]] Json summary_json(const LimitCycleResult& r);
+
+}  // namespace whirl

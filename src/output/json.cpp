@@ -1,0 +1,323 @@
+// JSON form of every result (whirl/json.hpp): the objects `whirl ... --json` prints.
+
+#include "whirl/json.hpp"
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <map>
+#include <numbers>
+
+#include "whirl/version.hpp"
+
+namespace whirl {
+namespace {
+
+/// [re, im].
+Json complex_json(std::complex<double> z) { return {z.real(), z.imag()}; }
+
+/// The first `count` DOFs of a share list: [{"dof": name, "share": fraction}, ...].
+Json dof_shares(const std::vector<std::pair<std::string, double>>& shares, std::size_t count) {
+  Json out = Json::array();
+  for (std::size_t k = 0; k < count && k < shares.size(); ++k)
+    out.push_back({{"dof", shares[k].first}, {"share", shares[k].second}});
+  return out;
+}
+
+Json timings_json(const std::map<std::string, double>& timings) {
+  Json t = Json::object();
+  for (const auto& [k, v] : timings) t[k] = v;
+  return t;
+}
+
+/// `j` with the provenance appended (every top-level object ends with it).
+Json with_provenance(Json j, const Model& model) {
+  j["whirl"] = provenance(model);
+  return j;
+}
+
+Json limit_cycle_diagnostics(const LimitCycleResult& r) {
+  const auto& d = r.diagnostics;
+  Json diag = {{"newton_iterations", d.newton_iterations}, {"final_residual", d.final_residual},
+               {"step_norm", d.step_norm}, {"contact_margin", d.contact_margin},
+               {"min_contact_stress_pa", d.min_contact_stress_pa}, {"static_contact_stress_pa", d.static_contact_stress_pa},
+               {"contact_lost", d.contact_lost}};
+  if (r.method == LimitCycleMethod::Reduced) {
+    diag["invariance_residual"] = d.invariance_residual;
+    diag["out_of_depth"] = d.out_of_depth;
+    diag["pade_condition"] = {d.pade_condition[0], d.pade_condition[1]};
+    diag["pade_min_denominator"] = d.pade_min_denominator;
+    diag["conjugacy_error"] = d.conjugacy_error;
+    diag["lift_imaginary"] = d.lift_imaginary;
+    Json res = Json::array();
+    for (const auto& w : d.resonances)
+      res.push_back({{"stable_eigenvalue", complex_json(w.stable_eigenvalue)}, {"monomial", {w.i, w.j, w.l}},
+                     {"relative_distance", w.relative_distance}});
+    diag["resonances"] = res;
+  }
+  if (d.amplitude_change_h_plus_2) diag["amplitude_change_h_plus_2"] = *d.amplitude_change_h_plus_2;
+  diag["warnings"] = d.warnings;
+  return diag;
+}
+
+/// The limit-cycle object without the provenance (also nested in the study's points).
+Json limit_cycle_body(const LimitCycleResult& r, const std::string& model_name) {
+  Json j = {{"status", to_string(r.status)}, {"message", r.message}, {"model", model_name},
+            {"method", to_string(r.method)}, {"variant", r.variant}, {"parameter", r.parameter}, {r.parameter, r.value}};
+  if (r.parameter != "mu") j["value"] = r.value;
+  j["critical_value"] = r.critical_value;
+  j["factor"] = r.critical_value != 0 ? r.value / r.critical_value : 0.0;
+  j["frequency_hz"] = r.frequency_hz;
+  j["omega_rad_s"] = r.omega_rad_s;
+  j["harmonics"] = r.harmonics;
+  if (r.half_peak_to_peak.size()) {
+    j["half_peak_to_peak"] = by_dof(r.dof_names, r.half_peak_to_peak);
+    j["mean_offset"] = by_dof(r.dof_names, r.mean_offset);
+    Json harm = Json::object();
+    for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
+      const auto row = r.harmonic_amplitudes.row(static_cast<Eigen::Index>(i));
+      std::vector<double> v;
+      for (Eigen::Index k = 0; k < row.size(); ++k) v.push_back(row[k]);
+      harm[r.dof_names[i]] = v;
+    }
+    j["harmonic_amplitudes"] = harm;
+  }
+  j["equilibrium"] = by_dof(r.dof_names, r.equilibrium);
+  j["lyapunov_coefficient"] = r.lyapunov ? Json(r.lyapunov->l1) : Json();
+  if (r.lyapunov) j["c1"] = complex_json(r.lyapunov->c1);
+  j["criticality"] = r.criticality;
+  j["timings"] = timings_json(r.timings_s);
+  j["diagnostics"] = limit_cycle_diagnostics(r);
+  return j;
+}
+
+Json branch_points(const BranchResult& r) {
+  Json pts = Json::array();
+  for (const auto& p : r.points) {
+    std::vector<double> moduli(p.floquet_moduli.data(), p.floquet_moduli.data() + p.floquet_moduli.size());
+    pts.push_back({{r.parameter, p.value}, {"factor", p.value / r.critical_value}, {"frequency_hz", p.frequency_hz},
+                   {"half_peak_to_peak", by_dof(r.dof_names, p.half_peak_to_peak)}, {"stable", p.stable},
+                   {"floquet_moduli", moduli}, {"trivial_error", p.trivial_error}});
+    if (r.parameter != "mu") pts.back()["value"] = p.value;
+  }
+  return pts;
+}
+
+Json branch_checks(const BranchResult& r) {
+  Json checks = Json::array();
+  for (const auto& k : r.checks) {
+    Json j = {{r.parameter, k.value}, {"status", to_string(k.status)}, {"message", k.message},
+              {"branch_half_peak_to_peak", by_dof(r.dof_names, k.branch_half_peak_to_peak)},
+              {"integration_half_peak_to_peak", by_dof(r.dof_names, k.integration_half_peak_to_peak)},
+              {"branch_frequency_hz", k.branch_frequency_hz}, {"integration_frequency_hz", k.integration_frequency_hz},
+              {"max_relative_difference", k.max_relative_difference}};
+    if (k.reduced_half_peak_to_peak) {
+      j["reduced_half_peak_to_peak"] = by_dof(r.dof_names, *k.reduced_half_peak_to_peak);
+      j["reduced_max_relative_difference"] = k.reduced_max_relative_difference;
+    }
+    checks.push_back(j);
+  }
+  return checks;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ provenance
+
+std::string hash_text(std::uint64_t hash) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(hash));
+  return std::string("fnv1a64:") + buf;
+}
+
+Json provenance(const Model& model) {
+  Json overrides = Json::object();
+  for (const auto& [name, value] : model.overrides()) overrides[name] = value;
+  return {{"version", version()}, {"model", model.name()}, {"model_hash", hash_text(model.source_hash())},
+          {"overrides", overrides}};
+}
+
+Json by_dof(const std::vector<std::string>& names, const Eigen::VectorXd& values) {
+  Json j = Json::object();
+  for (std::size_t i = 0; i < names.size() && static_cast<Eigen::Index>(i) < values.size(); ++i)
+    j[names[i]] = values[static_cast<Eigen::Index>(i)];
+  return j;
+}
+
+// ------------------------------------------------------------------ linear results
+
+Json to_json(const EquilibriumResult& eq, const MechanicalSystem& s, const Model& model) {
+  return with_provenance({{"status", to_string(eq.status)}, {"message", eq.message}, {"model", model.name()},
+                          {"residual_norm", eq.residual_norm}, {"iterations", eq.iterations},
+                          {"load_steps", eq.load_steps}, {"equilibrium", by_dof(s.dof_names(), eq.q)},
+                          {"min_contact_stress_pa", s.has_contact() ? Json(s.min_contact_stress(eq.q)) : Json()}},
+                         model);
+}
+
+Json to_json(const Mode& m) {
+  return {{"frequency_hz", m.frequency_hz}, {"real_part", m.real_part}, {"imag_rad_s", m.eigenvalue.imag()},
+          {"damping_ratio", m.damping_ratio}, {"unstable", m.real_part > 0}, {"dominant_dofs", dof_shares(m.dominant_dofs, 3)}};
+}
+
+Json to_json(const StabilityResult& r, const OperatingPoint& op, const Model& model) {
+  Json modes = Json::array();
+  for (const auto& m : r.modes) modes.push_back(to_json(m));
+  return with_provenance({{"status", to_string(r.status)}, {"model", model.name()}, {"stable", r.stable},
+                          {"unstable_modes", r.unstable_modes}, {"max_real_part", r.max_real_part},
+                          {"least_stable_mode", r.least_stable + 1},
+                          {"equilibrium", by_dof(op.system.dof_names(), op.equilibrium.q)}, {"modes", modes}},
+                         model);
+}
+
+Json to_json(const SweepResult& r, const Model& model) {
+  Json branches = Json::array();
+  for (std::size_t b = 0; b < r.branches(); ++b) {
+    std::vector<double> re, f;
+    for (const auto& row : r.eigenvalues) {
+      re.push_back(row[b].real());
+      f.push_back(std::abs(row[b].imag()) / (2 * std::numbers::pi));
+    }
+    branches.push_back({{"branch", b + 1}, {"dominant_dofs", r.branch_dofs[b]}, {"real_part", re}, {"frequency_hz", f}});
+  }
+  return with_provenance({{"status", to_string(r.status)}, {"message", r.message}, {"parameter", r.parameter},
+                          {"values", r.values}, {"branches", branches}},
+                         model);
+}
+
+Json to_json(const HopfResult& h, const Model& model) {
+  Json j = {{"status", to_string(h.status)}, {"message", h.message}, {"model", model.name()},
+            {"parameter", h.parameter}, {"range", {h.range_from, h.range_to}}};
+  if (h.ok())
+    j.update({{"critical_value", h.critical_value}, {"frequency_hz", h.frequency_hz},
+              {"omega_rad_s", h.omega_rad_s}, {"transversality", h.transversality},
+              {"direction", h.direction}, {"margin", h.margin},
+              {"nearest_other_eigenvalue", complex_json(h.nearest_other_eigenvalue)},
+              {"critical_mode_dofs", dof_shares(h.dominant_dofs, 4)}, {"equilibrium", by_dof(h.dof_names, h.equilibrium)},
+              {"evaluations", h.evaluations}, {"full_eigen_problems", h.full_eigen_problems},
+              {"iterations", h.iterations}});
+  return with_provenance(j, model);
+}
+
+Json to_json(const StabilityMap& m, const Model& model) {
+  Json grid = Json::array();
+  for (Eigen::Index j = 0; j < m.max_real_part.rows(); ++j) {
+    Json r = Json::array();
+    for (Eigen::Index i = 0; i < m.max_real_part.cols(); ++i) r.push_back(m.max_real_part(j, i));
+    grid.push_back(r);
+  }
+  Json curves = Json::array();
+  for (const auto& b : m.boundary) {
+    Json pts = Json::array();
+    for (const auto& p : b) pts.push_back({{"x", p.x}, {"y", p.y}, {"frequency_hz", p.frequency_hz}});
+    curves.push_back(pts);
+  }
+  return with_provenance({{"status", to_string(m.status)}, {"message", m.message}, {"x_parameter", m.x_parameter},
+                          {"y_parameter", m.y_parameter}, {"x", m.x}, {"y", m.y}, {"max_real_part", grid},
+                          {"boundary", curves}, {"failed_points", m.failed_points}, {"wall_s", m.wall_s}},
+                         model);
+}
+
+// ------------------------------------------------------------------ non-linear results
+
+Json to_json(const SimulationResult& r, const Model& model) {
+  Json j = {{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+            {"settled", r.settled}, {"method", to_string(r.integration.method)}, {"parameter", r.parameter},
+            {r.parameter, r.value}};
+  if (r.parameter != "mu") j["value"] = r.value;
+  if (r.critical_value) j["critical_value"] = *r.critical_value;
+  j["frequency_hz"] = r.frequency_hz;
+  if (r.half_peak_to_peak.size()) {
+    j["half_peak_to_peak"] = by_dof(r.dof_names, r.half_peak_to_peak);
+    j["mean_offset"] = by_dof(r.dof_names, r.mean_offset);
+  }
+  j["equilibrium"] = by_dof(r.dof_names, r.equilibrium);
+  j["growth_rate_per_s"] = r.growth_rate_per_s ? Json(*r.growth_rate_per_s) : Json();
+  j["linear_growth_rate_per_s"] = r.linear_growth_rate_per_s;
+  j["steps"] = r.integration.steps;
+  j["rhs_evaluations"] = r.integration.rhs_evaluations;
+  j["t_final_s"] = r.integration.t_final_s;
+  j["wall_s"] = r.integration.wall_s;
+  j["contact"] = {{"min_stress_pa", r.min_contact_stress_pa}, {"static_stress_pa", r.static_contact_stress_pa},
+                  {"lost", r.contact_lost}};
+  return with_provenance(j, model);
+}
+
+Json to_json(const LimitCycleResult& r, const Model& model) {
+  return with_provenance(limit_cycle_body(r, model.name()), model);
+}
+
+Json to_json(const BranchResult& r, const Model& model) {
+  Json bifs = Json::array();
+  for (const auto& b : r.bifurcations)
+    bifs.push_back({{"type", b.type}, {r.parameter, b.value}, {"factor", b.value / r.critical_value},
+                    {"frequency_hz", b.frequency_hz}, {"located", b.located}, {"multiplier", complex_json(b.multiplier)}});
+  return with_provenance({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+                          {"parameter", r.parameter}, {"critical_value", r.critical_value}, {"harmonics", r.harmonics},
+                          {"points", branch_points(r)}, {"bifurcations", bifs}, {"checks", branch_checks(r)},
+                          {"max_trivial_error", r.max_trivial_error}, {"timings", timings_json(r.timings_s)}},
+                         model);
+}
+
+Json to_json(const StudyResult& r, const Model& model) {
+  Json pts = Json::array();
+  for (const auto& p : r.points) {
+    Json j = {{"value", p.value}, {"hopf_status", to_string(p.hopf.status)}};
+    if (p.hopf.ok())
+      j.update({{"critical_value", p.hopf.critical_value}, {"frequency_hz", p.hopf.frequency_hz},
+                {"transversality", p.hopf.transversality}});
+    else
+      j["message"] = p.hopf.message;
+    if (p.cycle) j["cycle"] = limit_cycle_body(*p.cycle, model.name());
+    if (p.reduced) j["reduced"] = limit_cycle_body(*p.reduced, model.name());
+    pts.push_back(j);
+  }
+  const std::string bifurcation_parameter = r.points.empty() ? std::string() : r.points.front().hopf.parameter;
+  return with_provenance({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+                          {"parameter", r.parameter}, {"bifurcation_parameter", bifurcation_parameter}, {"points", pts}},
+                         model);
+}
+
+Json to_json(const ReportStage& s) {
+  return {{"name", s.name}, {"status", to_string(s.status)}, {"message", s.message}, {"wall_s", s.wall_s}};
+}
+
+Json to_json(const ReportResult& r, const Model& model) {
+  Json stages = Json::array();
+  for (const auto& s : r.stages) stages.push_back(to_json(s));
+  return with_provenance({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+                          {"directory", r.directory.string()}, {"figures", r.figures}, {"data_files", r.data_files},
+                          {"stages", stages}, {"wall_s", r.wall_s}},
+                         model);
+}
+
+// ------------------------------------------------------------------ summary.json forms
+
+Json summary_json(const HopfResult& h) {
+  Json j = {{"status", to_string(h.status)}, {"message", h.message}};
+  if (h.ok())
+    j.update({{"critical_value", h.critical_value}, {"frequency_hz", h.frequency_hz},
+              {"transversality", h.transversality}, {"direction", h.direction}, {"margin", h.margin},
+              {"critical_mode_dofs", dof_shares(h.dominant_dofs, 4)}});
+  return j;
+}
+
+Json summary_json(const LimitCycleResult& r) {
+  Json j = {{"status", to_string(r.status)}, {"message", r.message}};
+  if (!r.ok()) return j;
+  const auto& d = r.diagnostics;
+  j.update({{"method", to_string(r.method)}, {"variant", r.variant}, {"value", r.value},
+            {"critical_value", r.critical_value}, {"frequency_hz", r.frequency_hz}, {"harmonics", r.harmonics},
+            {"half_peak_to_peak", by_dof(r.dof_names, r.half_peak_to_peak)},
+            {"criticality", r.criticality}, {"contact_lost", d.contact_lost},
+            {"contact_margin", d.contact_margin}, {"warnings", d.warnings},
+            {"total_s", r.timings_s.count("total_s") ? r.timings_s.at("total_s") : 0.0}});
+  if (r.lyapunov) j["lyapunov_coefficient"] = r.lyapunov->l1;
+  if (r.method == LimitCycleMethod::Reduced) {
+    j["invariance_residual"] = d.invariance_residual;
+    j["out_of_depth"] = d.out_of_depth;
+  }
+  if (d.amplitude_change_h_plus_2) j["amplitude_change_h_plus_2"] = *d.amplitude_change_h_plus_2;
+  return j;
+}
+
+}  // namespace whirl

@@ -234,6 +234,9 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
   auto out = std::make_shared<std::string>();
   auto no_checks = std::make_shared<bool>(false);
   sub->add_option("--parameter,-p", o->parameter, "the continuation parameter")->capture_default_str();
+  sub->add_option("--from-factor", o->from_factor,
+                  "lower end of the window, times the Hopf value (a subcritical branch first runs below it, to its fold)")
+      ->capture_default_str();
   sub->add_option("--to-factor", o->to_factor, "continue up to F times the Hopf value")->capture_default_str();
   sub->add_option("--harmonics,-H", o->harmonics, "harmonics of the full-system HB")->capture_default_str();
   sub->add_option("--check", o->check_factors, "factors (x p0) checked against the full time integration")
@@ -249,12 +252,13 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
     const bool show = !c->quiet;
     options.progress = [show, p = options.parameter](const BranchPoint& bp) {
       if (show) std::cerr << "branch: " << p << " = " << bp.value << ", " << bp.frequency_hz << " Hz, "
-                          << (bp.floquet_computed ? (bp.stable ? "stable" : "unstable") : "") << '\n';
+                          << (bp.floquet_computed ? (bp.stable ? "stable" : "unstable (" + bp.instability + ")") : "")
+                          << '\n';
     };
     const BranchResult r = continue_limit_cycle(model, options);
     if (!out->empty()) {
       auto f = open_csv(*out);
-      f << r.parameter << ",factor,frequency_hz,stable,max_nontrivial_modulus,trivial_error";
+      f << r.parameter << ",factor,frequency_hz,stable,unstable_multipliers,instability,max_nontrivial_modulus,trivial_error";
       for (const auto& d : r.dof_names) f << ",amp_" << d;
       f << '\n';
       for (const auto& p : r.points) {
@@ -262,7 +266,7 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
         for (Eigen::Index k = 0; k < p.floquet_moduli.size(); ++k)
           if (k != p.trivial_index) m = std::max(m, p.floquet_moduli[k]);
         f << p.value << ',' << p.value / r.critical_value << ',' << p.frequency_hz << ',' << (p.stable ? 1 : 0) << ','
-          << m << ',' << p.trivial_error;
+          << p.unstable_count << ',' << p.instability << ',' << m << ',' << p.trivial_error;
         for (Eigen::Index i = 0; i < p.half_peak_to_peak.size(); ++i) f << ',' << p.half_peak_to_peak[i];
         f << '\n';
       }

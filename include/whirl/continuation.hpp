@@ -27,6 +27,7 @@
 /// frequency or of p, whatever the units (the brake mixes 1e-5 m, 1e-2 m/s and p ~ 0.4).
 
 #include <Eigen/Core>
+#include <complex>
 #include <functional>
 #include <map>
 #include <memory>
@@ -34,7 +35,9 @@
 #include <string>
 #include <vector>
 
+#include "whirl/centre_manifold.hpp"
 #include "whirl/floquet.hpp"
+#include "whirl/hopf.hpp"
 #include "whirl/integrate.hpp"
 #include "whirl/model.hpp"
 #include "whirl/status.hpp"
@@ -72,6 +75,7 @@ class ModelFamily final : public ParametrizedSystem {
   void jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> jac) const override {
     system_->jacobian(y, jac);
   }
+  [[nodiscard]] std::optional<LinearSplit> linear_split() const override { return system_->linear_split(); }
   void set_parameter(double p) override;
   [[nodiscard]] double parameter() const override { return value_; }
   /// Displacements are group 0, velocities group 1.
@@ -90,30 +94,49 @@ class ModelFamily final : public ParametrizedSystem {
 
 struct BranchPoint;
 
+/// H of the full-system harmonic balance on a branch unless told otherwise: on the
+/// bundled brake the period-doubling points move by 1 % / 3 % from H = 7 to H = 21
+/// but by < 0.1 % from H = 15 to H = 21 (the cycle is strongly non-linear above 1.1 mu0).
+inline constexpr int kDefaultBranchHarmonics = 15;
+
 /// Options of continue_branch() / continue_limit_cycle() (inline defaults; validate()).
 struct ContinuationOptions {
   // ---- model level (continue_limit_cycle) ----
   std::string parameter = "mu";  ///< the continuation parameter (a base parameter of the model)
-  double to_factor = 1.5;        ///< continue up to to_factor * p0 (p0 the Hopf point), > start_factor
-  /// The first cycle is computed by compute_limit_cycle (full HB from the centre
-  /// manifold's normal form) at start_factor * p0, then continued.
-  double start_factor = 1.005;
+  /// The window of the branch in factors of p0 (p0 the Hopf point): the branch is
+  /// followed while from_factor * p0 <= p <= to_factor * p0 (for p0 > 0; the bounds
+  /// swap for p0 < 0). A subcritical branch first runs below p0, to its fold.
+  double from_factor = 0.5;
+  double to_factor = 1.5;
+  /// The first cycle sits where the normal form (the first Lyapunov coefficient
+  /// c1 of the centre manifold, method.md section 12) puts the cycle whose parameter
+  /// is start_offset * |p0| away from p0 (below p0 if subcritical), its amplitude
+  /// capped so that the frequency shift Im(c1) r^2 stays below start_offset * w0;
+  /// the branch then leaves the Hopf point in the sense in which the cycle grows.
+  double start_offset = 0.005;
   /// Check points: factors of p0 at which the cycle is compared with the full
   /// time integration (and with the reduced chain if compare_reduced). Each must lie in
-  /// [start_factor, to_factor].
+  /// [from_factor, to_factor].
   std::vector<double> check_factors{1.05, 1.1};
   bool compare_reduced = true;  ///< at the check points, also run the paper's reduced chain
+  /// Factors of p0 at which every cycle of the branch is solved exactly
+  /// (BranchResult::cycles; the limit-cycle command's `cycles`).
+  std::vector<double> cycle_factors;
 
   // ---- core (continue_branch) ----
-  /// H of the full-system harmonic balance. 15 by default: on the bundled brake the
-  /// period-doubling points move by 1 % / 3 % from H = 7 to H = 21 but by < 0.1 %
-  /// from H = 15 to H = 21 (the cycle is strongly non-linear above 1.1 mu0).
-  int harmonics = 15;
+  int harmonics = kDefaultBranchHarmonics;  ///< H of the full-system harmonic balance
   int time_samples = 0;   ///< AFT samples N (0: default_time_samples(H))
   double initial_step = 0.02;  ///< first arclength step (weighted norm, see the file comment)
   double min_step = 1e-5;      ///< below this the continuation gives up (status Diverged)
   double max_step = 0.05;      ///< step ceiling; bounds what a step can jump over
   int max_points = 400;        ///< budget of branch points (status MaxIterations when hit)
+  /// Step control on the Floquet multipliers (close bifurcations must not fall inside
+  /// one step): a step is halved when the modulus of a multiplier (> 0.5) changes by
+  /// more than this, or by more than its distance to the unit circle where that
+  /// exceeds a tenth of this (steps shrink near a crossing, so a crossing and its
+  /// return cannot both fall inside one step unless the excursion is shallower than
+  /// ~max_multiplier_step / 20), or when its chord crosses the unit circle twice.
+  double max_multiplier_step = 0.15;
   int max_newton_iterations = 10;    ///< corrector iterations before the step is halved
   int target_newton_iterations = 4;  ///< step adaptation: ds *= sqrt(target / iterations), in [1/2, 2]
   /// Corrector converged when the weighted step norm ||dX||_W <= newton_tolerance
@@ -125,7 +148,9 @@ struct ContinuationOptions {
   /// this fraction of the starting one (it has returned to the equilibrium).
   double min_relative_amplitude = 1e-3;
   bool floquet = true;  ///< compute the Floquet multipliers of every point
-  FloquetMethod floquet_method = FloquetMethod::Monodromy;  ///< how (Hill is cheaper for small n, less robust)
+  /// How: Collocation (along the HB cycle, default), Monodromy (integration from
+  /// y(0), a check) or Hill (cheap for small n, less robust).
+  FloquetMethod floquet_method = FloquetMethod::Collocation;
   FloquetOptions floquet_options{};
   bool locate_bifurcations = true;  ///< refine every detected bifurcation by bisection
   /// Bisection stops when the bracket in p is below bifurcation_tolerance * |p|
@@ -135,6 +160,9 @@ struct ContinuationOptions {
   /// Check points of continue_branch(), absolute parameter values (continue_limit_cycle
   /// fills them from check_factors).
   std::vector<double> check_values;
+  /// Values of continue_branch() at which every cycle of the branch is solved exactly
+  /// (continue_limit_cycle fills them from cycle_factors).
+  std::vector<double> cycle_values;
   double check_perturbation = 0.02;  ///< the integration starts on the cycle with its oscillation scaled by 1 + this
   /// Integration of the check points (method, tolerances, settling); t_start_s,
   /// t_end_s, sample_dt_s and monitor are set from the cycle (check_periods,
@@ -171,6 +199,12 @@ struct BranchPoint {
   Eigen::Index trivial_index = -1; ///< index of the trivial multiplier
   double trivial_error = 0.0;      ///< |trivial multiplier - 1| (accuracy check)
   bool stable = false;             ///< every non-trivial modulus < 1 - stability_tolerance
+  /// Non-trivial multipliers with modulus >= 1 - stability_tolerance.
+  int unstable_count = 0;
+  /// How the cycle is unstable: "" (stable), or the kinds of its multipliers outside
+  /// the unit circle joined by '+': "fold" (real > 1), "period-doubling" (real < -1),
+  /// "torus" (a complex pair).
+  std::string instability;
   /// y(0) of the cycle (t = 0 of the Fourier series), the start of the monodromy integration.
   [[nodiscard]] Eigen::VectorXd initial_state() const;
 };
@@ -204,6 +238,13 @@ struct BranchCheck {
   double wall_s = 0.0;
 };
 
+/// A cycle of the branch solved at exactly one of the cycle values.
+struct BranchCycle {
+  double value = 0.0;           ///< p
+  std::size_t after_point = 0;  ///< lies between points[after_point] and points[after_point + 1]
+  BranchPoint cycle;            ///< with its Floquet multipliers
+};
+
 /// The branch and what was found on it.
 struct BranchResult {
   /// Converged: reached the end of the range (or returned to the equilibrium);
@@ -217,9 +258,19 @@ struct BranchResult {
   std::vector<BranchPoint> points;
   std::vector<Bifurcation> bifurcations;
   std::vector<BranchCheck> checks;
+  /// Every cycle at each cycle value, in the order met along the branch from its start.
+  std::vector<BranchCycle> cycles;
+  /// Model level: the first Lyapunov coefficient at p0 (order-2 centre manifold) and
+  /// "supercritical" / "subcritical" (the sense in which the branch leaves the Hopf point).
+  std::optional<LyapunovCoefficient> lyapunov;
+  std::string criticality;
   int harmonics = 0;
   int rejected_steps = 0;       ///< corrector failures (step halved)
   int newton_iterations = 0;    ///< total corrector iterations, branch and bisections
+  /// Newton matrices factorised, and of those the dense ones (BorderedNewtonMatrix:
+  /// the rest were condensed onto the non-linear inputs).
+  int factorisations = 0;
+  int dense_factorisations = 0;
   int floquet_evaluations = 0;
   double max_trivial_error = 0.0;  ///< worst |trivial multiplier - 1| on the branch
   std::map<std::string, double> timings_s;  ///< "start_s", "branch_s", "floquet_s", "bisection_s", "checks_s", "total_s"
@@ -233,7 +284,9 @@ struct BranchStart {
   double value = 0.0;             ///< p of the starting cycle
   Eigen::MatrixXd coefficients;   ///< n x (2H'+1), padded/truncated to H
   double omega_rad_s = 0.0;       ///< w
-  double direction = 1.0;         ///< initial sense of p (+1 increasing, -1 decreasing)
+  /// Initial sense of p: +1 increasing, -1 decreasing, 0 the sense in which the
+  /// oscillation grows (away from the equilibrium).
+  double direction = 1.0;
   /// Coordinate whose b_1 is pinned by the phase condition; -1: the state with the
   /// largest first-harmonic amplitude of the starting coefficients.
   Eigen::Index phase_coordinate = -1;
@@ -247,10 +300,32 @@ struct BranchStart {
 [[nodiscard]] BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& start, double lower,
                                            double upper, const ContinuationOptions& options = {});
 
-/// `whirl branch`: find the Hopf point p0 of `model` in options.parameter (find_hopf),
-/// the first cycle at start_factor * p0 (compute_limit_cycle, full HB from the centre
-/// manifold), then continue_branch() on [p0, to_factor * p0] with check points at
-/// check_factors * p0. A subcritical Hopf point or a failed start gives that status.
-[[nodiscard]] BranchResult continue_limit_cycle(const Model& model, const ContinuationOptions& options = {});
+/// The cycle of `family` at exactly p = start.value (no continuation): the damped
+/// corrector of continue_branch from start, with H = options.harmonics and, if
+/// options.floquet, its multipliers. nullopt when Newton does not converge.
+[[nodiscard]] std::optional<BranchPoint> solve_cycle(ParametrizedSystem& family, const BranchStart& start,
+                                                     const ContinuationOptions& options);
+
+/// `whirl branch`: find the Hopf point p0 of `model` in options.parameter (find_hopf,
+/// or `hopf` when given), the first cycle from the normal form (hopf_branch_start),
+/// then continue_branch() on [from_factor p0, to_factor p0] with check points at
+/// check_factors * p0 and cycles solved at cycle_factors * p0. Super- and subcritical
+/// Hopf points alike; a failed start gives its status.
+[[nodiscard]] BranchResult continue_limit_cycle(const Model& model, const ContinuationOptions& options = {},
+                                                const std::optional<HopfResult>& hopf = std::nullopt);
+
+/// The first cycle of the branch born at the Hopf point `hopf` of `model` (method.md
+/// section 12): the order-2 centre manifold at p0 gives c1 and the lift; with the
+/// growth rate sigma = d sigma/dp (p - p0), the normal-form cycle r^2 = -sigma / Re c1
+/// at |p - p0| = start_offset |p0| (p < p0 when Re c1 > 0), lifted to all states
+/// (n x (2H+1) coefficients about x0(p0)); direction 0 (grow). Also returns c1 (lyapunov).
+struct HopfBranchStart {
+  BranchStart start;
+  std::optional<LyapunovCoefficient> lyapunov;
+  Status status = Status::InvalidInput;
+  std::string message;
+};
+[[nodiscard]] HopfBranchStart hopf_branch_start(const Model& model, const HopfResult& hopf, int harmonics,
+                                                double start_offset);
 
 }  // namespace whirl

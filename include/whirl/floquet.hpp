@@ -13,9 +13,13 @@
 /// (or a branch point), through -1 a period doubling, a complex pair a
 /// Neimark-Sacker (torus) bifurcation.
 ///
-/// Two independent ways are provided:
+/// Three ways are provided:
 ///  - floquet_multipliers(): the monodromy matrix by integrating the n + n^2
 ///    variational system over one period with whirl::integrate (Adaptive);
+///  - floquet_on_orbit(): the monodromy matrix of a harmonic-balance cycle by
+///    Gauss-Legendre collocation of Phi' = J(y*(t)) Phi alone, y*(t) evaluated from
+///    the Fourier series (no orbit to integrate, unstable cycles included; the
+///    fast one the continuation uses);
 ///  - hill_floquet(): Hill's method on a harmonic-balance solution, the
 ///    eigenvalues of the frequency-domain Jacobian (Floquet exponents), mapped to
 ///    multipliers exp(lambda T).
@@ -30,7 +34,10 @@
 
 namespace whirl {
 
-/// Options of floquet_multipliers() and hill_floquet().
+/// Largest FloquetOptions::collocation_steps (a budget: 4096 steps of a 2n-square solve).
+inline constexpr int kMaxCollocationSteps = 4096;
+
+/// Options of floquet_multipliers(), floquet_on_orbit() and hill_floquet().
 struct FloquetOptions {
   /// Monodromy: relative tolerance of the adaptive integration of the variational
   /// system (ARKODE, Verner 6(5)), in the internally scaled coordinates (see
@@ -49,17 +56,24 @@ struct FloquetOptions {
   /// Monodromy: per-component scale floor, relative to the largest oscillation
   /// range of the orbit (components that hardly move are scaled by this floor).
   double scale_floor = 1e-6;
+  /// Collocation: steps per period (0: automatic, max(48, T rho / 3) with rho the
+  /// spectral radius of df/dy at y*(0)). On the brake's 10 bar cycle at 1.1 mu0
+  /// (67 steps) the multipliers of modulus > 0.5 are then within 3e-5 of a
+  /// 2048-step solution; the error falls as h^6 (2e-3 with 32 steps, 2e-7 with 150),
+  /// where the 2-stage rule needs 150 steps for 3e-4.
+  int collocation_steps = 0;
   /// Throws std::invalid_argument naming the first field out of range.
   void validate() const;
 };
 
 /// How the multipliers were obtained.
 enum class FloquetMethod {
-  Monodromy,  ///< integration of the variational equations over one period
-  Hill,       ///< eigenvalues of the harmonic-balance (Hill) matrix
+  Monodromy,    ///< integration of the variational equations over one period
+  Hill,         ///< eigenvalues of the harmonic-balance (Hill) matrix
+  Collocation,  ///< Gauss-Legendre collocation of the variational equation along a harmonic-balance cycle
 };
 
-/// "monodromy" or "hill".
+/// "monodromy", "hill" or "collocation".
 [[nodiscard]] std::string_view to_string(FloquetMethod method) noexcept;
 
 /// The Floquet multipliers of one cycle and the stability verdict.
@@ -114,6 +128,17 @@ inline constexpr double kTrivialSearchRadius = 0.05;
 /// Throws std::invalid_argument if y0 has the wrong size or period_s <= 0.
 [[nodiscard]] FloquetResult floquet_multipliers(const FirstOrderSystem& system, const Eigen::VectorXd& y0_on_cycle,
                                                 double period_s, const FloquetOptions& options = {});
+
+/// Floquet multipliers of the cycle y*(t) = sum of the Fourier series `coefficients`
+/// (n x (2H+1), harmonic_balance.hpp's layout) at angular frequency omega_rad_s:
+/// the monodromy matrix Phi(T) of Phi' = J(y*(t)) Phi, Phi(0) = I, by the 3-stage
+/// Gauss-Legendre collocation (6th order, A-stable: the sign of every mode's damping
+/// is kept) on options.collocation_steps equal steps, J at the Gauss points of each
+/// step. The cycle is not integrated, so an unstable cycle is as easy as a stable
+/// one; the trivial multiplier's error measures the HB truncation and the steps.
+/// Throws std::invalid_argument on a size mismatch or omega_rad_s <= 0.
+[[nodiscard]] FloquetResult floquet_on_orbit(const FirstOrderSystem& system, const Eigen::MatrixXd& coefficients,
+                                             double omega_rad_s, const FloquetOptions& options = {});
 
 /// Floquet multipliers by Hill's method from a converged harmonic-balance
 /// solution z = [vec(V); w] of `problem` (at the parameter values the problem's

@@ -44,6 +44,10 @@ namespace whirl {
 // Fourier helpers
 // ---------------------------------------------------------------------------
 
+/// Largest number of harmonics any solver accepts (a budget: the Newton matrices grow
+/// as (n (2H+1))^2; checked before anything is allocated).
+inline constexpr int kMaxHarmonics = 200;
+
 /// Column index of a_k (k >= 1) in the n x (2H+1) coefficient matrix: 2k - 1.
 [[nodiscard]] constexpr Eigen::Index cosine_column(int k) noexcept { return 2 * static_cast<Eigen::Index>(k) - 1; }
 /// Column index of b_k (k >= 1) in the n x (2H+1) coefficient matrix: 2k.
@@ -73,6 +77,9 @@ namespace whirl {
 /// Requires N >= 2H+1 (throws std::invalid_argument). The exact inverse of
 /// fourier_to_samples (errata 12).
 [[nodiscard]] Eigen::MatrixXd samples_to_fourier(const Eigen::MatrixXd& samples, int harmonics);
+
+/// The coefficients padded with zero harmonics (or truncated) to H: n x (2H+1).
+[[nodiscard]] Eigen::MatrixXd resize_harmonics(const Eigen::MatrixXd& coefficients, int harmonics);
 
 /// Initial guess from a linear mode (method.md section 9): for the complex
 /// eigenvector phi of df/dy(y_eq) at the eigenvalue i w0 and an amplitude r,
@@ -177,6 +184,10 @@ class HarmonicBalanceProblem {
   /// residual() and jacobian() together, sharing the synthesis of y(t_j).
   void residual_and_jacobian(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> r,
                              Eigen::Ref<Eigen::MatrixXd> jac);
+
+  /// dR_hb/dw = (dD/dw) V at z: k b_k on the rows of a_k, -k a_k on those of b_k
+  /// (size n(2H+1): the frequency column of jacobian() without the phase row).
+  [[nodiscard]] Eigen::VectorXd frequency_column(const Eigen::Ref<const Eigen::VectorXd>& z) const;
 
   /// Evaluate df/dy at the time samples of the cycle z and transform it: the first
   /// half of jacobian(), which jacobian_block() and active_rows() then read.

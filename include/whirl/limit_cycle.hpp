@@ -10,16 +10,20 @@
 ///    quickly above the Hopf point on the bundled brake (section 13), which the
 ///    diagnostics (invariance residual on the cycle) measure.
 ///  - `HarmonicBalance`: AFT harmonic balance of the full state-space system,
-///    continued in the parameter from the Hopf point: the accurate path.
+///    the branch continued from the Hopf point (continuation.hpp, super- or
+///    subcritical, through folds) to p: the accurate path. The primary cycle is the
+///    first one met at p along the branch; `cycles` lists every one.
 
 #include <Eigen/Core>
 #include <complex>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "whirl/centre_manifold.hpp"
+#include "whirl/continuation.hpp"
 #include "whirl/harmonic_balance.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/model.hpp"
@@ -72,11 +76,12 @@ struct LimitCycleOptions {
   /// Relative invariance residual on the cycle above which the reduced model is
   /// flagged as out of its depth (stderr warning and diagnostics.out_of_depth).
   double invariance_warning = 0.05;
-  /// Harmonics: 0 = the method's default (reduced: 1, as the paper; hb: 7).
+  /// Harmonics: 0 = the method's default (reduced: 1, as the paper; hb: kDefaultBranchHarmonics).
   int harmonics = 0;
   int time_samples = 0;                ///< AFT samples, 0 = automatic (64 or more)
-  int continuation_steps = 3;          ///< hb: parameter steps from the Hopf point to p
   bool convergence_check = true;       ///< hb: re-solve with H + 2 and report the amplitude change
+  /// hb: called after every point of the branch followed from the Hopf point.
+  std::function<void(const BranchPoint&)> progress;
   int output_samples = 256;            ///< samples of one period in the result
   /// The Hopf point of `parameter` for this model, when known (find_hopf with the
   /// same model): skips the search, e.g. for studies over several factors.
@@ -129,6 +134,9 @@ struct LimitCycleResult {
   std::optional<LyapunovCoefficient> lyapunov;  ///< from the centre manifold at p0
   std::string criticality;             ///< "supercritical" / "subcritical" / "" (unknown)
   Eigen::MatrixXd reduced_coefficients;  ///< reduced chain: 2 x (2H+1) Fourier coefficients of (Re vc1, Im vc1)
+  /// hb: every cycle of the branch from the Hopf point at p, in the order met along
+  /// it (the first is the one reported above, the primary cycle), with its multipliers.
+  std::vector<BranchCycle> cycles;
   std::map<std::string, double> timings_s;  ///< per stage, and "total_s"
   LimitCycleDiagnostics diagnostics;
   [[nodiscard]] bool ok() const { return status == Status::Converged; }
@@ -137,12 +145,5 @@ struct LimitCycleResult {
 
 /// Compute the limit cycle of `model` at factor * p0.
 [[nodiscard]] LimitCycleResult compute_limit_cycle(Model model, const LimitCycleOptions& options = {});
-
-/// Full-system harmonic balance at the model's current parameters, started from
-/// `initial` (a previous cycle, coefficients over the 2n states and omega): the
-/// building block of continuation. Returns the solver result.
-[[nodiscard]] HarmonicBalanceResult solve_full_harmonic_balance(const Model& model, const Eigen::MatrixXd& initial,
-                                                                double omega_rad_s,
-                                                                const HarmonicBalanceOptions& options);
 
 }  // namespace whirl

@@ -1,3 +1,4 @@
 # Sources of this stage are added to the whirl library here.
 target_sources(whirl PRIVATE floquet.cpp)       # Floquet multipliers: monodromy and Hill's method
 target_sources(whirl PRIVATE continuation.cpp)  # pseudo-arclength continuation of the cycle branch
+target_sources(whirl PRIVATE branch_from_hopf.cpp)  # the branch of a model from its Hopf point

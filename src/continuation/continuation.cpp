@@ -1,10 +1,10 @@
 // Pseudo-arclength continuation of the limit-cycle branch by full-system
-// harmonic balance, with Floquet stability and bifurcation location
-// (method.md section 12; see continuation.hpp for the formulation and scaling).
+// harmonic balance, with Floquet stability, step control on the multipliers and
+// bifurcation location (method.md section 12; see continuation.hpp for the
+// formulation and scaling).
 
 #include "whirl/continuation.hpp"
 
-#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,7 +14,6 @@
 #include <stdexcept>
 
 #include "whirl/harmonic_balance.hpp"
-#include "whirl/limit_cycle.hpp"
 
 namespace whirl {
 
@@ -61,20 +60,29 @@ IntegrationOptions ContinuationOptions::default_check_integration() {
 
 void ContinuationOptions::validate() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument("whirl::ContinuationOptions::" + what); };
+  auto in_window = [&](const std::vector<double>& factors, const char* name) {
+    for (double f : factors)
+      if (!(f >= from_factor && f <= to_factor))
+        bad(std::string(name) + " contains " + std::to_string(f) + ", expected in [from_factor, to_factor]");
+  };
   if (parameter.empty()) bad("parameter is empty");
-  if (!(start_factor > 1.0)) bad("start_factor = " + std::to_string(start_factor) + ", expected > 1");
-  if (!(to_factor > start_factor)) bad("to_factor = " + std::to_string(to_factor) + ", expected > start_factor = " + std::to_string(start_factor));
-  for (double f : check_factors)
-    if (!(f >= start_factor && f <= to_factor))
-      bad("check_factors contains " + std::to_string(f) + ", expected in [start_factor, to_factor]");
-  if (harmonics < 1) bad("harmonics = " + std::to_string(harmonics) + ", expected >= 1");
-  if (time_samples != 0 && time_samples < 2 * harmonics + 1)
-    bad("time_samples = " + std::to_string(time_samples) + ", expected 0 or >= 2H+1 = " + std::to_string(2 * harmonics + 1));
+  if (!(from_factor < 1.0 && to_factor > 1.0))
+    bad("from_factor = " + std::to_string(from_factor) + ", to_factor = " + std::to_string(to_factor) +
+        ", expected from_factor < 1 < to_factor");
+  if (!(start_offset > 0.0 && start_offset < 0.1)) bad("start_offset = " + std::to_string(start_offset) + ", expected in (0, 0.1)");
+  in_window(check_factors, "check_factors");
+  in_window(cycle_factors, "cycle_factors");
+  if (harmonics < 1 || harmonics > kMaxHarmonics)
+    bad("harmonics = " + std::to_string(harmonics) + ", expected in [1, " + std::to_string(kMaxHarmonics) + "]");
+  if (time_samples != 0 && (time_samples < 2 * harmonics + 1 || time_samples > 64 * (2 * harmonics + 1)))
+    bad("time_samples = " + std::to_string(time_samples) + ", expected 0 or in [2H+1, 64 (2H+1)]");
   if (!(min_step > 0.0)) bad("min_step = " + std::to_string(min_step) + ", expected > 0");
   if (!(max_step >= min_step)) bad("max_step = " + std::to_string(max_step) + ", expected >= min_step");
   if (!(initial_step >= min_step && initial_step <= max_step))
     bad("initial_step = " + std::to_string(initial_step) + ", expected in [min_step, max_step]");
-  if (max_points < 2) bad("max_points = " + std::to_string(max_points) + ", expected >= 2");
+  if (max_points < 2 || max_points > 100000) bad("max_points = " + std::to_string(max_points) + ", expected in [2, 100000]");
+  if (!(max_multiplier_step > 0.0 && max_multiplier_step <= 1.0))
+    bad("max_multiplier_step = " + std::to_string(max_multiplier_step) + ", expected in (0, 1]");
   if (max_newton_iterations < 2) bad("max_newton_iterations = " + std::to_string(max_newton_iterations) + ", expected >= 2");
   if (target_newton_iterations < 1 || target_newton_iterations > max_newton_iterations)
     bad("target_newton_iterations = " + std::to_string(target_newton_iterations) + ", expected in [1, max_newton_iterations]");
@@ -104,13 +112,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-Eigen::MatrixXd resize_harmonics(const Eigen::MatrixXd& c, int H) {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(c.rows(), 2 * H + 1);
-  const Eigen::Index cols = std::min(c.cols(), out.cols());
-  out.leftCols(cols) = c.leftCols(cols);
-  return out;
-}
-
 /// Real multiplier test (LAPACK returns real eigenvalues of a real matrix with
 /// an exactly zero imaginary part; the margin covers balancing round-off).
 bool is_real(std::complex<double> m) { return std::abs(m.imag()) <= 1e-9 * std::max(1.0, std::abs(m)); }
@@ -124,6 +125,7 @@ bool is_real(std::complex<double> m) { return std::abs(m.imag()) <= 1e-9 * std::
 ///   g_ns = (-1)^(#complex pairs outside) * min_complex ||mu| - 1|.
 struct MultiplierSignature {
   int real_below_minus_one = 0;   ///< non-trivial real multipliers < -1
+  int real_above_one = 0;         ///< non-trivial real multipliers > 1
   int complex_outside = 0;        ///< non-trivial complex multipliers with modulus > 1 (both of a pair)
   double g_pd = std::numeric_limits<double>::quiet_NaN();
   double g_ns = std::numeric_limits<double>::quiet_NaN();  ///< NaN without complex multipliers
@@ -142,6 +144,7 @@ MultiplierSignature signature(const Eigen::VectorXcd& mult, Eigen::Index trivial
     }
     if (is_real(m)) {
       if (m.real() < -1.0) ++s.real_below_minus_one;
+      if (m.real() > 1.0) ++s.real_above_one;
     } else {
       if (std::abs(m) > 1.0) ++s.complex_outside;
       if (std::abs(std::abs(m) - 1.0) < best_ns) {
@@ -155,6 +158,88 @@ MultiplierSignature signature(const Eigen::VectorXcd& mult, Eigen::Index trivial
   return s;
 }
 
+/// "fold", "period-doubling", "torus" or their '+'-joined combination, from the signature.
+std::string instability_of(const MultiplierSignature& s) {
+  std::string out;
+  auto add = [&](bool on, const char* what) {
+    if (on) out += (out.empty() ? "" : "+") + std::string(what);
+  };
+  add(s.real_above_one > 0, "fold");
+  add(s.real_below_minus_one > 0, "period-doubling");
+  add(s.complex_outside > 0, "torus");
+  return out;
+}
+
+/// The non-trivial multipliers of a point, for the step control.
+std::vector<std::complex<double>> nontrivial(const BranchPoint& p) {
+  std::vector<std::complex<double>> out;
+  for (Eigen::Index k = 0; k < p.multipliers.size(); ++k)
+    if (k != p.trivial_index) out.push_back(p.multipliers[k]);
+  return out;
+}
+
+/// Pairs each multiplier of `b` with the nearest unused one of `a` (greedy over the
+/// pairs in increasing distance): matched[i] is the index in a of b's i-th multiplier.
+std::vector<std::size_t> match_multipliers(const std::vector<std::complex<double>>& a,
+                                           const std::vector<std::complex<double>>& b) {
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < b.size(); ++i)
+    for (std::size_t j = 0; j < a.size(); ++j) pairs.emplace_back(std::abs(b[i] - a[j]), i, j);
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<std::size_t> matched(b.size(), a.size());
+  std::vector<bool> used(a.size(), false);
+  for (const auto& [d, i, j] : pairs)
+    if (matched[i] == a.size() && !used[j]) {
+      matched[i] = j;
+      used[j] = true;
+    }
+  return matched;
+}
+
+/// Whether the chord from a to b crosses the unit circle twice (both roots of
+/// |a + s (b - a)|^2 = 1 in (0, 1)): a crossing and its return hidden in one step.
+bool crosses_circle_twice(std::complex<double> a, std::complex<double> b) {
+  const std::complex<double> d = b - a;
+  const double qa = std::norm(d), qb = 2.0 * (std::conj(a) * d).real(), qc = std::norm(a) - 1.0;
+  const double disc = qb * qb - 4.0 * qa * qc;
+  if (!(qa > 0.0) || disc <= 0.0) return false;
+  const double s1 = (-qb - std::sqrt(disc)) / (2.0 * qa), s2 = (-qb + std::sqrt(disc)) / (2.0 * qa);
+  return s1 > 0.0 && s2 < 1.0;
+}
+
+/// Why the step from `prev` to `next` resolves the multipliers too coarsely (empty:
+/// it does not). For every multiplier of modulus > 0.5, matched to its nearest
+/// predecessor: its modulus may change by at most max_step; while it approaches the
+/// unit circle, by at most its new distance to the circle when that exceeds a tenth of
+/// max_step (the steps shrink towards a crossing, so that a crossing and its return
+/// cannot hide inside one step); and its chord may not cross the circle twice. A step
+/// across which the count of multipliers outside changes is accepted: that crossing
+/// is located afterwards. Motion along the circle (the phase of a lightly damped fast
+/// mode turns quickly with the period) is free.
+std::string multiplier_step_problem(const BranchPoint& prev, const BranchPoint& next, double max_step) {
+  if (!prev.floquet_computed || !next.floquet_computed) return {};
+  const auto a = nontrivial(prev), b = nontrivial(next);
+  if (a.size() != b.size()) return {};
+  const MultiplierSignature sa = signature(prev.multipliers, prev.trivial_index);
+  const MultiplierSignature sb = signature(next.multipliers, next.trivial_index);
+  const bool crossed = sa.real_below_minus_one != sb.real_below_minus_one || sa.real_above_one != sb.real_above_one ||
+                       sa.complex_outside != sb.complex_outside;
+  const auto m = match_multipliers(a, b);
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const std::complex<double> mb = b[i], ma = a[m[i]];
+    if (std::max(std::abs(ma), std::abs(mb)) < 0.5) continue;
+    const double radial = std::abs(std::abs(mb) - std::abs(ma));
+    const double da = std::abs(std::abs(ma) - 1.0), db = std::abs(std::abs(mb) - 1.0);
+    if (radial > max_step) return "a multiplier's modulus changed by " + std::to_string(radial);
+    if (crossed) continue;
+    if (db < da && radial > std::max(db, 0.1 * max_step))
+      return "a multiplier's modulus changed by " + std::to_string(radial) + " towards the unit circle, now " +
+             std::to_string(db) + " from it";
+    if (crosses_circle_twice(ma, mb)) return "a multiplier crossed the unit circle and back";
+  }
+  return {};
+}
+
 /// An accepted point in the unknowns of the continuation, with the weights and
 /// unit tangent used from it.
 struct Node {
@@ -163,6 +248,9 @@ struct Node {
   Eigen::VectorXd w;  ///< weights W
 };
 
+/// The harmonic-balance continuation problem: residual, the condensed bordered
+/// Newton matrix (BorderedNewtonMatrix) and the corrector, tangent, points and
+/// Floquet multipliers built on them.
 class Continuer {
  public:
   Continuer(ParametrizedSystem& family, const ContinuationOptions& o, Eigen::Index phase)
@@ -174,10 +262,11 @@ class Continuer {
         nz_(hb_.unknown_count()),
         nx_(nz_ + 1),
         groups_(family.scale_groups()),
-        r_(nz_),
         rp_(nz_),
         rm_(nz_),
-        jz_(nz_, nz_) {
+        c_(nc_, 2),
+        b_(nc_, 2),
+        e_(2, 2) {
     if (static_cast<Eigen::Index>(groups_.size()) != n_)
       throw std::invalid_argument("whirl::continue_branch: scale_groups() has " + std::to_string(groups_.size()) +
                                   " entries, the system has dimension " + std::to_string(n_));
@@ -187,10 +276,14 @@ class Continuer {
   Eigen::Index nx() const { return nx_; }
   Eigen::Index nz() const { return nz_; }
   int newton_iterations = 0;
+  int factorisations = 0;
+  int dense_factorisations = 0;  ///< of which not condensed (no linear split, or a resonant harmonic)
   int floquet_evaluations = 0;
   double floquet_s = 0.0;
   double parameter_scale = 1.0;
   bool damped = false;  ///< limit Newton steps to 0.3 in the weighted norm instead of failing
+
+  double amplitude(const Eigen::VectorXd& x) const { return hb_.oscillation_amplitude(x.head(nz_)); }
 
   /// W from the amplitudes of x (see the file comment of continuation.hpp).
   Eigen::VectorXd weights(const Eigen::VectorXd& x) const {
@@ -215,47 +308,56 @@ class Continuer {
     return w;
   }
 
-  /// R(z; p) and [dR/dz, dR/dp] at x (dR/dp by central differences in p).
-  void evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& r, Eigen::MatrixXd& j) {
+  /// [R_hb; R_phase; b . x - c] at x (the family is left at x's p).
+  Eigen::VectorXd residual(const Eigen::VectorXd& x, const Eigen::VectorXd& b, double c) {
+    Eigen::VectorXd f(nx_);
+    fam_.set_parameter(x[nx_ - 1]);
+    hb_.residual(x.head(nz_), f.head(nz_));
+    f[nz_] = b.dot(x) - c;
+    return f;
+  }
+
+  /// Factorise the Newton matrix of [R_hb; R_phase; b . x] at x: the Fourier block
+  /// bordered by the frequency and parameter columns (dR/dp by central differences
+  /// in p) and the phase and b rows.
+  bool factorise(const Eigen::VectorXd& x, const Eigen::VectorXd& b) {
     const double p = x[nx_ - 1];
     const Eigen::VectorXd z = x.head(nz_);
-    fam_.set_parameter(p);
-    r.resize(nz_);
-    hb_.residual_and_jacobian(z, r, jz_);
-    j.resize(nz_, nx_);
-    j.leftCols(nz_) = jz_;
     const double h = 1e-6 * std::max(std::abs(p), parameter_scale);
     fam_.set_parameter(p + h);
     hb_.residual(z, rp_);
     fam_.set_parameter(p - h);
     hb_.residual(z, rm_);
-    j.col(nz_) = (rp_ - rm_) / (2 * h);
     fam_.set_parameter(p);
+    c_.col(0) = hb_.frequency_column(z);
+    c_.col(1) = (rp_ - rm_).head(nc_) / (2 * h);
+    b_.setZero();
+    b_(hb_.phase_index(), 0) = 1.0;
+    b_.col(1) = b.head(nc_);
+    e_ << 0.0, 0.0, b[nz_ - 1], b[nx_ - 1];
+    ++factorisations;
+    border_ = b;
+    factored_ = newton_.factorise(hb_, z, c_, b_, e_) == Status::Converged;
+    if (!newton_.condensed()) ++dense_factorisations;
+    return factored_;
   }
 
-  double relative_residual(const Eigen::VectorXd& x, const Eigen::VectorXd& r) const {
-    const Eigen::VectorXd z = x.head(nz_);
-    const Eigen::VectorXd dv = hb_.derivative_matrix(z[nz_ - 1]) * z.head(nc_);
-    return r.head(nc_).norm() / std::max(dv.norm(), 1e-300);
-  }
-
-  /// Unit tangent at x: [J; b^T] t = [0; 1], normalised in W, so <b, t> > 0.
-  std::optional<Eigen::VectorXd> tangent(const Eigen::VectorXd& x, const Eigen::VectorXd& b, const Eigen::VectorXd& w) {
-    Eigen::VectorXd r;
-    Eigen::MatrixXd j;
-    evaluate(x, r, j);
-    Eigen::MatrixXd a(nx_, nx_);
-    a.topRows(nz_) = j;
-    a.row(nz_) = b.transpose();
-    a = a * w.cwiseInverse().asDiagonal();
-    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
-    if (!(lu.rcond() > 1e-15)) return std::nullopt;
+  /// The unit tangent (normalised in w) from the current factorisation:
+  /// [J; b^T] t = [0; 1] with the border row b it was made with.
+  std::optional<Eigen::VectorXd> tangent_from_factors(const Eigen::VectorXd& w) const {
+    if (!factored_) return std::nullopt;
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nx_);
     rhs[nz_] = 1.0;
-    Eigen::VectorXd ts = lu.solve(rhs);
-    if (!ts.allFinite()) return std::nullopt;
-    ts /= ts.norm();
-    return Eigen::VectorXd(ts.cwiseQuotient(w));
+    const Eigen::VectorXd t = newton_.solve(rhs);
+    const double norm = t.cwiseProduct(w).norm();
+    if (!t.allFinite() || !(norm > 0.0)) return std::nullopt;
+    return Eigen::VectorXd(t / norm);
+  }
+
+  /// The unit tangent at x: factorise with the row b, then tangent_from_factors.
+  std::optional<Eigen::VectorXd> tangent(const Eigen::VectorXd& x, const Eigen::VectorXd& b, const Eigen::VectorXd& w) {
+    if (!factorise(x, b)) return std::nullopt;
+    return tangent_from_factors(w);
   }
 
   struct Corrected {
@@ -264,27 +366,26 @@ class Continuer {
     double relative_residual = 0.0;
   };
 
-  /// Newton on [R(z; p); b . x - c] = 0 from x0, in the W-scaled unknowns.
+  /// Newton on [R(z; p); b . x - c] = 0 from x0 (chord steps on the current
+  /// factorisation while they contract fourfold, else a fresh one).
   std::optional<Corrected> correct(Eigen::VectorXd x, const Eigen::VectorXd& b, double c, const Eigen::VectorXd& w,
                                    const Eigen::VectorXd* reference = nullptr, double max_distance = 0.0) {
-    Eigen::VectorXd r;
-    Eigen::MatrixXd j;
-    Eigen::VectorXd f(nx_);
-    Eigen::MatrixXd a(nx_, nx_);
-    const double amp0 = hb_.oscillation_amplitude(x.head(nz_));
+    const double amp0 = amplitude(x);
+    bool fresh = !factored_ || border_.size() != b.size() || border_ != b;
+    double last_step = std::numeric_limits<double>::infinity();
     for (int it = 1; it <= o_.max_newton_iterations; ++it) {
       ++newton_iterations;
-      evaluate(x, r, j);
-      f.head(nz_) = r;
-      f[nz_] = b.dot(x) - c;
-      a.topRows(nz_) = j;
-      a.row(nz_) = b.transpose();
-      a = a * w.cwiseInverse().asDiagonal();
-      lu_.compute(a);
-      lu_weights_ = w;
-      const Eigen::VectorXd ds = -lu_.solve(f);
-      if (!ds.allFinite()) return std::nullopt;
-      const double step = ds.norm();
+      if (fresh && !factorise(x, b)) return std::nullopt;
+      const Eigen::VectorXd f = residual(x, b, c);
+      if (!f.allFinite()) return std::nullopt;
+      const Eigen::VectorXd dx = -newton_.solve(f);
+      const double step = dx.cwiseProduct(w).norm();
+      if (!dx.allFinite()) return std::nullopt;
+      if (!fresh && step > 0.25 * last_step) {  // the chord is not contracting: refactorise here
+        fresh = true;
+        --newton_iterations;
+        continue;
+      }
       double fraction = 1.0;
       if (step > 0.5) {
         // A 50 % change of the cycle in one Newton step: the corrector is not
@@ -292,31 +393,28 @@ class Continuer {
         if (!damped) return std::nullopt;
         fraction = 0.3 / step;
       }
-      x += fraction * ds.cwiseQuotient(w);
+      x += fraction * dx;
       if (!(x[nz_ - 1] > 0.0)) return std::nullopt;
-      if (hb_.oscillation_amplitude(x.head(nz_)) < 1e-6 * amp0) return std::nullopt;  // fell onto the equilibrium
+      if (amplitude(x) < 1e-6 * amp0) return std::nullopt;  // fell onto the equilibrium
       if (fraction == 1.0 && step <= o_.newton_tolerance) {
-        // The residual before this (tiny) step bounds the one after it.
-        const double rel = relative_residual(x, r);
+        const double rel = relative_residual(x);
         if (rel > 1e3 * o_.newton_tolerance && it < o_.max_newton_iterations) continue;
         if (reference && (x - *reference).cwiseProduct(w).norm() > max_distance) return std::nullopt;
         return Corrected{x, it, rel};
       }
+      last_step = step;
+      fresh = fraction != 1.0;  // after a damped step the chord matrix is far away
     }
     return std::nullopt;
   }
 
-  /// The unit tangent (normalised in w_new) from the factorisation of the last
-  /// corrector iteration: [J; b^T] t = [0; 1] with that iteration's border row b.
-  /// The Jacobian is taken one step of norm <= newton_tolerance before the
-  /// converged point, which changes the tangent by O(newton_tolerance).
-  std::optional<Eigen::VectorXd> last_tangent(const Eigen::VectorXd& w_new) const {
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nx_);
-    rhs[nz_] = 1.0;
-    const Eigen::VectorXd t = lu_.solve(rhs).cwiseQuotient(lu_weights_);
-    const double norm = t.cwiseProduct(w_new).norm();
-    if (!t.allFinite() || !(norm > 0.0)) return std::nullopt;
-    return Eigen::VectorXd(t / norm);
+  double relative_residual(const Eigen::VectorXd& x) {
+    fam_.set_parameter(x[nx_ - 1]);
+    Eigen::VectorXd r(nz_);
+    hb_.residual(x.head(nz_), r);
+    const Eigen::VectorXd z = x.head(nz_);
+    const Eigen::VectorXd dv = hb_.derivative_matrix(z[nz_ - 1]) * z.head(nc_);
+    return r.head(nc_).norm() / std::max(dv.norm(), 1e-300);
   }
 
   Eigen::MatrixXd coefficients(const Eigen::VectorXd& x) const { return hb_.unpack_coefficients(x.head(nz_)); }
@@ -341,9 +439,16 @@ class Continuer {
   void floquet(BranchPoint& bp, const Eigen::VectorXd& x) {
     const auto start = Clock::now();
     fam_.set_parameter(bp.value);
-    const FloquetResult fr = o_.floquet_method == FloquetMethod::Hill
-                                 ? hill_floquet(hb_, x.head(nz_), o_.floquet_options)
-                                 : floquet_multipliers(fam_, bp.initial_state(), bp.period_s, o_.floquet_options);
+    FloquetResult fr;
+    switch (o_.floquet_method) {
+      case FloquetMethod::Hill: fr = hill_floquet(hb_, x.head(nz_), o_.floquet_options); break;
+      case FloquetMethod::Monodromy:
+        fr = floquet_multipliers(fam_, bp.initial_state(), bp.period_s, o_.floquet_options);
+        break;
+      case FloquetMethod::Collocation:
+        fr = floquet_on_orbit(fam_, bp.coefficients, bp.omega_rad_s, o_.floquet_options);
+        break;
+    }
     ++floquet_evaluations;
     floquet_s += seconds_since(start);
     bp.floquet_computed = fr.status == Status::Converged;
@@ -353,6 +458,8 @@ class Continuer {
     bp.trivial_index = fr.trivial_index;
     bp.trivial_error = fr.trivial_error;
     bp.stable = fr.stable;
+    bp.unstable_count = fr.unstable_count;
+    bp.instability = bp.stable ? std::string() : instability_of(signature(fr.multipliers, fr.trivial_index));
   }
 
   ParametrizedSystem& family() { return fam_; }
@@ -363,11 +470,19 @@ class Continuer {
   HarmonicBalanceProblem hb_;
   Eigen::Index n_, nc_, nz_, nx_;
   std::vector<int> groups_;
-  Eigen::VectorXd r_, rp_, rm_;
-  Eigen::MatrixXd jz_;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;  ///< of the last corrector iteration
-  Eigen::VectorXd lu_weights_;
+  Eigen::VectorXd rp_, rm_;
+  Eigen::MatrixXd c_, b_, e_;  ///< the borders of the Newton matrix
+  BorderedNewtonMatrix newton_;
+  Eigen::VectorXd border_;     ///< the row b of the current factorisation
+  bool factored_ = false;
 };
+
+/// A unit vector selecting p (the row of a solve at fixed p).
+Eigen::VectorXd parameter_row(Eigen::Index nx) {
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(nx);
+  e[nx - 1] = 1.0;
+  return e;
+}
 
 /// Locate the bifurcation of `type` between nodes a and b (regula falsi with the
 /// Illinois modification, safeguarded by bisection, on the arclength from a).
@@ -456,35 +571,315 @@ Bifurcation locate(Continuer& cont, const ContinuationOptions& o, const std::str
       side = +1;
     }
     const double scale = std::max(std::abs(bif.value), 1e-300);
+    bif.bracket = std::abs(p_hi - p_lo) / scale;
     if (type == "fold") {
       // p is stationary at the fold: |dp/ds| small means p is within O(g^2) of the turning value.
-      bif.bracket = std::abs(p_hi - p_lo) / scale;
       if (std::abs(g) <= o.bifurcation_tolerance) {
         bif.located = true;
         break;
       }
-    } else {
-      bif.bracket = std::abs(p_hi - p_lo) / scale;
-      if (bif.bracket <= o.bifurcation_tolerance) {
-        if (continuous && glo != ghi) {
-          bif.value = p_lo + (p_hi - p_lo) * glo / (glo - ghi);
-        }
-        bif.located = true;
-        break;
-      }
+    } else if (bif.bracket <= o.bifurcation_tolerance) {
+      if (continuous && glo != ghi) bif.value = p_lo + (p_hi - p_lo) * glo / (glo - ghi);
+      bif.located = true;
+      break;
     }
   }
   return bif;
 }
 
-}  // namespace
+/// The state of one run of continue_branch: the continuer, the nodes and the result.
+struct Run {
+  Continuer& cont;
+  const ContinuationOptions& o;
+  BranchResult& out;
+  std::vector<Node> nodes;
+  double amp_start = 0.0;
+};
 
-// ---------------------------------------------------------------- core
+/// Time shift of the coefficients so that b_1[phase] = 0 (rotate harmonic k by k * shift).
+Eigen::MatrixXd phase_shifted(const Eigen::MatrixXd& c0, Eigen::Index phase, int harmonics) {
+  const double shift = std::atan2(c0(phase, 2), c0(phase, 1));
+  Eigen::MatrixXd rot = c0;
+  for (int k = 1; k <= harmonics; ++k) {
+    const double ck = std::cos(k * shift), sk = std::sin(k * shift);
+    rot.col(cosine_column(k)) = ck * c0.col(cosine_column(k)) + sk * c0.col(sine_column(k));
+    rot.col(sine_column(k)) = -sk * c0.col(cosine_column(k)) + ck * c0.col(sine_column(k));
+  }
+  return rot;
+}
 
-BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& start, double lower, double upper,
-                             const ContinuationOptions& o) {
-  o.validate();
-  const auto t0 = Clock::now();
+/// The cycle at fixed p = start.value by the damped corrector (column scaling by the
+/// weights makes it insensitive to the units of the state) from the start's
+/// coefficients, time-shifted onto the phase condition. nullopt (with why) on failure.
+std::optional<Continuer::Corrected> converge_fixed(Continuer& cont, ParametrizedSystem& family,
+                                                   const ContinuationOptions& o, const BranchStart& start,
+                                                   Eigen::Index phase, std::string& why) {
+  const Eigen::Index nx = cont.nx(), nz = cont.nz();
+  const Eigen::MatrixXd c0 = resize_harmonics(start.coefficients, o.harmonics);
+  Eigen::VectorXd x(nx);
+  x.head(nz) = cont.hb().pack(phase_shifted(c0, phase, o.harmonics), start.omega_rad_s);
+  x[nx - 1] = start.value;
+  if (!(cont.amplitude(x) > 0.0)) {
+    why = "the starting coefficients have no oscillating part";
+    return std::nullopt;
+  }
+  ContinuationOptions relaxed = o;
+  relaxed.max_newton_iterations = std::max(o.max_newton_iterations, 40);
+  Continuer starter(family, relaxed, phase);
+  starter.parameter_scale = cont.parameter_scale;
+  starter.damped = true;
+  auto c = starter.correct(x, parameter_row(nx), start.value, starter.weights(x));
+  cont.newton_iterations += starter.newton_iterations;
+  cont.factorisations += starter.factorisations;
+  cont.dense_factorisations += starter.dense_factorisations;
+  if (!c) why = "the starting cycle did not converge at p = " + std::to_string(start.value);
+  return c;
+}
+
+/// The phase coordinate of a start: given, or the state with the largest first harmonic.
+Eigen::Index start_phase(const BranchStart& start) {
+  if (start.phase_coordinate >= 0) return start.phase_coordinate;
+  const Eigen::MatrixXd c0 = resize_harmonics(start.coefficients, 1);
+  Eigen::Index phase = 0;
+  (c0.col(1).cwiseAbs2() + c0.col(2).cwiseAbs2()).maxCoeff(&phase);
+  return phase;
+}
+
+/// 1. Converge the start at fixed p and take the first point, its tangent oriented by
+/// start.direction. False (out.status set) on failure.
+bool converge_start(Run& run, ParametrizedSystem& family, const BranchStart& start, Eigen::Index phase) {
+  Continuer& cont = run.cont;
+  const Eigen::Index nx = cont.nx(), nz = cont.nz();
+  std::string why;
+  const auto c = converge_fixed(cont, family, run.o, start, phase, why);
+  if (!c) {
+    run.out.status = Status::NotFound;
+    run.out.message = why;
+    return false;
+  }
+  Node nd;
+  nd.x = c->x;
+  nd.w = cont.weights(nd.x);
+  auto t = cont.tangent(nd.x, parameter_row(nx), nd.w);
+  if (!t) {
+    run.out.status = Status::Singular;
+    run.out.message = "singular extended Jacobian at the starting cycle";
+    return false;
+  }
+  // Sense: of p, or (direction 0) the one in which the oscillation grows.
+  Eigen::VectorXd osc = nd.x.head(nz - 1);
+  osc.head(cont.hb().dimension()).setZero();  // the mean a_0 is not oscillation
+  const double growth = start.direction == 0.0 ? osc.dot(t->head(nz - 1)) : start.direction * (*t)[nx - 1];
+  if (growth < 0.0) *t = -*t;
+  nd.t = *t;
+  run.amp_start = cont.amplitude(nd.x);
+  BranchPoint bp = cont.point(nd.x, nd.t);
+  bp.newton_iterations = c->iterations;
+  bp.relative_residual = c->relative_residual;
+  if (run.o.floquet) cont.floquet(bp, nd.x);
+  run.nodes.push_back(nd);
+  run.out.points.push_back(bp);
+  if (run.o.progress) run.o.progress(run.out.points.back());
+  return true;
+}
+
+/// The corrected point past the end of the window, re-solved at exactly the bound.
+void clamp_to_bound(Run& run, const Node& last, Node& nd, double lower, double upper, int& iterations, double& rel) {
+  const Eigen::Index nx = run.cont.nx();
+  const double p_new = nd.x[nx - 1];
+  const double bound = p_new > upper ? upper : lower;
+  const double theta = (bound - last.x[nx - 1]) / (p_new - last.x[nx - 1]);
+  const auto cb = run.cont.correct(last.x + theta * (nd.x - last.x), parameter_row(nx), bound, last.w);
+  if (cb) {
+    nd.x = cb->x;
+    iterations += cb->iterations;
+    rel = cb->relative_residual;
+  }
+  run.out.status = Status::Converged;
+  run.out.message = "reached " + std::string(bound == upper ? "the upper" : "the lower") + " end of the range, p = " +
+                    std::to_string(nd.x[nx - 1]);
+}
+
+/// 2. Pseudo-arclength steps until the window, the budget or the equilibrium stops them.
+void march(Run& run, double lower, double upper) {
+  Continuer& cont = run.cont;
+  const ContinuationOptions& o = run.o;
+  const Eigen::Index nx = cont.nx(), nz = cont.nz();
+  double ds = o.initial_step;
+  run.out.status = Status::MaxIterations;
+  run.out.message = "max_points = " + std::to_string(o.max_points) + " reached";
+  auto reject = [&](const std::string& why) {
+    ++run.out.rejected_steps;
+    ds *= 0.5;
+    if (ds >= o.min_step) return false;
+    run.out.status = Status::Diverged;
+    std::ostringstream os;
+    os << "the step fell below min_step = " << o.min_step << " at p = " << run.nodes.back().x[nx - 1] << " (" << why << ")";
+    run.out.message = os.str();
+    return true;
+  };
+  bool done = false;
+  while (!done && static_cast<int>(run.out.points.size()) < o.max_points) {
+    const Node& last = run.nodes.back();
+    const Eigen::VectorXd b = last.t.cwiseProduct(last.w).cwiseProduct(last.w);
+    const Eigen::VectorXd pred = last.x + ds * last.t;
+    auto c = cont.correct(pred, b, b.dot(last.x) + ds, last.w, &pred, 0.5 * ds + 10 * o.newton_tolerance);
+    if (!c) {
+      if (reject("the corrector did not converge")) break;
+      continue;
+    }
+    Node nd;
+    nd.x = c->x;
+    int iterations = c->iterations;
+    double rel = c->relative_residual;
+    const bool beyond = nd.x[nx - 1] > upper || nd.x[nx - 1] < lower;
+    if (beyond) clamp_to_bound(run, last, nd, lower, upper, iterations, rel);
+    nd.w = cont.weights(nd.x);
+    auto t = cont.tangent(nd.x, b, nd.w);  // the factorisation here serves the next corrector too
+    if (!t) {
+      run.out.status = Status::Singular;
+      run.out.message = "singular extended Jacobian at p = " + std::to_string(nd.x[nx - 1]);
+      break;
+    }
+    if (b.dot(*t) < 0.0) *t = -*t;  // keep the sense of the branch
+    nd.t = *t;
+    BranchPoint bp = cont.point(nd.x, nd.t);
+    bp.newton_iterations = iterations;
+    bp.relative_residual = rel;
+    bp.arclength = run.out.points.back().arclength + std::abs(b.dot(nd.x - last.x));
+    if (o.floquet) cont.floquet(bp, nd.x);
+    const std::string coarse = multiplier_step_problem(run.out.points.back(), bp, o.max_multiplier_step);
+    if (!coarse.empty() && ds > 2 * o.min_step) {
+      if (beyond) run.out.status = Status::MaxIterations;
+      reject(coarse);
+      continue;
+    }
+    done = beyond;
+    run.nodes.push_back(nd);
+    run.out.points.push_back(bp);
+    if (o.progress) o.progress(run.out.points.back());
+    if (cont.amplitude(nd.x) < o.min_relative_amplitude * run.amp_start) {
+      done = true;
+      run.out.status = Status::Converged;
+      run.out.message = "the cycle shrank back onto the equilibrium at p = " + std::to_string(nd.x[nx - 1]);
+    }
+    const double factor = std::sqrt(static_cast<double>(o.target_newton_iterations) / std::max(1, iterations));
+    ds = std::clamp(ds * std::clamp(factor, 0.5, 2.0), o.min_step, o.max_step);
+  }
+  (void)nz;
+}
+
+/// 3. Bifurcations between consecutive points: a sign change of dp/ds (fold), a
+/// change of the count of real multipliers below -1 (period doubling) or of
+/// complex ones outside the circle (Neimark-Sacker).
+void detect_bifurcations(Run& run) {
+  const std::vector<BranchPoint>& pts = run.out.points;
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+    const BranchPoint &pa = pts[k], &pb = pts[k + 1];
+    if ((pa.tangent_parameter > 0.0) != (pb.tangent_parameter > 0.0) && pa.tangent_parameter != 0.0 &&
+        pb.tangent_parameter != 0.0)
+      run.out.bifurcations.push_back(locate(run.cont, run.o, "fold", run.nodes[k], run.nodes[k + 1], pa, pb, k));
+    if (!pa.floquet_computed || !pb.floquet_computed) continue;
+    const MultiplierSignature sa = signature(pa.multipliers, pa.trivial_index);
+    const MultiplierSignature sb = signature(pb.multipliers, pb.trivial_index);
+    if (sa.real_below_minus_one != sb.real_below_minus_one)
+      run.out.bifurcations.push_back(locate(run.cont, run.o, "period-doubling", run.nodes[k], run.nodes[k + 1], pa, pb, k));
+    if (sa.complex_outside != sb.complex_outside)
+      run.out.bifurcations.push_back(locate(run.cont, run.o, "neimark-sacker", run.nodes[k], run.nodes[k + 1], pa, pb, k));
+  }
+}
+
+/// The cycle at exactly p = v between nodes k and k + 1 (corrector at fixed p from
+/// the linear interpolation), or nullopt.
+std::optional<Eigen::VectorXd> solve_between(Run& run, std::size_t k, double v) {
+  const Eigen::Index nx = run.cont.nx();
+  const Node &na = run.nodes[k], &nb = run.nodes[k + 1];
+  const double pa = na.x[nx - 1], pb = nb.x[nx - 1];
+  const double theta = pb != pa ? (v - pa) / (pb - pa) : 0.0;
+  const auto c = run.cont.correct(na.x + theta * (nb.x - na.x), parameter_row(nx), v, na.w);
+  if (!c) return std::nullopt;
+  return c->x;
+}
+
+/// Every crossing of each cycle value along the branch, solved exactly, with Floquet.
+void solve_cycles(Run& run) {
+  const std::vector<BranchPoint>& pts = run.out.points;
+  for (double v : run.o.cycle_values)
+    for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+      const double a = pts[k].value - v, b = pts[k + 1].value - v;
+      if (!(a * b <= 0.0) || (b == 0.0 && k + 2 < pts.size())) continue;  // a node on v counts once
+      const auto x = solve_between(run, k, v);
+      if (!x) continue;
+      BranchCycle bc;
+      bc.value = v;
+      bc.after_point = k;
+      bc.cycle = run.cont.point(*x, Eigen::VectorXd());
+      if (run.o.floquet) run.cont.floquet(bc.cycle, *x);
+      run.out.cycles.push_back(std::move(bc));
+    }
+  std::stable_sort(run.out.cycles.begin(), run.out.cycles.end(),
+                   [](const BranchCycle& a, const BranchCycle& b) { return a.after_point < b.after_point; });
+}
+
+/// One check point: the branch's cycle at v against the settled time integration
+/// started on it (on a stable segment only).
+BranchCheck check_point(Run& run, ParametrizedSystem& family, double v) {
+  BranchCheck chk;
+  chk.value = v;
+  const auto t_one = Clock::now();
+  const std::vector<BranchPoint>& pts = run.out.points;
+  std::size_t k = pts.size();
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const bool stable = !run.o.floquet || (pts[i].stable && pts[i + 1].stable);
+    if ((pts[i].value - v) * (pts[i + 1].value - v) <= 0.0 && stable) {
+      k = i;
+      break;
+    }
+  }
+  if (k == pts.size()) {
+    chk.status = Status::NotFound;
+    chk.message = "no stable segment of the branch contains p = " + std::to_string(v);
+    return chk;
+  }
+  const auto x = solve_between(run, k, v);
+  if (!x) {
+    chk.status = Status::MaxIterations;
+    chk.message = "the harmonic balance did not converge at p = " + std::to_string(v);
+    return chk;
+  }
+  const BranchPoint bp = run.cont.point(*x, Eigen::VectorXd());
+  chk.branch_half_peak_to_peak = bp.half_peak_to_peak;
+  chk.branch_frequency_hz = bp.frequency_hz;
+  family.set_parameter(v);
+  const Eigen::VectorXd y0c = bp.initial_state();
+  const Eigen::VectorXd y0 = bp.coefficients.col(0) + (1.0 + run.o.check_perturbation) * (y0c - bp.coefficients.col(0));
+  IntegrationOptions io = run.o.check_integration;
+  io.t_start_s = 0.0;
+  io.t_end_s = run.o.check_periods * bp.period_s;
+  io.sample_dt_s = bp.period_s / run.o.check_samples_per_period;
+  io.monitor.clear();
+  const Eigen::Index m = family.reported_states();
+  for (Eigen::Index i = 0; i < m; ++i) io.monitor.push_back(i);
+  const IntegrationResult ir = integrate(family, y0, io);
+  chk.status = ir.status;
+  chk.message = ir.message;
+  if (ir.cycle_measured) {
+    chk.integration_half_peak_to_peak.resize(m);
+    for (Eigen::Index i = 0; i < m; ++i)
+      chk.integration_half_peak_to_peak[i] = ir.components[static_cast<std::size_t>(i)].half_peak_to_peak;
+    chk.integration_frequency_hz = ir.frequency_hz;
+    const double floor = 1e-3 * bp.half_peak_to_peak.maxCoeff();
+    for (Eigen::Index i = 0; i < m; ++i)
+      if (bp.half_peak_to_peak[i] >= floor)
+        chk.max_relative_difference =
+            std::max(chk.max_relative_difference,
+                     std::abs(chk.integration_half_peak_to_peak[i] - bp.half_peak_to_peak[i]) / bp.half_peak_to_peak[i]);
+  }
+  chk.wall_s = seconds_since(t_one);
+  return chk;
+}
+
+void check_start(const ParametrizedSystem& family, const BranchStart& start, double lower, double upper) {
   const Eigen::Index n = family.dimension();
   if (!(lower < upper))
     throw std::invalid_argument("whirl::continue_branch: lower = " + std::to_string(lower) + " must be < upper = " +
@@ -498,252 +893,51 @@ BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& star
                                 std::to_string(start.coefficients.cols()) + ", expected " + std::to_string(n) +
                                 " x (2H+1)");
   if (!(start.omega_rad_s > 0.0)) throw std::invalid_argument("whirl::continue_branch: start.omega_rad_s must be > 0");
-  if (start.direction != 1.0 && start.direction != -1.0)
-    throw std::invalid_argument("whirl::continue_branch: start.direction must be +1 or -1");
+  if (start.direction != 1.0 && start.direction != -1.0 && start.direction != 0.0)
+    throw std::invalid_argument("whirl::continue_branch: start.direction must be +1, -1 or 0");
   if (start.phase_coordinate >= n) throw std::invalid_argument("whirl::continue_branch: start.phase_coordinate out of range");
+}
 
+}  // namespace
+
+// ---------------------------------------------------------------- core
+
+BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& start, double lower, double upper,
+                             const ContinuationOptions& o) {
+  o.validate();
+  check_start(family, start, lower, upper);
+  const auto t0 = Clock::now();
   BranchResult out;
   out.parameter = "p";
   out.harmonics = o.harmonics;
-  const Eigen::MatrixXd c0 = resize_harmonics(start.coefficients, o.harmonics);
-  Eigen::Index phase = start.phase_coordinate;
-  if (phase < 0) {
-    (c0.col(1).cwiseAbs2() + c0.col(2).cwiseAbs2()).maxCoeff(&phase);
-  }
+  const Eigen::Index phase = start_phase(start);
   for (Eigen::Index i = 0; i < family.reported_states(); ++i) out.dof_names.push_back("y" + std::to_string(i));
 
-  // 1. Converge the start at fixed p: the same W-scaled Newton as the corrector
-  // (column scaling by the weights makes it insensitive to the units of the state,
-  // which the brake mixes over ten decades), with the arclength row replaced by p = p_start.
   family.set_parameter(start.value);
   Continuer cont(family, o, phase);
   cont.parameter_scale = o.parameter_scale > 0.0 ? o.parameter_scale : (start.value != 0.0 ? std::abs(start.value) : 1.0);
-  const Eigen::Index nx = cont.nx(), nz = cont.nz();
-  Eigen::VectorXd x(nx);
-  x.head(nz) = cont.hb().pack(c0, start.omega_rad_s);
-  x[nx - 1] = start.value;
-  if (!(cont.hb().oscillation_amplitude(x.head(nz)) > 0.0)) {
-    out.status = Status::NotFound;
-    out.message = "the starting coefficients have no oscillating part";
-    return out;
-  }
-  // Time shift so that the phase condition b_1[phase] = 0 holds for the guess.
-  {
-    const double a1 = c0(phase, 1), b1 = c0(phase, 2);
-    const double shift = std::atan2(b1, a1);  // rotate harmonic k by k * shift
-    Eigen::MatrixXd rot = c0;
-    for (int k = 1; k <= o.harmonics; ++k) {
-      const double ck = std::cos(k * shift), sk = std::sin(k * shift);
-      rot.col(cosine_column(k)) = ck * c0.col(cosine_column(k)) + sk * c0.col(sine_column(k));
-      rot.col(sine_column(k)) = -sk * c0.col(cosine_column(k)) + ck * c0.col(sine_column(k));
-    }
-    x.head(nz) = cont.hb().pack(rot, start.omega_rad_s);
-  }
-  int start_iterations = 0;
-  double start_residual = 0.0;
-  {
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(nx);
-    e[nx - 1] = 1.0;
-    ContinuationOptions relaxed = o;
-    relaxed.max_newton_iterations = std::max(o.max_newton_iterations, 40);
-    Continuer starter(family, relaxed, phase);
-    starter.parameter_scale = cont.parameter_scale;
-    starter.damped = true;
-    const auto c = starter.correct(x, e, start.value, starter.weights(x));
-    if (!c) {
-      out.status = Status::NotFound;
-      out.message = "the starting cycle did not converge at p = " + std::to_string(start.value);
-      return out;
-    }
-    x = c->x;
-    start_iterations = c->iterations;
-    start_residual = c->relative_residual;
-    cont.newton_iterations += starter.newton_iterations;
-  }
-  const double amp_start = cont.hb().oscillation_amplitude(x.head(nz));
-
-  std::vector<Node> nodes;
-  {
-    Node nd;
-    nd.x = x;
-    nd.w = cont.weights(x);
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(nx);
-    b[nx - 1] = start.direction;
-    const auto t = cont.tangent(x, b, nd.w);
-    if (!t) {
-      out.status = Status::Singular;
-      out.message = "singular extended Jacobian at the starting cycle";
-      return out;
-    }
-    nd.t = *t;
-    nodes.push_back(nd);
-    BranchPoint bp = cont.point(x, nd.t);
-    bp.newton_iterations = start_iterations;
-    bp.relative_residual = start_residual;
-    if (o.floquet) cont.floquet(bp, x);
-    out.points.push_back(bp);
-    if (o.progress) o.progress(out.points.back());
-  }
+  Run run{cont, o, out, {}, 0.0};
+  if (!converge_start(run, family, start, phase)) return out;
   out.timings_s["start_s"] = seconds_since(t0);
 
-  // 2. Pseudo-arclength steps.
   const auto t_branch = Clock::now();
-  double ds = o.initial_step;
-  bool done = false;
-  out.status = Status::MaxIterations;
-  out.message = "max_points = " + std::to_string(o.max_points) + " reached";
-  while (!done && static_cast<int>(out.points.size()) < o.max_points) {
-    const Node& last = nodes.back();
-    const Eigen::VectorXd b = last.t.cwiseProduct(last.w).cwiseProduct(last.w);
-    const Eigen::VectorXd pred = last.x + ds * last.t;
-    auto c = cont.correct(pred, b, b.dot(last.x) + ds, last.w, &pred, 0.5 * ds + 10 * o.newton_tolerance);
-    if (!c) {
-      ++out.rejected_steps;
-      ds *= 0.5;
-      if (ds < o.min_step) {
-        out.status = Status::Diverged;
-        std::ostringstream os;
-        os << "the step fell below min_step = " << o.min_step << " at p = " << last.x[nx - 1];
-        out.message = os.str();
-        break;
-      }
-      continue;
-    }
-    Node nd;
-    nd.x = c->x;
-    const double p_new = nd.x[nx - 1];
-    int iterations = c->iterations;
-    double rel = c->relative_residual;
-    // Crossed the end of the range: re-solve at exactly the bound.
-    if (p_new > upper || p_new < lower) {
-      const double bound = p_new > upper ? upper : lower;
-      const double theta = (bound - last.x[nx - 1]) / (p_new - last.x[nx - 1]);
-      Eigen::VectorXd e = Eigen::VectorXd::Zero(nx);
-      e[nx - 1] = 1.0;
-      const auto cb = cont.correct(last.x + theta * (nd.x - last.x), e, bound, last.w);
-      if (cb) {
-        nd.x = cb->x;
-        iterations += cb->iterations;
-        rel = cb->relative_residual;
-      }
-      done = true;
-      out.status = Status::Converged;
-      out.message = "reached " + std::string(bound == upper ? "the upper" : "the lower") + " end of the range, p = " +
-                    std::to_string(nd.x[nx - 1]);
-    }
-    nd.w = cont.weights(nd.x);
-    auto t = done ? cont.tangent(nd.x, b, nd.w) : cont.last_tangent(nd.w);
-    if (t && b.dot(*t) < 0.0) *t = -*t;  // keep the sense of the branch
-    if (!t) {
-      out.status = Status::Singular;
-      out.message = "singular extended Jacobian at p = " + std::to_string(nd.x[nx - 1]);
-      break;
-    }
-    nd.t = *t;
-    BranchPoint bp = cont.point(nd.x, nd.t);
-    bp.newton_iterations = iterations;
-    bp.relative_residual = rel;
-    bp.arclength = out.points.back().arclength + std::abs(b.dot(nd.x - last.x));
-    if (o.floquet) cont.floquet(bp, nd.x);
-    nodes.push_back(nd);
-    out.points.push_back(bp);
-    if (o.progress) o.progress(out.points.back());
-    if (cont.hb().oscillation_amplitude(nd.x.head(nz)) < o.min_relative_amplitude * amp_start) {
-      done = true;
-      out.status = Status::Converged;
-      out.message = "the cycle shrank back onto the equilibrium at p = " + std::to_string(nd.x[nx - 1]);
-    }
-    const double factor = std::sqrt(static_cast<double>(o.target_newton_iterations) / std::max(1, c->iterations));
-    ds = std::clamp(ds * std::clamp(factor, 0.5, 2.0), o.min_step, o.max_step);
-  }
-  out.timings_s["branch_s"] = seconds_since(t_branch) - cont.floquet_s;
-
-  // 3. Bifurcations between consecutive points.
-  const auto t_bis = Clock::now();
   const double floquet_before = cont.floquet_s;
-  for (std::size_t k = 0; k + 1 < out.points.size(); ++k) {
-    const BranchPoint &pa = out.points[k], &pb = out.points[k + 1];
-    if ((pa.tangent_parameter > 0.0) != (pb.tangent_parameter > 0.0) && pa.tangent_parameter != 0.0 &&
-        pb.tangent_parameter != 0.0)
-      out.bifurcations.push_back(locate(cont, o, "fold", nodes[k], nodes[k + 1], pa, pb, k));
-    if (!pa.floquet_computed || !pb.floquet_computed) continue;
-    const MultiplierSignature sa = signature(pa.multipliers, pa.trivial_index);
-    const MultiplierSignature sb = signature(pb.multipliers, pb.trivial_index);
-    if (sa.real_below_minus_one != sb.real_below_minus_one)
-      out.bifurcations.push_back(locate(cont, o, "period-doubling", nodes[k], nodes[k + 1], pa, pb, k));
-    if (sa.complex_outside != sb.complex_outside)
-      out.bifurcations.push_back(locate(cont, o, "neimark-sacker", nodes[k], nodes[k + 1], pa, pb, k));
-  }
-  out.timings_s["bisection_s"] = seconds_since(t_bis);
-  out.timings_s["floquet_s"] = floquet_before;
+  march(run, lower, upper);
+  out.timings_s["branch_s"] = seconds_since(t_branch) - (cont.floquet_s - floquet_before);
+  out.timings_s["floquet_s"] = cont.floquet_s;
 
-  // 4. Check points against the time integration.
+  const auto t_bis = Clock::now();
+  detect_bifurcations(run);
+  solve_cycles(run);
+  out.timings_s["bisection_s"] = seconds_since(t_bis);
+
   const auto t_chk = Clock::now();
-  for (double v : o.check_values) {
-    BranchCheck chk;
-    chk.value = v;
-    const auto t_one = Clock::now();
-    std::size_t k = out.points.size();
-    for (std::size_t i = 0; i + 1 < out.points.size(); ++i) {
-      const double a = out.points[i].value - v, bb = out.points[i + 1].value - v;
-      const bool stable = !o.floquet || (out.points[i].stable && out.points[i + 1].stable);
-      if (a * bb <= 0.0 && stable) {
-        k = i;
-        break;
-      }
-    }
-    if (k == out.points.size()) {
-      chk.status = Status::NotFound;
-      chk.message = "no stable segment of the branch contains p = " + std::to_string(v);
-      out.checks.push_back(chk);
-      continue;
-    }
-    const Node &na = nodes[k], &nb = nodes[k + 1];
-    const double pa = na.x[nx - 1], pb = nb.x[nx - 1];
-    const double theta = pb != pa ? (v - pa) / (pb - pa) : 0.0;
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(nx);
-    e[nx - 1] = 1.0;
-    const auto c = cont.correct(na.x + theta * (nb.x - na.x), e, v, na.w);
-    if (!c) {
-      chk.status = Status::MaxIterations;
-      chk.message = "the harmonic balance did not converge at p = " + std::to_string(v);
-      out.checks.push_back(chk);
-      continue;
-    }
-    const BranchPoint bp = cont.point(c->x, Eigen::VectorXd());
-    chk.branch_half_peak_to_peak = bp.half_peak_to_peak;
-    chk.branch_frequency_hz = bp.frequency_hz;
-    family.set_parameter(v);
-    const Eigen::VectorXd y0c = bp.initial_state();
-    const Eigen::VectorXd y0 = bp.coefficients.col(0) + (1.0 + o.check_perturbation) * (y0c - bp.coefficients.col(0));
-    IntegrationOptions io = o.check_integration;
-    io.t_start_s = 0.0;
-    io.t_end_s = o.check_periods * bp.period_s;
-    io.sample_dt_s = bp.period_s / o.check_samples_per_period;
-    io.monitor.clear();
-    for (Eigen::Index i = 0; i < family.reported_states(); ++i) io.monitor.push_back(i);
-    const IntegrationResult ir = integrate(family, y0, io);
-    chk.status = ir.status;
-    chk.message = ir.message;
-    if (ir.cycle_measured) {
-      const Eigen::Index m = family.reported_states();
-      chk.integration_half_peak_to_peak.resize(m);
-      for (Eigen::Index i = 0; i < m; ++i)
-        chk.integration_half_peak_to_peak[i] = ir.components[static_cast<std::size_t>(i)].half_peak_to_peak;
-      chk.integration_frequency_hz = ir.frequency_hz;
-      const double floor = 1e-3 * bp.half_peak_to_peak.maxCoeff();
-      for (Eigen::Index i = 0; i < m; ++i)
-        if (bp.half_peak_to_peak[i] >= floor)
-          chk.max_relative_difference =
-              std::max(chk.max_relative_difference, std::abs(chk.integration_half_peak_to_peak[i] - bp.half_peak_to_peak[i]) /
-                                                        bp.half_peak_to_peak[i]);
-    }
-    chk.wall_s = seconds_since(t_one);
-    out.checks.push_back(chk);
-  }
+  for (double v : o.check_values) out.checks.push_back(check_point(run, family, v));
   out.timings_s["checks_s"] = seconds_since(t_chk);
 
   out.newton_iterations = cont.newton_iterations;
+  out.factorisations = cont.factorisations;
+  out.dense_factorisations = cont.dense_factorisations;
   out.floquet_evaluations = cont.floquet_evaluations;
   for (const auto& p : out.points)
     if (p.floquet_computed) out.max_trivial_error = std::max(out.max_trivial_error, p.trivial_error);
@@ -751,114 +945,39 @@ BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& star
   return out;
 }
 
-// ---------------------------------------------------------------- model level
-
-BranchResult continue_limit_cycle(const Model& model, const ContinuationOptions& options) {
+std::optional<BranchPoint> solve_cycle(ParametrizedSystem& family, const BranchStart& start,
+                                       const ContinuationOptions& options) {
   options.validate();
-  const auto t0 = Clock::now();
-  BranchResult out;
-  out.parameter = options.parameter;
-  if (!model.has_parameter(options.parameter)) {
-    out.status = Status::InvalidInput;
-    out.message = "the model has no parameter '" + options.parameter + "'";
-    return out;
-  }
-  LimitCycleOptions lco;
-  lco.method = LimitCycleMethod::HarmonicBalance;
-  lco.parameter = options.parameter;
-  lco.factor = options.start_factor;
-  lco.harmonics = options.harmonics;
-  lco.time_samples = options.time_samples;
-  lco.convergence_check = false;
-  lco.output_samples = std::max(256, 8 * options.harmonics);
-  LimitCycleResult lc = compute_limit_cycle(model, lco);
-  std::string start_note;
-  if (!lc.ok() && lc.critical_value != 0.0) {
-    // The full HB from the normal form failed: start instead from the paper's
-    // reduced chain at the same p (accurate this close to the Hopf point), which
-    // the continuation's own scaled Newton then converges on the full system.
-    start_note = " (start from the reduced chain: the full-HB start failed: " + lc.message + ")";
-    LimitCycleOptions ro;
-    ro.method = LimitCycleMethod::Reduced;
-    ro.parameter = options.parameter;
-    ro.factor = options.start_factor;
-    ro.output_samples = lco.output_samples;
-    lc = compute_limit_cycle(model, ro);
-  }
-  if (!lc.ok()) {
-    out.status = lc.status;
-    out.message = "starting cycle at " + std::to_string(options.start_factor) + " x p0: " + lc.message;
-    out.critical_value = lc.critical_value;
-    return out;
-  }
-  const double p0 = lc.critical_value;
-  // State coefficients from the displacement samples: q by the DFT, q' by the
-  // spectral derivative (a_k' = k w b_k, b_k' = -k w a_k).
-  const Eigen::MatrixXd qc = samples_to_fourier(lc.displacements.transpose(), options.harmonics);
-  const Eigen::Index nd = qc.rows();
-  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(2 * nd, qc.cols());
-  c.topRows(nd) = qc;
-  for (int k = 1; k <= options.harmonics; ++k) {
-    const double kw = k * lc.omega_rad_s;
-    c.col(cosine_column(k)).tail(nd) = kw * qc.col(sine_column(k));
-    c.col(sine_column(k)).tail(nd) = -kw * qc.col(cosine_column(k));
-  }
-  ModelFamily family(model, options.parameter);
-  BranchStart start;
-  start.value = lc.value;
-  start.coefficients = c;
-  start.omega_rad_s = lc.omega_rad_s;
-  start.direction = 1.0;
-  // Phase on the DOF with the largest first harmonic (the largest displacement of the critical mode).
-  Eigen::Index phase = 0;
-  (qc.col(1).cwiseAbs2() + qc.col(2).cwiseAbs2()).maxCoeff(&phase);
-  start.phase_coordinate = phase;
-  ContinuationOptions o = options;
-  if (o.parameter_scale == 0.0) o.parameter_scale = std::abs(p0);
-  o.check_values.clear();
-  for (double f : options.check_factors) o.check_values.push_back(f * p0);
-  const double start_s = seconds_since(t0);
-  const double lo = std::min(p0, options.to_factor * p0), hi = std::max(p0, options.to_factor * p0);
-  out = continue_branch(family, start, lo, hi, o);
-  out.parameter = options.parameter;
-  out.critical_value = p0;
-  out.dof_names = lc.dof_names;
-  out.message += start_note;
-  out.timings_s["start_s"] += start_s;
-  if (options.compare_reduced) {
-    const auto t_red = Clock::now();
-    for (std::size_t i = 0; i < out.checks.size(); ++i) {
-      BranchCheck& chk = out.checks[i];
-      LimitCycleOptions ro;
-      ro.method = LimitCycleMethod::Reduced;
-      ro.parameter = options.parameter;
-      ro.factor = options.check_factors[i];
-      ro.output_samples = 256;
-      const LimitCycleResult red = compute_limit_cycle(model, ro);
-      if (!red.ok() || chk.branch_half_peak_to_peak.size() != red.half_peak_to_peak.size()) continue;
-      chk.reduced_half_peak_to_peak = red.half_peak_to_peak;
-      const double floor = 1e-3 * chk.branch_half_peak_to_peak.maxCoeff();
-      for (Eigen::Index k = 0; k < red.half_peak_to_peak.size(); ++k)
-        if (chk.branch_half_peak_to_peak[k] >= floor)
-          chk.reduced_max_relative_difference =
-              std::max(chk.reduced_max_relative_difference,
-                       std::abs(red.half_peak_to_peak[k] - chk.branch_half_peak_to_peak[k]) / chk.branch_half_peak_to_peak[k]);
-    }
-    out.timings_s["reduced_s"] = seconds_since(t_red);
-  }
-  out.timings_s["total_s"] = seconds_since(t0);
-  return out;
+  check_start(family, start, start.value, std::nextafter(start.value, std::numeric_limits<double>::infinity()));
+  const Eigen::Index phase = start_phase(start);
+  family.set_parameter(start.value);
+  Continuer cont(family, options, phase);
+  cont.parameter_scale = options.parameter_scale > 0.0 ? options.parameter_scale
+                                                       : (start.value != 0.0 ? std::abs(start.value) : 1.0);
+  std::string why;
+  const auto c = converge_fixed(cont, family, options, start, phase, why);
+  if (!c) return std::nullopt;
+  BranchPoint bp = cont.point(c->x, Eigen::VectorXd());
+  bp.newton_iterations = c->iterations;
+  bp.relative_residual = c->relative_residual;
+  if (options.floquet) cont.floquet(bp, c->x);
+  return bp;
 }
 
 std::string BranchResult::report() const {
   std::ostringstream os;
   os << "limit-cycle branch in " << parameter << ": " << to_string(status) << " - " << message << '\n';
-  if (critical_value != 0.0) os << std::setprecision(8) << "  Hopf point " << parameter << "0 = " << critical_value << '\n';
+  if (critical_value != 0.0) {
+    os << std::setprecision(8) << "  Hopf point " << parameter << "0 = " << critical_value;
+    if (lyapunov) os << ", " << criticality << " (Re c1 = " << std::setprecision(4) << lyapunov->c1.real() << ")";
+    os << '\n';
+  }
   os << "  " << points.size() << " points, H = " << harmonics << ", " << rejected_steps << " rejected steps, "
-     << newton_iterations << " Newton iterations, " << floquet_evaluations << " Floquet evaluations"
+     << newton_iterations << " Newton iterations, " << factorisations << " factorisations (" << dense_factorisations
+     << " dense), " << floquet_evaluations << " Floquet evaluations"
      << std::setprecision(3) << ", worst |trivial multiplier - 1| " << max_trivial_error << '\n';
   os << "  " << std::setw(12) << parameter << std::setw(12) << "p/p0" << std::setw(14) << "freq (Hz)" << std::setw(16)
-     << "max amplitude" << std::setw(14) << "max |mu|" << "  stable\n";
+     << "max amplitude" << std::setw(14) << "max |mu|" << "  stability\n";
   for (const auto& p : points) {
     double maxmod = 0.0;
     for (Eigen::Index k = 0; k < p.floquet_moduli.size(); ++k)
@@ -868,7 +987,10 @@ std::string BranchResult::report() const {
        << std::scientific << std::setprecision(4) << std::setw(16)
        << (p.half_peak_to_peak.size() ? p.half_peak_to_peak.maxCoeff() : 0.0) << std::defaultfloat
        << std::setprecision(6) << std::setw(14) << maxmod << "  "
-       << (p.floquet_computed ? (p.stable ? "yes" : "no") : "?") << '\n';
+       << (!p.floquet_computed ? std::string("?")
+                               : p.stable ? std::string("stable")
+                                          : std::to_string(p.unstable_count) + " out (" + p.instability + ")")
+       << '\n';
   }
   if (bifurcations.empty()) os << "  no bifurcation of the cycle on the branch\n";
   for (const auto& b : bifurcations)

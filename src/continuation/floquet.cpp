@@ -3,7 +3,9 @@
 
 #include "whirl/floquet.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -26,10 +28,17 @@ void FloquetOptions::validate() const {
   if (!(stability_tolerance >= 0.0 && stability_tolerance < 1.0))
     bad("stability_tolerance = " + std::to_string(stability_tolerance) + ", expected in [0, 1)");
   if (!(scale_floor > 0.0 && scale_floor <= 1.0)) bad("scale_floor = " + std::to_string(scale_floor) + ", expected in (0, 1]");
+  if (collocation_steps < 0 || collocation_steps > kMaxCollocationSteps)
+    bad("collocation_steps = " + std::to_string(collocation_steps) + ", expected in [0, " +
+        std::to_string(kMaxCollocationSteps) + "]");
 }
 
 std::string_view to_string(FloquetMethod method) noexcept {
-  return method == FloquetMethod::Hill ? "hill" : "monodromy";
+  switch (method) {
+    case FloquetMethod::Hill: return "hill";
+    case FloquetMethod::Collocation: return "collocation";
+    default: return "monodromy";
+  }
 }
 
 namespace detail {
@@ -230,6 +239,86 @@ FloquetResult floquet_multipliers(const FirstOrderSystem& system, const Eigen::V
   std::ostringstream os;
   os << std::setprecision(3) << "monodromy over T = " << period_s << " s: trivial multiplier off 1 by " << r.trivial_error
      << ", largest non-trivial modulus " << r.max_nontrivial_modulus << (r.stable ? " (stable)" : " (not stable)");
+  r.message = os.str();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+namespace {
+
+/// y*(t) of a Fourier series (n x (2H+1)) at phase theta = w t.
+Eigen::VectorXd fourier_value(const Eigen::MatrixXd& c, double theta) {
+  Eigen::VectorXd y = c.col(0);
+  for (Eigen::Index k = 1; 2 * k < c.cols(); ++k)
+    y += std::cos(k * theta) * c.col(2 * k - 1) + std::sin(k * theta) * c.col(2 * k);
+  return y;
+}
+
+}  // namespace
+
+FloquetResult floquet_on_orbit(const FirstOrderSystem& system, const Eigen::MatrixXd& coefficients, double omega_rad_s,
+                               const FloquetOptions& options) {
+  options.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::Index n = system.dimension();
+  if (coefficients.rows() != n || coefficients.cols() % 2 == 0)
+    throw std::invalid_argument("whirl::floquet_on_orbit: coefficients are " + std::to_string(coefficients.rows()) +
+                                " x " + std::to_string(coefficients.cols()) + ", expected " + std::to_string(n) +
+                                " x (2H+1)");
+  if (!(omega_rad_s > 0.0) || !std::isfinite(omega_rad_s))
+    throw std::invalid_argument("whirl::floquet_on_orbit: omega_rad_s = " + std::to_string(omega_rad_s) +
+                                ", expected a finite value > 0");
+  FloquetResult r;
+  r.method = FloquetMethod::Collocation;
+  r.period_s = 2 * std::numbers::pi / omega_rad_s;
+  Eigen::MatrixXd j1(n, n);
+  int steps = options.collocation_steps;
+  if (steps == 0) {
+    system.jacobian(fourier_value(coefficients, 0.0), j1);
+    const double rho = eigen_decompose(j1, false).values.cwiseAbs().maxCoeff();
+    steps = static_cast<int>(std::clamp(std::ceil(r.period_s * rho / 3.0), 48.0, double(kMaxCollocationSteps)));
+  }
+  // 3-stage Gauss-Legendre (order 6): c = 1/2 - s/10, 1/2, 1/2 + s/10 with s = sqrt(15),
+  // b = (5, 8, 5) / 18, and the classical a_ij.
+  const double s15 = std::sqrt(15.0), h = r.period_s / steps;
+  const std::array<double, 3> c{0.5 - s15 / 10.0, 0.5, 0.5 + s15 / 10.0}, b{5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
+  const double a[3][3] = {{5.0 / 36.0, 2.0 / 9.0 - s15 / 15.0, 5.0 / 36.0 - s15 / 30.0},
+                          {5.0 / 36.0 + s15 / 24.0, 2.0 / 9.0, 5.0 / 36.0 - s15 / 24.0},
+                          {5.0 / 36.0 + s15 / 30.0, 2.0 / 9.0 + s15 / 15.0, 5.0 / 36.0}};
+  std::array<Eigen::MatrixXd, 3> jac{j1, j1, j1};
+  Eigen::MatrixXd phi = Eigen::MatrixXd::Identity(n, n), stage(3 * n, 3 * n), rhs(3 * n, n), kk(3 * n, n);
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(3 * n);
+  for (int k = 0; k < steps; ++k) {
+    // K_i = J_i (Phi + h sum_j a_ij K_j): (I - h [a_ij J_i]) K = [J_i Phi].
+    for (int i = 0; i < 3; ++i) {
+      system.jacobian(fourier_value(coefficients, omega_rad_s * h * (k + c[static_cast<std::size_t>(i)])),
+                      jac[static_cast<std::size_t>(i)]);
+      for (int j = 0; j < 3; ++j) stage.block(i * n, j * n, n, n) = -h * a[i][j] * jac[static_cast<std::size_t>(i)];
+      rhs.middleRows(i * n, n).noalias() = jac[static_cast<std::size_t>(i)] * phi;
+    }
+    stage.diagonal().array() += 1.0;
+    lu.compute(stage);
+    kk = lu.solve(rhs);
+    for (int i = 0; i < 3; ++i) phi += h * b[static_cast<std::size_t>(i)] * kk.middleRows(i * n, n);
+  }
+  r.steps = steps;
+  r.rhs_evaluations = 3L * steps;
+  if (!phi.allFinite()) {
+    r.status = Status::Diverged;
+    r.message = "the monodromy matrix is not finite";
+    return r;
+  }
+  const EigenDecomposition es = eigen_decompose(phi, true);
+  Eigen::VectorXd flow(n);
+  system.rhs(fourier_value(coefficients, 0.0), flow);
+  detail::classify_multipliers(r, es.values, es.vectors, flow, options.stability_tolerance);
+  r.exponents.resize(n);
+  for (Eigen::Index k = 0; k < n; ++k) r.exponents[k] = std::log(r.multipliers[k]) / r.period_s;
+  r.status = Status::Converged;
+  std::ostringstream os;
+  os << std::setprecision(3) << "3-stage Gauss collocation (" << steps << " steps): trivial multiplier off 1 by "
+     << r.trivial_error << ", largest non-trivial modulus " << r.max_nontrivial_modulus
+     << (r.stable ? " (stable)" : " (not stable)");
   r.message = os.str();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;

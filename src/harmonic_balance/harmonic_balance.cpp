@@ -321,6 +321,13 @@ Eigen::MatrixXd samples_to_fourier(const Eigen::MatrixXd& samples, int harmonics
   return out.leftCols(2 * harmonics + 1);
 }
 
+Eigen::MatrixXd resize_harmonics(const Eigen::MatrixXd& coefficients, int harmonics) {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(coefficients.rows(), 2 * harmonics + 1);
+  const Eigen::Index cols = std::min(coefficients.cols(), out.cols());
+  out.leftCols(cols) = coefficients.leftCols(cols);
+  return out;
+}
+
 Eigen::MatrixXd linear_mode_guess(const Eigen::VectorXd& equilibrium, const Eigen::VectorXcd& mode, double amplitude,
                                   int harmonics, Eigen::Index phase_coordinate) {
   if (harmonics < 1)
@@ -497,11 +504,8 @@ void HarmonicBalanceProblem::fill_jacobian(const Eigen::Ref<const Eigen::VectorX
       jac(a + i, b + i) += kw;
       jac(b + i, a + i) -= kw;
     }
-    // dR/dw = dD/dw V
-    jac.col(m).segment(a, n_) = k * z.segment(b, n_);
-    jac.col(m).segment(b, n_) = -k * z.segment(a, n_);
   }
-  jac.col(m).head(n_).setZero();
+  jac.col(m).head(m) = frequency_column(z);
   jac.row(m).setZero();
   jac(m, phase_index()) = 1.0;
 }
@@ -537,6 +541,16 @@ void HarmonicBalanceProblem::residual_and_jacobian(const Eigen::Ref<const Eigen:
   work_->evaluate_jacobian(*system_);
   fill_residual(z, r);
   fill_jacobian(z, jac);
+}
+
+Eigen::VectorXd HarmonicBalanceProblem::frequency_column(const Eigen::Ref<const Eigen::VectorXd>& z) const {
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(coefficient_count());
+  for (int k = 1; k <= harmonics_; ++k) {
+    const Eigen::Index a = cosine_column(k) * n_, b = sine_column(k) * n_;
+    c.segment(a, n_) = k * z.segment(b, n_);
+    c.segment(b, n_) = -k * z.segment(a, n_);
+  }
+  return c;
 }
 
 void HarmonicBalanceProblem::prepare_jacobian(const Eigen::Ref<const Eigen::VectorXd>& z) {

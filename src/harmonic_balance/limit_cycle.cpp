@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "whirl/continuation.hpp"
 #include "whirl/eigen.hpp"
 #include "whirl/hopf.hpp"
 
@@ -128,31 +129,16 @@ void LimitCycleOptions::validate() const {
   if (!(factor > 0.0 && std::isfinite(factor)))
     throw std::invalid_argument("LimitCycleOptions::factor must be a positive number, got " + std::to_string(factor));
   if (order < 2) throw std::invalid_argument("LimitCycleOptions::order (m) must be >= 2, got " + std::to_string(order));
-  if (harmonics < 0) throw std::invalid_argument("LimitCycleOptions::harmonics must be >= 0 (0: default)");
-  if (continuation_steps < 1) throw std::invalid_argument("LimitCycleOptions::continuation_steps must be >= 1");
+  if (harmonics < 0 || harmonics > kMaxHarmonics)
+    throw std::invalid_argument("LimitCycleOptions::harmonics must be in [0, " + std::to_string(kMaxHarmonics) +
+                                "] (0: default), got " + std::to_string(harmonics));
   if (output_samples < 16) throw std::invalid_argument("LimitCycleOptions::output_samples must be >= 16");
   if (pade) pade->validate();
   if (hopf && (!hopf->ok() || hopf->parameter != parameter))
     throw std::invalid_argument("LimitCycleOptions::hopf must be a converged Hopf point in '" + parameter + "'");
 }
 
-// ---------------------------------------------------------------- full HB
-
-HarmonicBalanceResult solve_full_harmonic_balance(const Model& model, const Eigen::MatrixXd& initial,
-                                                  double omega_rad_s, const HarmonicBalanceOptions& options) {
-  const StateSpaceSystem system(model.assemble());
-  return solve_harmonic_balance(system, initial, omega_rad_s, options);
-}
-
 namespace {
-
-/// Pad (or truncate) coefficients to H harmonics.
-Eigen::MatrixXd resize_harmonics(const Eigen::MatrixXd& c, int H) {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(c.rows(), 2 * H + 1);
-  const Eigen::Index cols = std::min(c.cols(), out.cols());
-  out.leftCols(cols) = c.leftCols(cols);
-  return out;
-}
 
 void fail(LimitCycleResult& out, Status s, const std::string& message) {
   out.status = s;
@@ -290,119 +276,74 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
   out.message = "limit cycle found by the reduced chain";
 }
 
+/// The continuation window for a cycle at factor f of p0: from the Hopf point past f by a
+/// quarter of |f - 1| (and down to 0.5 p0 or below f, for a subcritical branch's fold).
+ContinuationOptions branch_options(const LimitCycleOptions& o, int harmonics) {
+  ContinuationOptions co;
+  co.parameter = o.parameter;
+  co.harmonics = harmonics;
+  co.time_samples = o.time_samples;
+  const double margin = std::max(0.25 * std::abs(o.factor - 1.0), 0.01);
+  co.from_factor = std::min(0.5, o.factor - margin);
+  co.to_factor = std::max(1.0, o.factor) + margin;
+  co.check_factors.clear();
+  co.compare_reduced = false;
+  co.cycle_factors = {o.factor};
+  co.start_offset = std::min(co.start_offset, std::max(0.5 * std::abs(o.factor - 1.0), 1e-4));  // start short of p
+  co.progress = o.progress;
+  return co;
+}
+
+/// Max relative change of the DOF amplitudes when the primary cycle is re-solved with
+/// H + 2 harmonics (nullopt if that solve fails).
+std::optional<double> harmonic_convergence(const Model& model, const LimitCycleOptions& o, const BranchPoint& cycle,
+                                           const Eigen::VectorXd& amplitude) {
+  ContinuationOptions co = branch_options(o, cycle.coefficients.cols() / 2 + 2);
+  co.floquet = false;
+  ModelFamily family(model, o.parameter);
+  BranchStart start;
+  start.value = cycle.value;
+  start.coefficients = cycle.coefficients;
+  start.omega_rad_s = cycle.omega_rad_s;
+  const auto finer = solve_cycle(family, start, co);
+  if (!finer) return std::nullopt;
+  double change = 0.0;
+  const double floor = 1e-6 * amplitude.maxCoeff();
+  for (Eigen::Index i = 0; i < amplitude.size(); ++i)
+    if (amplitude[i] > floor) change = std::max(change, std::abs(finer->half_peak_to_peak[i] - amplitude[i]) / amplitude[i]);
+  return change;
+}
+
 void full_harmonic_balance(const Model& model, const HopfResult& hopf, const OperatingPoint& op_p,
                            const LimitCycleOptions& o, LimitCycleResult& out, Clock::time_point& stage) {
-  const double p0 = hopf.critical_value, p = out.value;
-  const Eigen::Index n = op_p.system.size();
-  // Order-2 centre manifold at p0: the Lyapunov coefficient and the first guess.
-  const CentreManifold cm = compute_centre_manifold(expand_about_branch(model, o.parameter, p0, 0), {});
-  if (cm.status != Status::Converged) return fail(out, cm.status, "centre manifold: " + cm.message);
-  out.lyapunov = cm.lyapunov();
-  out.criticality = out.lyapunov->supercritical ? "supercritical" : "subcritical";
-  out.timings_s["centre_manifold_s"] = seconds_since(stage);
-  stage = Clock::now();
-  if (!out.lyapunov->supercritical)
-    return fail(out, Status::NotFound, "the Hopf point is subcritical (Re c1 = " + std::to_string(out.lyapunov->c1.real()) +
-                                           "): no small stable cycle to continue from");
-
-  const int H = o.harmonics ? o.harmonics : 7;
-  // The continuation runs with few harmonics (a fifth of the unknowns: the dense
-  // Newton solves cost ~ unknowns^3), then one solve at H from its end point.
-  const int Hc = std::min(H, 3);
-  HarmonicBalanceOptions ho;
-  ho.harmonics = Hc;
-  ho.reuse_jacobian = true;  // predictor and start are close: chord steps on one factorisation
-  ho.check_aliasing = false;  // intermediate cycles; the final one is checked
-  ho.time_samples = o.time_samples;
-  Eigen::Index phase = 0;
-  hopf.right_eigenvector.head(n).cwiseAbs().maxCoeff(&phase);
-  ho.phase_coordinate = phase;
-
-  // Continuation from the Hopf point: p_k = p0 + (p - p0) (k / K)^2, so that the
-  // amplitude (~ sqrt(p - p0)) grows linearly in k and a secant predictor is accurate.
-  const int K = o.continuation_steps;
-  Model m = model;
-  auto at = [&](double s) { return p0 + (p - p0) * s * s; };
-  double s_prev = 1.0 / K;
-  m.set(o.parameter, at(s_prev));
-  // Guess at the first step: the lifted normal-form cycle.
-  const double sigma1 = hopf.transversality * (at(s_prev) - p0);
-  const double r1 = std::sqrt(std::max(sigma1, 0.0) / -out.lyapunov->c1.real());
-  const int Ng = default_time_samples(Hc);
-  std::vector<std::array<std::complex<double>, 2>> circle(static_cast<std::size_t>(Ng));
-  for (int k = 0; k < Ng; ++k) {
-    const std::complex<double> z = std::polar(r1, 2 * std::numbers::pi * k / Ng);
-    circle[static_cast<std::size_t>(k)] = {z, std::conj(z)};
-  }
-  Eigen::MatrixXd y = cm.lift(circle).states;
-  y.topRows(n).colwise() += hopf.equilibrium;
-  Eigen::MatrixXd guess = samples_to_fourier(y, Hc);
-  double omega = hopf.omega_rad_s + out.lyapunov->c1.imag() * r1 * r1;
-  HarmonicBalanceResult hb = solve_full_harmonic_balance(m, guess, omega, ho);
-  int solves = 1;
-  if (hb.status != Status::Converged)
-    return fail(out, hb.status, "full harmonic balance at the first continuation step (" + o.parameter + " = " +
-                                    std::to_string(at(s_prev)) + "): " + hb.message);
-  Eigen::MatrixXd c_prev = hb.coefficients, c_prev2 = c_prev;
-  double w_prev = hb.omega_rad_s, w_prev2 = w_prev, s_prev2 = s_prev;
-  double ds = 1.0 / K;
-  while (s_prev < 1.0) {
-    const double s = std::min(1.0, s_prev + ds);
-    m.set(o.parameter, at(s));
-    // Secant predictor in s (exact for a cycle growing like sqrt(p - p0)).
-    const double t = s_prev > s_prev2 ? (s - s_prev) / (s_prev - s_prev2) : 0.0;
-    const Eigen::MatrixXd pred = c_prev + t * (c_prev - c_prev2);
-    const double wpred = w_prev + t * (w_prev - w_prev2);
-    HarmonicBalanceResult trial = solve_full_harmonic_balance(m, pred, wpred, ho);
-    ++solves;
-    if (trial.status != Status::Converged) {
-      ds *= 0.5;
-      if (ds < 1e-4 / K)
-        return fail(out, trial.status, "full harmonic balance continuation stalled at " + o.parameter + " = " +
-                                           std::to_string(at(s)) + ": " + trial.message);
-      continue;
-    }
-    c_prev2 = c_prev; w_prev2 = w_prev; s_prev2 = s_prev;
-    c_prev = trial.coefficients; w_prev = trial.omega_rad_s; s_prev = s;
-    hb = std::move(trial);
-  }
-  ho.check_aliasing = true;
-  if (Hc < H) {
-    ho.harmonics = H;
-    HarmonicBalanceResult full = solve_full_harmonic_balance(m, resize_harmonics(hb.coefficients, H), hb.omega_rad_s, ho);
-    ++solves;
-    if (full.status != Status::Converged)
-      return fail(out, full.status, "full harmonic balance with " + std::to_string(H) + " harmonics at " + o.parameter +
-                                        " = " + std::to_string(p) + ": " + full.message);
-    hb = std::move(full);
-  }
+  const int H = o.harmonics ? o.harmonics : kDefaultBranchHarmonics;
+  const BranchResult branch = continue_limit_cycle(model, branch_options(o, H), hopf);
+  out.lyapunov = branch.lyapunov;
+  out.criticality = branch.criticality;
   out.timings_s["harmonic_balance_s"] = seconds_since(stage);
   stage = Clock::now();
-  out.diagnostics.newton_iterations = hb.iterations;
-  out.diagnostics.final_residual = hb.relative_residual;
-  out.diagnostics.step_norm = hb.step_norm;
+  if (branch.cycles.empty()) {
+    const Status s = branch.points.empty() ? branch.status : Status::NotFound;
+    return fail(out, s, "the cycle branch from the Hopf point (" + (branch.criticality.empty() ? "" : branch.criticality + ", ") +
+                            std::to_string(branch.points.size()) + " points) does not reach " + o.parameter + " = " +
+                            std::to_string(out.value) + ": " + branch.message);
+  }
+  out.cycles = branch.cycles;
+  const BranchPoint& primary = branch.cycles.front().cycle;
+  out.diagnostics.newton_iterations = primary.newton_iterations;
+  out.diagnostics.final_residual = primary.relative_residual;
   out.harmonics = H;
-  out.omega_rad_s = hb.omega_rad_s;
-  out.frequency_hz = hb.frequency_hz();
+  out.omega_rad_s = primary.omega_rad_s;
+  out.frequency_hz = primary.frequency_hz;
   const int N = o.output_samples;
-  const Eigen::MatrixXd samples = hb.sample(N);
+  const Eigen::Index n = op_p.system.size();
+  const Eigen::MatrixXd samples = fourier_to_samples(primary.coefficients, N);
   const Eigen::MatrixXd x = samples.topRows(n);
   physical_measures(x, op_p.equilibrium.q, H, out);
   if (o.convergence_check) {
-    HarmonicBalanceOptions h2 = ho;
-    h2.harmonics = H + 2;
-    const HarmonicBalanceResult finer = solve_full_harmonic_balance(m, resize_harmonics(hb.coefficients, H + 2), hb.omega_rad_s, h2);
-    if (finer.status == Status::Converged) {
-      const Eigen::VectorXd a2 = 0.5 * (finer.sample(N).topRows(n).rowwise().maxCoeff() - finer.sample(N).topRows(n).rowwise().minCoeff());
-      double change = 0.0;
-      const double floor = 1e-6 * out.half_peak_to_peak.maxCoeff();
-      for (Eigen::Index i = 0; i < n; ++i)
-        if (out.half_peak_to_peak[i] > floor)
-          change = std::max(change, std::abs(a2[i] - out.half_peak_to_peak[i]) / out.half_peak_to_peak[i]);
-      out.diagnostics.amplitude_change_h_plus_2 = change;
-    } else {
-      out.diagnostics.warnings.push_back("the H + 2 convergence check did not converge: " + finer.message);
-    }
+    out.diagnostics.amplitude_change_h_plus_2 = harmonic_convergence(model, o, primary, out.half_peak_to_peak);
+    if (!out.diagnostics.amplitude_change_h_plus_2)
+      out.diagnostics.warnings.push_back("the H + 2 convergence check did not converge");
     out.timings_s["convergence_check_s"] = seconds_since(stage);
     stage = Clock::now();
   }
@@ -410,7 +351,10 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
   out.displacements = x.transpose();
   out.velocities = samples.bottomRows(n).transpose();
   contact_measures(op_p.system, op_p.equilibrium.q, x, out.diagnostics);
-  out.variant = "full HB H=" + std::to_string(H) + " (" + std::to_string(solves) + " continuation solves)";
+  std::ostringstream v;
+  v << "full HB H=" << H << " (branch of " << branch.points.size() << " points from the "
+    << branch.criticality << " Hopf point; cycle " << 1 << " of " << branch.cycles.size() << " at this value)";
+  out.variant = v.str();
   out.status = Status::Converged;
   out.message = "limit cycle found by full-system harmonic balance";
 }

@@ -61,6 +61,28 @@ Json limit_cycle_diagnostics(const LimitCycleResult& r) {
 }
 
 /// The limit-cycle object without the provenance (also nested in the study's points).
+/// One cycle of a branch: parameter, amplitudes, frequency and its stability.
+Json cycle_json(const BranchPoint& p, const std::string& parameter, double critical_value,
+                const std::vector<std::string>& dof_names) {
+  std::vector<double> moduli(p.floquet_moduli.data(), p.floquet_moduli.data() + p.floquet_moduli.size());
+  Json j = {{parameter, p.value}, {"factor", p.value / critical_value}, {"frequency_hz", p.frequency_hz},
+            {"half_peak_to_peak", by_dof(dof_names, p.half_peak_to_peak)}};
+  if (p.floquet_computed)
+    j.update({{"stable", p.stable}, {"unstable_multipliers", p.unstable_count}, {"instability", p.instability},
+              {"floquet_moduli", moduli}, {"trivial_error", p.trivial_error}});
+  else
+    j["stable"] = Json();  // unknown: the multipliers could not be computed
+  if (parameter != "mu") j["value"] = p.value;
+  return j;
+}
+
+Json branch_cycles(const std::vector<BranchCycle>& cycles, const std::string& parameter, double critical_value,
+                   const std::vector<std::string>& dof_names) {
+  Json out = Json::array();
+  for (const auto& c : cycles) out.push_back(cycle_json(c.cycle, parameter, critical_value, dof_names));
+  return out;
+}
+
 Json limit_cycle_body(const LimitCycleResult& r, const std::string& model_name) {
   Json j = {{"status", to_string(r.status)}, {"message", r.message}, {"model", model_name},
             {"method", to_string(r.method)}, {"variant", r.variant}, {"parameter", r.parameter}, {r.parameter, r.value}};
@@ -86,6 +108,13 @@ Json limit_cycle_body(const LimitCycleResult& r, const std::string& model_name) 
   j["lyapunov_coefficient"] = r.lyapunov ? Json(r.lyapunov->l1) : Json();
   if (r.lyapunov) j["c1"] = complex_json(r.lyapunov->c1);
   j["criticality"] = r.criticality;
+  if (r.method == LimitCycleMethod::HarmonicBalance && r.ok()) {
+    const BranchPoint& primary = r.cycles.front().cycle;
+    std::vector<double> moduli(primary.floquet_moduli.data(), primary.floquet_moduli.data() + primary.floquet_moduli.size());
+    j["stable"] = primary.floquet_computed ? Json(primary.stable) : Json();
+    j["floquet_moduli"] = moduli;
+    j["cycles"] = branch_cycles(r.cycles, r.parameter, r.critical_value, r.dof_names);
+  }
   j["timings"] = timings_json(r.timings_s);
   j["diagnostics"] = limit_cycle_diagnostics(r);
   return j;
@@ -93,13 +122,7 @@ Json limit_cycle_body(const LimitCycleResult& r, const std::string& model_name) 
 
 Json branch_points(const BranchResult& r) {
   Json pts = Json::array();
-  for (const auto& p : r.points) {
-    std::vector<double> moduli(p.floquet_moduli.data(), p.floquet_moduli.data() + p.floquet_moduli.size());
-    pts.push_back({{r.parameter, p.value}, {"factor", p.value / r.critical_value}, {"frequency_hz", p.frequency_hz},
-                   {"half_peak_to_peak", by_dof(r.dof_names, p.half_peak_to_peak)}, {"stable", p.stable},
-                   {"floquet_moduli", moduli}, {"trivial_error", p.trivial_error}});
-    if (r.parameter != "mu") pts.back()["value"] = p.value;
-  }
+  for (const auto& p : r.points) pts.push_back(cycle_json(p, r.parameter, r.critical_value, r.dof_names));
   return pts;
 }
 
@@ -252,8 +275,11 @@ Json to_json(const BranchResult& r, const Model& model) {
     bifs.push_back({{"type", b.type}, {r.parameter, b.value}, {"factor", b.value / r.critical_value},
                     {"frequency_hz", b.frequency_hz}, {"located", b.located}, {"multiplier", complex_json(b.multiplier)}});
   return with_provenance({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
-                          {"parameter", r.parameter}, {"critical_value", r.critical_value}, {"harmonics", r.harmonics},
+                          {"parameter", r.parameter}, {"critical_value", r.critical_value},
+                          {"lyapunov_coefficient", r.lyapunov ? Json(r.lyapunov->l1) : Json()},
+                          {"criticality", r.criticality}, {"harmonics", r.harmonics},
                           {"points", branch_points(r)}, {"bifurcations", bifs}, {"checks", branch_checks(r)},
+                          {"cycles", branch_cycles(r.cycles, r.parameter, r.critical_value, r.dof_names)},
                           {"max_trivial_error", r.max_trivial_error}, {"timings", timings_json(r.timings_s)}},
                          model);
 }

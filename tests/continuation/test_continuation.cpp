@@ -20,7 +20,7 @@ using test::PlanarNormalForm;
 
 constexpr double kFoldTol = 1e-3;       // the brief's requirement on the fold's p (bisection goes to 1e-5)
 constexpr double kExactCycleTol = 1e-8; // the circle is exact in HB: only Newton's tolerance remains
-constexpr double kMultiplierTol = 1e-6; // monodromy at rtol 1e-10
+constexpr double kMultiplierTol = 1e-6; // collocation on 1024 steps (the monodromy at rtol 1e-10 elsewhere)
 constexpr double kAmplitudeTol = 0.01;  // branch versus an independent time integration (brief: 1 %)
 
 TEST(Continuation, PassesTheFoldOfTheSubcriticalNormalForm) {
@@ -38,6 +38,7 @@ TEST(Continuation, PassesTheFoldOfTheSubcriticalNormalForm) {
   ContinuationOptions o;
   o.parameter_scale = 0.25;
   o.check_values.clear();
+  o.floquet_options.collocation_steps = 256;  // collocation error ~1e-10 (the automatic 48 steps: 1e-7)
   const BranchResult r = continue_branch(f, start, -0.5, 0.2, o);
   ASSERT_EQ(r.status, Status::Converged) << r.message << '\n' << r.report();
   ASSERT_GE(r.points.size(), 5u);
@@ -76,6 +77,10 @@ TEST(Continuation, TwoDofBranchMatchesTimeIntegration) {
   EXPECT_NEAR(r.critical_value, mu0, 1e-10);
   EXPECT_NEAR(r.points.back().value, 1.12 * mu0, 1e-12);
   EXPECT_TRUE(r.bifurcations.empty()) << r.report();
+  // The model's linear split reaches the Newton matrices through ModelFamily: every
+  // factorisation is condensed onto the two cubic springs' inputs.
+  EXPECT_GT(r.factorisations, 0);
+  EXPECT_EQ(r.dense_factorisations, 0);
   for (const BranchPoint& p : r.points) {
     ASSERT_TRUE(p.floquet_computed);
     EXPECT_TRUE(p.stable) << "at mu = " << p.value;

@@ -21,6 +21,12 @@ using test::PlanarNormalForm;
 constexpr double kMonodromyTol = 1e-7;  // variational integration at rtol 1e-10 over one period
 constexpr double kHillTol = 1e-8;       // the exact circle has harmonic 1 only: Hill with H = 7 is exact to round-off
 constexpr double kCrossTol = 1e-6;      // HB truncation at H = 9 on the cubic two-DOF cycle (~1e-9) + integration
+// 3-stage Gauss on 48 steps: global error ~ (w h)^6 / 1e5 with w h = 2 pi / 48, ~1e-10
+// on the planar forms. On the brake the fast modes dominate the collocation error (3e-5
+// with the automatic 67 steps, against 2048 steps), and the adaptive monodromy at
+// rtol 1e-9 is itself off by ~5e-5 (its trivial multiplier).
+constexpr double kCollocationTol = 1e-6;
+constexpr double kBrakeCollocationTol = 2e-4;
 
 TEST(Floquet, NormalFormJacobianMatchesFiniteDifferences) {
   const PlanarNormalForm f(-0.2, 1.0, -1.0, 1.3, 0.4);
@@ -134,6 +140,55 @@ TEST(Floquet, TwoDofMonodromyAgreesWithHillAndLiouville) {
   for (int k = 0; k < 4; ++k) det *= m.multipliers[k];
   EXPECT_NEAR(det.real(), std::exp(-2 * 0.05 * T), 1e-8);
   EXPECT_NEAR(det.imag(), 0.0, 1e-10);
+}
+
+TEST(Floquet, CollocationOnTheExactCyclesOfTheFoldForm) {
+  // Both cycles of r' = r (p + r^2 - r^4) (the unstable inner one too, which an
+  // integration of the orbit would leave), against the exact multipliers.
+  const double p = -0.2, w = 1.3, b = 0.4;
+  const PlanarNormalForm f(p, 1.0, -1.0, w, b);
+  for (double sign : {-1.0, 1.0}) {
+    const double s = 0.5 * (1.0 + sign * std::sqrt(1.0 + 4 * p));
+    const FloquetResult r = floquet_on_orbit(f, f.cycle(s, 3), f.omega(s));
+    ASSERT_EQ(r.status, Status::Converged) << r.message;
+    const double exact = f.multiplier(s);
+    EXPECT_LT(r.trivial_error, kCollocationTol);
+    EXPECT_NEAR(r.max_nontrivial_modulus, exact, kCollocationTol * std::max(1.0, exact));
+    EXPECT_EQ(r.stable, sign > 0) << "s = " << s << ", exact multiplier " << exact;
+    EXPECT_EQ(r.unstable_count, sign > 0 ? 0 : 1);
+  }
+}
+
+TEST(Floquet, CollocationAgreesWithTheMonodromyIntegrationOnTheBrake) {
+  // The brake's cycle at 1.1 mu0 (10 bar) by full HB with H = 15, where the orbit is
+  // exact to ~1e-7: multipliers along the HB orbit against ARKODE's integration of
+  // the orbit and its variational equations from y*(0).
+  Model model = load_model(std::string(WHIRL_TEST_MODELS_DIR) + "/brake-sinou2004.toml");
+  LimitCycleOptions lo;
+  lo.harmonics = 15;
+  lo.convergence_check = false;
+  const LimitCycleResult lc = compute_limit_cycle(model, lo);
+  ASSERT_TRUE(lc.ok()) << lc.message;
+  model.set("mu", lc.value);
+  const StateSpaceSystem sys(model.assemble());
+  const Eigen::Index n = lc.displacements.cols();
+  Eigen::MatrixXd y(2 * n, lc.displacements.rows());
+  y << lc.displacements.transpose(), lc.velocities.transpose();
+  const Eigen::MatrixXd c = samples_to_fourier(y, 15);
+  const FloquetResult g = floquet_on_orbit(sys, c, lc.omega_rad_s);
+  const FloquetResult m = floquet_multipliers(sys, fourier_to_samples(c, 64).col(0), 2 * std::numbers::pi / lc.omega_rad_s);
+  ASSERT_EQ(g.status, Status::Converged) << g.message;
+  ASSERT_EQ(m.status, Status::Converged) << m.message;
+  EXPECT_LT(g.trivial_error, kBrakeCollocationTol);
+  // The multipliers near the unit circle (the ones that decide stability) agree, each
+  // with the nearest of the other method (two pairs have moduli within 1e-4 of each other).
+  for (Eigen::Index k = 0; k < g.multipliers.size(); ++k) {
+    if (g.moduli[k] < 0.5) break;
+    const double nearest = (m.multipliers.array() - g.multipliers[k]).abs().minCoeff();
+    EXPECT_LT(nearest, kBrakeCollocationTol) << "k = " << k << ": " << g.multipliers[k];
+  }
+  EXPECT_EQ(g.stable, m.stable);
+  EXPECT_TRUE(g.stable);  // the 1.1 mu0 cycle is stable (README; the reference shooting agrees)
 }
 
 TEST(Floquet, InvalidInputThrows) {

@@ -101,7 +101,10 @@ std::vector<std::string> expected_cycle_keys(const whirl::LimitCycleResult& r) {
                              "factor", "frequency_hz", "omega_rad_s", "harmonics", "half_peak_to_peak", "mean_offset",
                              "harmonic_amplitudes", "equilibrium", "lyapunov_coefficient"};
   if (r.lyapunov) k.push_back("c1");
-  for (const char* s : {"criticality", "timings", "diagnostics", "whirl"}) k.emplace_back(s);
+  k.emplace_back("criticality");
+  if (r.method == whirl::LimitCycleMethod::HarmonicBalance)
+    for (const char* s : {"stable", "floquet_moduli", "cycles"}) k.emplace_back(s);
+  for (const char* s : {"timings", "diagnostics", "whirl"}) k.emplace_back(s);
   return k;
 }
 
@@ -132,6 +135,15 @@ TEST(Json, LimitCycleKeysAndValues) {
     EXPECT_EQ(j["mu"].get<double>(), r.value);
     EXPECT_EQ(j["factor"].get<double>(), r.value / r.critical_value);
     EXPECT_EQ(j["frequency_hz"].get<double>(), r.frequency_hz);
+    if (method == whirl::LimitCycleMethod::HarmonicBalance) {
+      // The primary cycle heads the list of every cycle at this value, with its stability.
+      ASSERT_EQ(j["cycles"].size(), r.cycles.size());
+      EXPECT_EQ(j["cycles"][0]["frequency_hz"].get<double>(), r.frequency_hz);
+      EXPECT_EQ(j["cycles"][0]["stable"].get<bool>(), r.cycles.front().cycle.stable);
+      EXPECT_EQ(j["stable"].get<bool>(), r.cycles.front().cycle.stable);
+      for (const char* key : {"half_peak_to_peak", "frequency_hz", "stable", "floquet_moduli", "unstable_multipliers", "instability"})
+        EXPECT_TRUE(j["cycles"][0].contains(key)) << key;
+    }
     for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
       const auto k = static_cast<Eigen::Index>(i);
       EXPECT_EQ(j["half_peak_to_peak"][r.dof_names[i]].get<double>(), r.half_peak_to_peak[k]);

@@ -8,6 +8,7 @@ option(WHIRL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(WHIRL_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(WHIRL_BUILD_EXAMPLES "Build the examples" ON)
 option(WHIRL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(WHIRL_BUILD_PYTHON "Build the Python module when Python3 (Development) and pybind11 are found" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -33,6 +34,9 @@ endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)
+if(WHIRL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(WHIRL_BUILD_TESTS)
   enable_testing()

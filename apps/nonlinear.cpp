@@ -37,7 +37,7 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
   c->add_to(*sub);
   auto o = std::make_shared<SimulationOptions>();
   auto factor = std::make_shared<double>(1.1);
-  auto method = std::make_shared<std::string>("adaptive");
+  auto method = std::make_shared<std::string>(to_string(o->integration.method));
   auto out = std::make_shared<std::string>();
   auto dofs = std::make_shared<std::vector<std::string>>();
   auto run_to_end = std::make_shared<bool>(false);
@@ -99,24 +99,6 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
   });
 }
 
-/// --pade "3/2" | "none" -> options.pade.
-void apply_pade(const std::string& text, LimitCycleOptions& options) {
-  if (text == "none") {
-    options.pade.reset();
-    return;
-  }
-  const auto slash = text.find('/');
-  PadeOptions po;
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(text);
-    po.numerator_degree = std::stoi(text.substr(0, slash));
-    po.denominator_degree = std::stoi(text.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw std::invalid_argument("--pade expects M/N or none, got '" + text + "'");
-  }
-  options.pade = po;
-}
-
 void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
   auto* sub = app.add_subcommand("limit-cycle",
                                  "limit cycle near the Hopf point: full-system harmonic balance (hb) or the paper's "
@@ -124,8 +106,8 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
   auto o = std::make_shared<LimitCycleOptions>();
-  auto method = std::make_shared<std::string>("hb");
-  auto pade = std::make_shared<std::string>("3/2");
+  auto method = std::make_shared<std::string>(to_string(o->method));
+  auto pade = std::make_shared<std::string>(pade_text(o->pade));
   auto out = std::make_shared<std::string>();
   sub->add_option("--mu-factor", o->factor, "compute the cycle at F times the Hopf value")->capture_default_str();
   sub->add_option("--parameter,-p", o->parameter, "the bifurcation parameter")->capture_default_str();
@@ -145,7 +127,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     const Model model = c->load();
     LimitCycleOptions options = *o;
     options.method = parse_limit_cycle_method(*method);
-    apply_pade(*pade, options);
+    options.pade = parse_pade(*pade);
     const LimitCycleResult r = compute_limit_cycle(model, options);
     if (!out->empty() && r.ok()) {
       auto f = open_csv(*out);
@@ -175,7 +157,7 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
   auto o = std::make_shared<StudyOptions>();
-  auto method = std::make_shared<std::string>("hb");
+  auto method = std::make_shared<std::string>(to_string(o->cycle.method));
   auto out = std::make_shared<std::string>();
   auto no_cycles = std::make_shared<bool>(false), no_reduced = std::make_shared<bool>(false);
   sub->add_option("--parameter,-p", o->parameter, "the studied parameter")->capture_default_str();

@@ -58,6 +58,12 @@ enum class LimitCycleMethod { HarmonicBalance, Reduced };
 [[nodiscard]] std::string_view to_string(LimitCycleMethod m) noexcept;
 /// "hb" or "reduced"; throws std::invalid_argument otherwise.
 [[nodiscard]] LimitCycleMethod parse_limit_cycle_method(std::string_view name);
+/// The reduced chain's Pade degrees as text: "M/N" (e.g. "3/2"), or "none" for the
+/// polynomial series itself (nullopt), the spelling of `whirl limit-cycle --pade`.
+[[nodiscard]] std::string pade_text(const std::optional<PadeOptions>& pade);
+/// Inverse of pade_text: "M/N" sets the degrees of a default PadeOptions, "none" gives
+/// nullopt; throws std::invalid_argument ("--pade expects M/N or none, got '...'") otherwise.
+[[nodiscard]] std::optional<PadeOptions> parse_pade(const std::string& text);
 
 /// Options of compute_limit_cycle (inline defaults; validate() throws std::invalid_argument).
 struct LimitCycleOptions {

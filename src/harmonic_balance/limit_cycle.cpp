@@ -124,6 +124,25 @@ LimitCycleMethod parse_limit_cycle_method(std::string_view name) {
   throw std::invalid_argument("unknown limit-cycle method '" + std::string(name) + "' (expected hb or reduced)");
 }
 
+std::string pade_text(const std::optional<PadeOptions>& pade) {
+  if (!pade) return "none";
+  return std::to_string(pade->numerator_degree) + "/" + std::to_string(pade->denominator_degree);
+}
+
+std::optional<PadeOptions> parse_pade(const std::string& text) {
+  if (text == "none") return std::nullopt;
+  const auto slash = text.find('/');
+  PadeOptions po;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    po.numerator_degree = std::stoi(text.substr(0, slash));
+    po.denominator_degree = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--pade expects M/N or none, got '" + text + "'");
+  }
+  return po;
+}
+
 void LimitCycleOptions::validate() const {
   if (!(factor > 0.0 && std::isfinite(factor)))
     throw std::invalid_argument("LimitCycleOptions::factor must be a positive number, got " + std::to_string(factor));

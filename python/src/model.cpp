@@ -47,8 +47,19 @@ void bind_parameter(py::module_& m) {
       .def("__repr__", [](const Dof& d) { return "Dof(" + d.name + " [" + d.unit + "]: " + d.description + ")"; });
 }
 
+/// A MechanicalSystem function of the displacements q, with the size of q checked
+/// (the library indexes q by DOF): ValueError naming both sizes.
+template <class R>
+auto at_q(R (MechanicalSystem::*f)(const Eigen::VectorXd&) const) {
+  return [f](const MechanicalSystem& s, const Eigen::VectorXd& q) {
+    if (q.size() != s.size())
+      throw py::value_error("q has " + std::to_string(q.size()) + " entries, the model has " +
+                            std::to_string(s.size()) + " DOFs");
+    return (s.*f)(q);
+  };
+}
+
 void bind_system(py::module_& m) {
-  using V = const Eigen::VectorXd&;
   py::class_<MechanicalSystem>(m, "MechanicalSystem",
                                "The numbers of a model at one set of parameter values:\n"
                                "M q'' + C q' + K q = F + f_nl(q) (SI; DOFs in the order of dof_names).")
@@ -61,17 +72,17 @@ void bind_system(py::module_& m) {
       .def_readonly("damping", &MechanicalSystem::damping, "C (n, n): N s/m, N m s/rad")
       .def_readonly("stiffness", &MechanicalSystem::stiffness, "K (n, n), structure and rods: N/m, N m/rad")
       .def_readonly("load", &MechanicalSystem::load, "F (n,), static loads: N, N m")
-      .def("nonlinear_force", [](const MechanicalSystem& s, V q) { return s.nonlinear_force(q); }, py::arg("q"),
+      .def("nonlinear_force", at_q(&MechanicalSystem::nonlinear_force), py::arg("q"),
            "f_nl(q) (n,): the polynomial contact and spring forces at displacements q (n,)")
-      .def("nonlinear_jacobian", [](const MechanicalSystem& s, V q) { return s.nonlinear_jacobian(q); }, py::arg("q"),
+      .def("nonlinear_jacobian", at_q(&MechanicalSystem::nonlinear_jacobian), py::arg("q"),
            "d f_nl / dq (n, n) at q, analytic")
-      .def("static_residual", [](const MechanicalSystem& s, V q) { return s.static_residual(q); }, py::arg("q"),
+      .def("static_residual", at_q(&MechanicalSystem::static_residual), py::arg("q"),
            "R(q) = K q - F - f_nl(q) (n,): zero at a static equilibrium")
-      .def("tangent_stiffness", [](const MechanicalSystem& s, V q) { return s.tangent_stiffness(q); }, py::arg("q"),
+      .def("tangent_stiffness", at_q(&MechanicalSystem::tangent_stiffness), py::arg("q"),
            "K_t(q) = K - d f_nl/dq (n, n)")
-      .def("state_matrix", [](const MechanicalSystem& s, V q) { return s.state_matrix(q); }, py::arg("q"),
+      .def("state_matrix", at_q(&MechanicalSystem::state_matrix), py::arg("q"),
            "A = [[0, I], [-M^-1 K_t, -M^-1 C]] (2n, 2n) at q: the state matrix of the linearisation")
-      .def("min_contact_stress", [](const MechanicalSystem& s, V q) { return s.min_contact_stress(q); }, py::arg("q"),
+      .def("min_contact_stress", at_q(&MechanicalSystem::min_contact_stress), py::arg("q"),
            "smallest contact stress over every contact annulus at q (Pa; inf without contacts)")
       .def("__repr__", [](const MechanicalSystem& s) {
         return "MechanicalSystem(" + std::to_string(s.size()) + " DOFs, " + std::to_string(s.elements.size()) +

@@ -109,6 +109,13 @@ for _name, (_core, _keywords, _has_progress) in _whirl._commands.items():
     globals()[_name] = _command(_name, _core, _keywords, _has_progress)
 del _name, _core, _keywords, _has_progress
 
+for _class in (Bifurcation, BranchCheck, BranchPoint, BranchResult, Dof, EquilibriumResult, HopfResult,
+               LimitCycleDiagnostics, LimitCycleResult, LyapunovCoefficient, MechanicalSystem, Mode, Model, Parameter,
+               ReportResult, ReportStage, ResonanceWarning, SimulationResult, StabilityMap, StabilityResult, StudyPoint,
+               StudyResult, SweepResult):
+    _class.__module__ = __name__  # shown as whirl.HopfResult, not whirl._whirl.HopfResult
+del _class
+
 COMMANDS = tuple(_whirl._commands)
 """The names of the command functions, in the order of the CLI's help."""
 

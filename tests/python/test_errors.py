@@ -60,6 +60,13 @@ def test_invalid_input_is_value_error_with_the_cli_message(brake, bad_toml, args
     assert str(e.value) == expected
 
 
+def test_arrays_of_the_wrong_size(brake):
+    with pytest.raises(ValueError, match="q has 3 entries, the model has 15 DOFs"):
+        brake.assemble().nonlinear_force([0.0, 0.0, 0.0])
+    with pytest.raises(TypeError):
+        brake.assemble().state_matrix("q")
+
+
 def test_not_found(brake):
     args = ["hopf", "--from", "0.01", "--to", "0.2"]
     expected_message = cli_message(args, 3)

@@ -120,6 +120,6 @@ COMMANDS = tuple(_whirl._commands)
 """The names of the command functions, in the order of the CLI's help."""
 
 __all__ = [
-    "COMMANDS", "DEFAULT_MODEL", "Model", "load_model", "model_from_dict", "model_to_toml", "model_search_path",
+    "__version__", "COMMANDS", "DEFAULT_MODEL", "Model", "load_model", "model_from_dict", "model_to_toml", "model_search_path",
     "WhirlError", "NotFoundError", "NotConvergedError", "AccuracyWarning", *COMMANDS,
 ]

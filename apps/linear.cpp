@@ -9,6 +9,7 @@
 #include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
 #include "whirl/hopf.hpp"
+#include "whirl/hopf_curve.hpp"
 #include "whirl/map.hpp"
 
 namespace whirl::cli {
@@ -139,6 +140,45 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
   });
 }
 
+void add_hopf_curve(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
+  auto* sub = app.add_subcommand("hopf-curve", "the Hopf point followed in a second parameter, with its first Lyapunov "
+                                               "coefficient and the generalised Hopf points (docs/method.md)");
+  auto c = std::make_shared<Common>();
+  c->add_to(*sub);
+  auto o = std::make_shared<HopfCurveOptions>();
+  auto from = std::make_shared<double>(), to = std::make_shared<double>();
+  auto out = std::make_shared<std::string>();
+  sub->add_option("--parameter,-p", o->parameter, "the parameter of the Hopf point")->capture_default_str();
+  sub->add_option("--along", o->along, "the second parameter, followed from --from to --to")->capture_default_str();
+  sub->add_option("--from", o->from, "first value of the second parameter (SI)")->capture_default_str();
+  sub->add_option("--to", o->to, "last value of the second parameter (SI)")->capture_default_str();
+  sub->add_option("--steps", o->steps, "equally spaced values of the second parameter")->capture_default_str();
+  auto* pf = sub->add_option("--p-from", *from, "start of the Hopf search range in the first parameter");
+  auto* pt = sub->add_option("--p-to", *to, "end of the Hopf search range in the first parameter");
+  sub->add_option("--out,-o", *out, "CSV: one row per value of the second parameter");
+  commands.emplace_back(sub, [c, o, from, to, pf, pt, out] {
+    const Model model = c->load();
+    HopfCurveOptions options = *o;
+    if (pf->count()) options.hopf.from = *from;
+    if (pt->count()) options.hopf.to = *to;
+    const HopfCurveResult r = hopf_curve(model, options);
+    if (!out->empty()) {
+      auto f = open_csv(*out);
+      f << options.along << ',' << options.parameter << "0,frequency_hz,lyapunov_coefficient,criticality,status\n";
+      for (const auto& p : r.points) {
+        f << p.along << ',';
+        if (p.lyapunov) f << p.critical_value << ',' << p.frequency_hz << ',' << p.lyapunov->l1 << ',' << p.criticality;
+        else f << ",,,";
+        f << ',' << to_string(p.status) << '\n';
+      }
+    }
+    if (c->json) print_json(to_json(r, model));
+    else std::cout << "model " << model.name() << '\n' << r.report();
+    if (!r.ok()) std::cerr << "whirl hopf-curve: " << r.message << '\n';
+    return exit_code(r.status);
+  });
+}
+
 void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
   auto* sub = app.add_subcommand("map", "two-parameter stability map and its Hopf boundary (paper Figs 6-10)");
   auto c = std::make_shared<Common>();
@@ -197,6 +237,7 @@ void register_linear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Ru
   add_eigen(app, commands);
   add_sweep(app, commands);
   add_hopf(app, commands);
+  add_hopf_curve(app, commands);
   add_map(app, commands);
 }
 

@@ -23,6 +23,7 @@
 #include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
 #include "whirl/hopf.hpp"
+#include "whirl/hopf_curve.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/map.hpp"
 #include "whirl/model.hpp"
@@ -61,6 +62,11 @@ using Json = nlohmann::ordered_json;
 /// `whirl map --json`: the grid (x, y), max real part per point (rows over y, null
 /// where a point failed), the Hopf boundary curves and the failed-point count.
 [[nodiscard]] Json to_json(const StabilityMap& m, const Model& model);
+
+/// `whirl hopf-curve --json`: `points` (each with the second parameter's value,
+/// critical_value, frequency_hz, lyapunov_coefficient, criticality) and
+/// `generalized_hopf` (each with both parameter values).
+[[nodiscard]] Json to_json(const HopfCurveResult& r, const Model& model);
 /// `whirl simulate --json`: the settled cycle's frequency, amplitudes and offsets by
 /// DOF, growth rates (1/s), integration counters and the contact diagnostics.
 [[nodiscard]] Json to_json(const SimulationResult& r, const Model& model);

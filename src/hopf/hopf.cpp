@@ -1,5 +1,7 @@
 #include "whirl/hopf.hpp"
 
+#include "brent.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -30,32 +32,6 @@ Eigen::VectorXcd spectrum_at(const Model& model, std::optional<Eigen::VectorXd>&
   const OperatingPoint op = linearise(model, guess);
   guess = op.equilibrium.q;
   return eigen_decompose(op.state_matrix, false).values;
-}
-
-/// Brent's method on f over [a, b] with f(a) f(b) < 0 (Brent 1973, "zero").
-template <typename F>
-double brent(F&& f, double a, double b, double fa, double fb, double rtol, int max_iterations, int& iterations) {
-  double c = a, fc = fa, d = b - a, e = d;
-  for (iterations = 0; iterations < max_iterations; ++iterations) {
-    if ((fb > 0) == (fc > 0)) { c = a; fc = fa; d = e = b - a; }
-    if (std::abs(fc) < std::abs(fb)) { a = b; b = c; c = a; fa = fb; fb = fc; fc = fa; }
-    const double tol = 2.0 * std::numeric_limits<double>::epsilon() * std::abs(b) + 0.5 * rtol * std::abs(b) + 1e-300;
-    const double m = 0.5 * (c - b);
-    if (std::abs(m) <= tol || fb == 0.0) return b;
-    if (std::abs(e) >= tol && std::abs(fa) > std::abs(fb)) {
-      double p, q, r;
-      const double s = fb / fa;
-      if (a == c) { p = 2.0 * m * s; q = 1.0 - s; }
-      else { q = fa / fc; r = fb / fc; p = s * (2.0 * m * q * (q - r) - (b - a) * (r - 1.0)); q = (q - 1.0) * (r - 1.0) * (s - 1.0); }
-      if (p > 0) q = -q; else p = -p;
-      if (2.0 * p < std::min(3.0 * m * q - std::abs(tol * q), std::abs(e * q))) { e = d; d = p / q; }
-      else { d = m; e = m; }
-    } else { d = m; e = m; }
-    a = b; fa = fb;
-    b += std::abs(d) > tol ? d : (m > 0 ? tol : -tol);
-    fb = f(b);
-  }
-  return b;
 }
 
 }  // namespace
@@ -165,7 +141,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     const double second = track(unstable_at_b ? a : b);
     const double fa_t = unstable_at_b ? second : first, fb_t = unstable_at_b ? first : second;
     if ((fa_t > 0) != (fb_t > 0)) {
-      p0 = brent(track, a, b, fa_t, fb_t, options.parameter_tolerance, options.max_iterations, out.iterations);
+      p0 = detail::brent(track, a, b, fa_t, fb_t, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
       (void)track(p0, true);
       // The tracked mode must be the least stable one at p0; otherwise another mode
       // crossed inside the bracket first.
@@ -184,7 +160,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     model.set(options.parameter, a);
     guess.reset();
     (void)sigma(a);
-    p0 = brent(sigma, a, b, fa, fb, options.parameter_tolerance, options.max_iterations, out.iterations);
+    p0 = detail::brent(sigma, a, b, fa, fb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
     linearise_at(p0);
     at_p0 = eigen_decompose(op.state_matrix, false).values;
     ++out.full_eigen_problems;

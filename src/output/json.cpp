@@ -242,6 +242,28 @@ Json to_json(const StabilityMap& m, const Model& model) {
 
 // ------------------------------------------------------------------ non-linear results
 
+Json to_json(const HopfCurveResult& r, const Model& model) {
+  Json pts = Json::array();
+  for (const auto& p : r.points) {
+    Json j = {{r.along, p.along}, {"status", to_string(p.status)}};
+    if (p.lyapunov)
+      j.update({{"critical_value", p.critical_value}, {"frequency_hz", p.frequency_hz},
+                {"lyapunov_coefficient", p.lyapunov->l1}, {"c1", complex_json(p.lyapunov->c1)},
+                {"criticality", p.criticality}});
+    else
+      j["message"] = p.message;
+    pts.push_back(j);
+  }
+  Json gh = Json::array();
+  for (const auto& g : r.generalized_hopf)
+    gh.push_back({{r.along, g.along}, {r.parameter, g.critical_value}, {"frequency_hz", g.frequency_hz},
+                  {"located", g.located}, {"subcritical_side", g.subcritical_side > 0 ? "above" : "below"}});
+  return with_provenance({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+                          {"parameter", r.parameter}, {"along", r.along}, {"points", pts}, {"generalized_hopf", gh},
+                          {"wall_s", r.wall_s}},
+                         model);
+}
+
 Json to_json(const SimulationResult& r, const Model& model) {
   Json j = {{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
             {"settled", r.settled}, {"method", to_string(r.integration.method)}, {"parameter", r.parameter},

@@ -1,2 +1,3 @@
 # Tests of this stage.
 whirl_add_test(test_hopf test_hopf.cpp)
+whirl_add_test(test_hopf_curve test_hopf_curve.cpp)

@@ -67,6 +67,8 @@ using SimulationRun = Run<SimulationResult>;
 
 using HopfRun = Run<HopfResult>;
 
+using HopfCurveRun = Run<HopfCurveResult>;
+
 using LimitCycleRun = Run<LimitCycleResult>;
 
 struct BranchRun : Run<BranchResult> {

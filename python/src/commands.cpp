@@ -54,6 +54,20 @@ const Keywords<HopfOptions>& hopf_keywords() {
   return k;
 }
 
+const Keywords<HopfCurveOptions>& hopf_curve_keywords() {
+  using O = HopfCurveOptions;
+  static const auto k =
+      Keywords<O>("hopf_curve", [] { return O{}; })
+          .field("parameter", &O::parameter, "", "the parameter of the Hopf point")
+          .field("along", &O::along, "", "the second parameter, followed from `from_` to `to`")
+          .field("from_", &O::from, "SI", "first value of the second parameter (the CLI's --from)")
+          .field("to", &O::to, "SI", "last value of the second parameter")
+          .field("steps", &O::steps, "", "equally spaced values of the second parameter")
+          .field("p_from", &O::hopf, &HopfOptions::from, "SI", "start of the Hopf search range in the first parameter")
+          .field("p_to", &O::hopf, &HopfOptions::to, "SI", "end of the Hopf search range in the first parameter");
+  return k;
+}
+
 const Keywords<MapOptions>& map_keywords() {
   using O = MapOptions;
   static const auto k = Keywords<O>("map", [] { return O{}; })
@@ -135,6 +149,8 @@ const Keywords<ContinuationOptions>& branch_keywords() {
   static const auto k =
       Keywords<O>("branch", [] { return O{}; })
           .field("parameter", &O::parameter, "", "the continuation parameter")
+          .field("from_factor", &O::from_factor, "-",
+                 "lower end of the window, times the Hopf value (a subcritical branch first runs below it, to its fold)")
           .field("to_factor", &O::to_factor, "-", "continue up to F times the Hopf value")
           .field("harmonics", &O::harmonics, "", "harmonics of the full-system HB")
           .field("check", &O::check_factors, "-", "factors (x p0) checked against the full time integration")
@@ -312,6 +328,13 @@ py::object hopf(py::handle m, py::kwargs kw) {
                                   [](const Model& model, const HopfOptions& o) { return HopfRun(find_hopf(model, o), model); });
 }
 
+py::object hopf_curve(py::handle m, py::kwargs kw) {
+  return run_command<HopfCurveOptions>("hopf_curve", m, kw, hopf_curve_keywords(), nullptr,
+                                       [](const Model& model, const HopfCurveOptions& o) {
+                                         return HopfCurveRun(whirl::hopf_curve(model, o), model);
+                                       });
+}
+
 py::object stability_map(py::handle m, py::kwargs kw) {
   return run_command<MapOptions>(
       "map", m, kw, map_keywords(), [](MapOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
@@ -403,6 +426,10 @@ std::vector<Command> commands() {
            "The Hopf point of the equilibrium in one parameter: scan of full spectra, Brent and Newton on the crossing "
            "eigenvalue; transversality, direction, margin, critical mode (eq. 29, Table 2).",
            nullptr, "HopfResult", hopf_keywords()),
+      make("hopf_curve", "hopf-curve", hopf_curve,
+           "The Hopf point followed in a second parameter, with its first Lyapunov coefficient and the generalised "
+           "Hopf (Bautin) points where the Hopf bifurcation turns subcritical.",
+           nullptr, "HopfCurveResult", hopf_curve_keywords()),
       make("map", "map", stability_map,
            "Two-parameter stability map and the Hopf boundary traced by pseudo-arclength continuation (Figs 6-10).",
            "(done, total): grid rows done, called from the map's worker threads", "StabilityMap", map_keywords()),

@@ -229,6 +229,36 @@ void bind_linear(py::module_& m) {
                " Hz, " + r.direction + ")";
       });
 
+  py::class_<HopfCurvePoint>(m, "HopfCurvePoint", "One point of the Hopf curve.")
+      .def_readonly("along", &HopfCurvePoint::along, "the second parameter's value")
+      .def_property_readonly(
+          "status", [](const HopfCurvePoint& p) { return std::string(to_string(p.status)); }, "of the Hopf search there")
+      .def_readonly("message", &HopfCurvePoint::message, "")
+      .def_readonly("critical_value", &HopfCurvePoint::critical_value, "p0 there")
+      .def_readonly("frequency_hz", &HopfCurvePoint::frequency_hz, "Hz")
+      .def_property_readonly(
+          "lyapunov_coefficient",
+          [](const HopfCurvePoint& p) { return p.lyapunov ? py::cast(p.lyapunov->l1) : py::none(); },
+          "l1 = Re(c1) / omega0, or None where the point failed")
+      .def_readonly("criticality", &HopfCurvePoint::criticality, "'supercritical' or 'subcritical'");
+  py::class_<GeneralizedHopf>(m, "GeneralizedHopf", "A generalised Hopf (Bautin) point: Re c1 = 0 on the Hopf curve.")
+      .def_readonly("along", &GeneralizedHopf::along, "the second parameter's value")
+      .def_readonly("critical_value", &GeneralizedHopf::critical_value, "p0 there")
+      .def_readonly("frequency_hz", &GeneralizedHopf::frequency_hz, "Hz")
+      .def_readonly("located", &GeneralizedHopf::located, "refined to the tolerance")
+      .def_readonly("subcritical_side", &GeneralizedHopf::subcritical_side, "+1: subcritical above it, -1: below");
+  result_class<HopfCurveRun>(m, "HopfCurveResult",
+                             "The Hopf curve in two parameters and its generalised Hopf points, from whirl.hopf_curve().",
+                             [](const HopfCurveRun& r) { return "model " + r.model.name() + "\n" + r.report(); })
+      .def_readonly("parameter", &HopfCurveResult::parameter, "the parameter of the Hopf point")
+      .def_readonly("along", &HopfCurveResult::along, "the second parameter")
+      .def_readonly("points", &HopfCurveResult::points, "list of HopfCurvePoint")
+      .def_readonly("generalized_hopf", &HopfCurveResult::generalized_hopf, "list of GeneralizedHopf")
+      .def("__repr__", [](const HopfCurveRun& r) {
+        return "HopfCurveResult(" + r.parameter + " along " + r.along + ": " + std::to_string(r.points.size()) +
+               " points, " + std::to_string(r.generalized_hopf.size()) + " generalised Hopf points)";
+      });
+
   result_class<MapRun>(m, "StabilityMap",
                        "Two-parameter stability map with its Hopf boundary (paper Figs 6-10), from whirl.map().",
                        [](const MapRun& r) { return r.report(); })

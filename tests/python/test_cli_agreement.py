@@ -20,6 +20,7 @@ CASES = [
     ("hopf", {}, {}),
     ("hopf", {"from_": 0.3, "to": 0.5, "scan_steps": 8}, {"P": 1.5e6}),
     ("hopf", {"parameter": "P", "from_": 5e5}, {"mu": 0.42}),
+    ("hopf_curve", {"steps": 5}, {}),
     ("map", {"x_steps": 9, "y_steps": 7}, {}),
     ("simulate", {"mu_factor": 1.1}, {}),
     ("limit_cycle", {}, {}),

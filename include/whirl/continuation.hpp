@@ -62,12 +62,22 @@ class ParametrizedSystem : public FirstOrderSystem {
   [[nodiscard]] virtual Eigen::Index reported_states() const { return dimension(); }
 };
 
-/// A Model with one base parameter free: the state-space system y = (q, q')
-/// (StateSpaceSystem) rebuilt by Model::set + assemble at every set_parameter().
-class ModelFamily final : public ParametrizedSystem {
+/// A two-parameter family y' = f(y; p, q): a ParametrizedSystem in p whose second
+/// parameter q can be changed too (the fold-of-cycles curve, fold_of_cycles.hpp).
+class TwoParameterFamily : public ParametrizedSystem {
  public:
-  /// Throws std::invalid_argument if the model has no such parameter.
-  ModelFamily(Model model, std::string parameter);
+  /// Make rhs()/jacobian() those of f(.; p, q).
+  virtual void set_second_parameter(double q) = 0;
+  /// The current q.
+  [[nodiscard]] virtual double second_parameter() const = 0;
+};
+
+/// A Model with one base parameter free (and optionally a second): the state-space
+/// system y = (q, q') (StateSpaceSystem) rebuilt by Model::set + assemble at every change.
+class ModelFamily final : public TwoParameterFamily {
+ public:
+  /// Throws std::invalid_argument if the model has no such parameter (or second parameter).
+  ModelFamily(Model model, std::string parameter, std::string second = {});
   [[nodiscard]] Eigen::Index dimension() const override { return system_->dimension(); }
   void rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const override {
     system_->rhs(y, dydt);
@@ -78,6 +88,9 @@ class ModelFamily final : public ParametrizedSystem {
   [[nodiscard]] std::optional<LinearSplit> linear_split() const override { return system_->linear_split(); }
   void set_parameter(double p) override;
   [[nodiscard]] double parameter() const override { return value_; }
+  /// Throws std::logic_error when the family was made without a second parameter.
+  void set_second_parameter(double q) override;
+  [[nodiscard]] double second_parameter() const override { return second_value_; }
   /// Displacements are group 0, velocities group 1.
   [[nodiscard]] std::vector<int> scale_groups() const override;
   /// The DOFs (the first half of the state).
@@ -87,8 +100,8 @@ class ModelFamily final : public ParametrizedSystem {
 
  private:
   Model model_;
-  std::string name_;
-  double value_ = 0.0;
+  std::string name_, second_;
+  double value_ = 0.0, second_value_ = 0.0;
   std::unique_ptr<StateSpaceSystem> system_;
 };
 
@@ -220,6 +233,8 @@ struct Bifurcation {
   bool located = false;        ///< refined to the tolerance (else: the bracket's estimate)
   int bisections = 0;          ///< refinement steps
   double bracket = 0.0;        ///< final bracket width in p (relative to |p|)
+  Eigen::MatrixXd coefficients;  ///< the cycle there (the last one solved; points[after_point]'s if none)
+  double omega_rad_s = 0.0;
 };
 
 /// A branch cycle compared with the full time integration (and the reduced chain).

@@ -256,6 +256,8 @@ class BorderedNewtonMatrix {
                    double rcond_floor = 1e-14);
   /// x = K^-1 rhs (rhs of size n(2H+1) + k).
   [[nodiscard]] Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const;
+  /// x = K^-T rhs (the left solve, e.g. for a left null vector).
+  [[nodiscard]] Eigen::VectorXd solve_transposed(const Eigen::VectorXd& rhs) const;
   /// Whether the last factorisation is the condensed one (else dense).
   [[nodiscard]] bool condensed() const noexcept { return condensed_; }
   /// Size of the dense system factorised last: m(2H+1) + 2k condensed, n(2H+1) + k dense.

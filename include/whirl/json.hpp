@@ -22,6 +22,7 @@
 #include "whirl/continuation.hpp"
 #include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
+#include "whirl/fold_of_cycles.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/hopf_curve.hpp"
 #include "whirl/limit_cycle.hpp"
@@ -67,6 +68,12 @@ using Json = nlohmann::ordered_json;
 /// critical_value, frequency_hz, lyapunov_coefficient, criticality) and
 /// `generalized_hopf` (each with both parameter values).
 [[nodiscard]] Json to_json(const HopfCurveResult& r, const Model& model);
+
+/// `whirl map --nonlinear`: the map's object with `fold_of_cycles` (the points, both
+/// parameter values by name, frequency_hz, max_half_peak_to_peak), `generalized_hopf`,
+/// `nonlinear_boundary` (status, message, start and the ends of the curve) and
+/// `bistable` (the grid of bistable_cells, rows = y).
+[[nodiscard]] Json to_json(const StabilityMap& m, const FoldOfCyclesResult& folds, const Model& model);
 /// `whirl simulate --json`: the settled cycle's frequency, amplitudes and offsets by
 /// DOF, growth rates (1/s), integration counters and the contact diagnostics.
 [[nodiscard]] Json to_json(const SimulationResult& r, const Model& model);

@@ -57,6 +57,12 @@ struct ForcePoint {
   SparseVector b;
 };
 
+/// Quadrature of a unilateral annular contact: Gauss-Legendre radii x equally spaced
+/// angles (the clamped law has a kink where the discs separate; the trapezoidal rule in
+/// theta then converges as 1/kUnilateralAngles^2).
+inline constexpr int kUnilateralRadii = 6;
+inline constexpr int kUnilateralAngles = 128;
+
 /// A polynomial force element: N(g) = sum_{k >= 1} law[k-1] g^k, applied at
 /// quadrature points that make the annulus integrals exact (model.md "Contact").
 struct PolynomialElement {
@@ -69,10 +75,18 @@ struct PolynomialElement {
   double inner_radius = 0.0, outer_radius = 0.0;
   Eigen::Index x_stator = -1, theta_stator = -1, psi_stator = -1, x_rotor = -1, theta_rotor = -1, psi_rotor = -1;
   std::vector<double> stationary_gaps;  ///< real roots of N'(g), where the law can have an interior extremum
+  /// Unilateral contact: no force where the discs are apart (g <= 0), the
+  /// polynomial in compression: N_u(g) = N(g) for g >= 0, else 0 (at g = 0 the slope
+  /// is the compression side's, so that an unloaded contact is not singular).
+  bool unilateral = false;
 
   [[nodiscard]] int degree() const { return static_cast<int>(law.size()); }
-  /// N(g) and its derivatives: N^(order)(g).
+  /// N(g) and its derivatives: N^(order)(g) (the polynomial, also for a unilateral element).
   [[nodiscard]] double law_derivative(double g, int order) const;
+  /// The force law applied: N(g), or N_u(g) for a unilateral element.
+  [[nodiscard]] double force(double g) const;
+  /// Its derivative (N_u'(g) = 0 for g < 0).
+  [[nodiscard]] double force_slope(double g) const;
 };
 
 /// The numbers of one model at one set of parameter values.
@@ -101,15 +115,21 @@ class MechanicalSystem {
   /// A = [[0, I], [-M^-1 K_t, -M^-1 C]], the state matrix at q (eq. 43).
   [[nodiscard]] Eigen::MatrixXd state_matrix(const Eigen::VectorXd& q) const;
   /// The polynomial form about the equilibrium q0 (eqs. 41-45): A plus exact
-  /// rank-one quadratic, cubic, ... terms in y = (q - q0, q').
+  /// rank-one quadratic, cubic, ... terms in y = (q - q0, q'). A unilateral contact
+  /// must be closed at every quadrature point of q0 (its law is the polynomial
+  /// there), else std::invalid_argument.
   [[nodiscard]] PolynomialSystem expand(const Eigen::VectorXd& q0) const;
   /// Smallest contact stress N (Pa) over every contact annulus at q, exact: the law's
   /// minimum over the range of the gap on the annulus; +infinity without contacts.
+  /// The polynomial's value also for a unilateral contact: negative where the discs
+  /// are apart (the polynomial law would pull there; the unilateral one gives 0).
   [[nodiscard]] double min_contact_stress(const Eigen::VectorXd& q) const;
   /// Contact stress N (Pa) averaged over every contact annulus at q (the static
   /// reference for contact margins; exact, by the contact quadrature); 0 without contacts.
   [[nodiscard]] double mean_contact_stress(const Eigen::VectorXd& q) const;
   [[nodiscard]] bool has_contact() const;
+  /// The first unilateral element, or nullptr (the reduced chain needs polynomials).
+  [[nodiscard]] const PolynomialElement* unilateral_element() const;
 };
 
 /// y' = f(y) with y = (q, q'), f = (q', M^-1 (F + f_nl(q) - K q - C q')).

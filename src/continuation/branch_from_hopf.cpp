@@ -127,7 +127,7 @@ BranchResult continue_limit_cycle(const Model& model, const ContinuationOptions&
   out.lyapunov = hs.lyapunov;
   out.criticality = hs.lyapunov->supercritical ? "supercritical" : "subcritical";
   out.timings_s["start_s"] += start_s;
-  if (options.compare_reduced && hs.lyapunov->supercritical) {
+  if (options.compare_reduced && hs.lyapunov->supercritical && !model.assemble().unilateral_element()) {
     const auto t_red = Clock::now();
     compare_reduced(model, options, hopf, out);
     out.timings_s["reduced_s"] = seconds_since(t_red);

@@ -13,9 +13,61 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "arclength.hpp"
 #include "whirl/harmonic_balance.hpp"
 
 namespace whirl {
+
+namespace detail {
+
+Eigen::VectorXd fourier_weights(const HarmonicBalanceProblem& hb, const Eigen::Ref<const Eigen::VectorXd>& z,
+                                const std::vector<int>& groups, double scale_floor) {
+  const Eigen::Index n = hb.dimension(), nz = hb.unknown_count();
+  const Eigen::MatrixXd V = hb.unpack_coefficients(z);
+  Eigen::VectorXd amp(n);
+  for (Eigen::Index j = 0; j < n; ++j) amp[j] = V.row(j).tail(V.cols() - 1).norm();
+  std::map<int, double> group_max;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double& g = group_max[groups[static_cast<std::size_t>(j)]];
+    g = std::max(g, amp[j]);
+  }
+  Eigen::VectorXd w(nz);
+  const double root_n = std::sqrt(static_cast<double>(n));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double gmax = group_max[groups[static_cast<std::size_t>(j)]];
+    double s = std::max(amp[j], scale_floor * gmax);
+    if (!(s > 0.0)) s = 1.0;
+    for (Eigen::Index c = 0; c < V.cols(); ++c) w[c * n + j] = 1.0 / (s * root_n);
+  }
+  w[nz - 1] = 1.0 / z[nz - 1];
+  return w;
+}
+
+Eigen::VectorXd half_peak_to_peak(const Eigen::MatrixXd& coefficients, Eigen::Index states) {
+  const int harmonics = static_cast<int>(coefficients.cols() / 2);
+  const Eigen::MatrixXd y = fourier_to_samples(coefficients, std::max(256, 8 * harmonics)).topRows(states);
+  return 0.5 * (y.rowwise().maxCoeff() - y.rowwise().minCoeff());
+}
+
+Eigen::Index largest_first_harmonic(const Eigen::MatrixXd& coefficients) {
+  Eigen::Index phase = 0;
+  (coefficients.col(1).cwiseAbs2() + coefficients.col(2).cwiseAbs2()).maxCoeff(&phase);
+  return phase;
+}
+
+Eigen::MatrixXd phase_shifted(const Eigen::MatrixXd& c0, Eigen::Index phase, int harmonics) {
+  const double shift = std::atan2(c0(phase, 2), c0(phase, 1));
+  Eigen::MatrixXd rot = c0;
+  for (int k = 1; k <= harmonics; ++k) {
+    const double ck = std::cos(k * shift), sk = std::sin(k * shift);
+    rot.col(cosine_column(k)) = ck * c0.col(cosine_column(k)) + sk * c0.col(sine_column(k));
+    rot.col(sine_column(k)) = -sk * c0.col(cosine_column(k)) + ck * c0.col(sine_column(k));
+  }
+  return rot;
+}
+
+}  // namespace detail
+
 
 // ---------------------------------------------------------------- families
 
@@ -23,11 +75,22 @@ std::vector<int> ParametrizedSystem::scale_groups() const {
   return std::vector<int>(static_cast<std::size_t>(dimension()), 0);
 }
 
-ModelFamily::ModelFamily(Model model, std::string parameter) : model_(std::move(model)), name_(std::move(parameter)) {
-  if (!model_.has_parameter(name_))
-    throw std::invalid_argument("whirl::ModelFamily: the model '" + model_.name() + "' has no parameter '" + name_ + "'");
+ModelFamily::ModelFamily(Model model, std::string parameter, std::string second)
+    : model_(std::move(model)), name_(std::move(parameter)), second_(std::move(second)) {
+  for (const std::string* name : {&name_, &second_})
+    if (!name->empty() && !model_.has_parameter(*name))
+      throw std::invalid_argument("whirl::ModelFamily: the model '" + model_.name() + "' has no parameter '" + *name + "'");
   value_ = model_.parameter(name_);
+  if (!second_.empty()) second_value_ = model_.parameter(second_);
   system_ = std::make_unique<StateSpaceSystem>(model_.assemble());
+}
+
+void ModelFamily::set_second_parameter(double q) {
+  if (second_.empty()) throw std::logic_error("whirl::ModelFamily: no second parameter");
+  if (q == second_value_) return;
+  model_.set(second_, q);
+  system_ = std::make_unique<StateSpaceSystem>(model_.assemble());
+  second_value_ = q;
 }
 
 void ModelFamily::set_parameter(double p) {
@@ -287,23 +350,8 @@ class Continuer {
 
   /// W from the amplitudes of x (see the file comment of continuation.hpp).
   Eigen::VectorXd weights(const Eigen::VectorXd& x) const {
-    const Eigen::MatrixXd V = hb_.unpack_coefficients(x.head(nz_));
-    Eigen::VectorXd amp(n_);
-    for (Eigen::Index j = 0; j < n_; ++j) amp[j] = V.row(j).tail(V.cols() - 1).norm();
-    std::map<int, double> group_max;
-    for (Eigen::Index j = 0; j < n_; ++j) {
-      double& g = group_max[groups_[static_cast<std::size_t>(j)]];
-      g = std::max(g, amp[j]);
-    }
     Eigen::VectorXd w(nx_);
-    const double root_n = std::sqrt(static_cast<double>(n_));
-    for (Eigen::Index j = 0; j < n_; ++j) {
-      const double gmax = group_max[groups_[static_cast<std::size_t>(j)]];
-      double s = std::max(amp[j], o_.scale_floor * gmax);
-      if (!(s > 0.0)) s = 1.0;
-      for (Eigen::Index c = 0; c < V.cols(); ++c) w[c * n_ + j] = 1.0 / (s * root_n);
-    }
-    w[nz_ - 1] = 1.0 / x[nz_ - 1];
+    w.head(nz_) = detail::fourier_weights(hb_, x.head(nz_), groups_, o_.scale_floor);
     w[nx_ - 1] = 1.0 / parameter_scale;
     return w;
   }
@@ -428,8 +476,7 @@ class Continuer {
     bp.period_s = 2 * std::numbers::pi / bp.omega_rad_s;
     bp.coefficients = coefficients(x);
     const Eigen::Index k = fam_.reported_states();
-    const Eigen::MatrixXd y = fourier_to_samples(bp.coefficients, std::max(256, 8 * o_.harmonics));
-    bp.half_peak_to_peak = 0.5 * (y.topRows(k).rowwise().maxCoeff() - y.topRows(k).rowwise().minCoeff());
+    bp.half_peak_to_peak = detail::half_peak_to_peak(bp.coefficients, k);
     bp.mean = bp.coefficients.col(0).head(k);
     bp.tangent_parameter = t.size() == nx_ ? t[nx_ - 1] : 0.0;
     return bp;
@@ -519,6 +566,8 @@ Bifurcation locate(Continuer& cont, const ContinuationOptions& o, const std::str
   bif.half_peak_to_peak = pa.half_peak_to_peak + theta0 * (pb.half_peak_to_peak - pa.half_peak_to_peak);
   bif.multiplier = type == "period-doubling" ? sb.pd_multiplier : sb.ns_multiplier;
   bif.bracket = std::abs(pb_v - pa_v) / std::max(std::abs(bif.value), 1e-300);
+  bif.coefficients = pa.coefficients;
+  bif.omega_rad_s = pa.omega_rad_s;
   if (!o.locate_bifurcations) return bif;
 
   const Eigen::VectorXd& w = na.w;
@@ -557,6 +606,8 @@ Bifurcation locate(Continuer& cont, const ContinuationOptions& o, const std::str
     bif.value = bp.value;
     bif.frequency_hz = bp.frequency_hz;
     bif.half_peak_to_peak = bp.half_peak_to_peak;
+    bif.coefficients = bp.coefficients;
+    bif.omega_rad_s = bp.omega_rad_s;
     if ((g > 0.0) == (glo > 0.0)) {
       lo = sigma;
       glo = g;
@@ -596,18 +647,6 @@ struct Run {
   double amp_start = 0.0;
 };
 
-/// Time shift of the coefficients so that b_1[phase] = 0 (rotate harmonic k by k * shift).
-Eigen::MatrixXd phase_shifted(const Eigen::MatrixXd& c0, Eigen::Index phase, int harmonics) {
-  const double shift = std::atan2(c0(phase, 2), c0(phase, 1));
-  Eigen::MatrixXd rot = c0;
-  for (int k = 1; k <= harmonics; ++k) {
-    const double ck = std::cos(k * shift), sk = std::sin(k * shift);
-    rot.col(cosine_column(k)) = ck * c0.col(cosine_column(k)) + sk * c0.col(sine_column(k));
-    rot.col(sine_column(k)) = -sk * c0.col(cosine_column(k)) + ck * c0.col(sine_column(k));
-  }
-  return rot;
-}
-
 /// The cycle at fixed p = start.value by the damped corrector (column scaling by the
 /// weights makes it insensitive to the units of the state) from the start's
 /// coefficients, time-shifted onto the phase condition. nullopt (with why) on failure.
@@ -617,7 +656,7 @@ std::optional<Continuer::Corrected> converge_fixed(Continuer& cont, Parametrized
   const Eigen::Index nx = cont.nx(), nz = cont.nz();
   const Eigen::MatrixXd c0 = resize_harmonics(start.coefficients, o.harmonics);
   Eigen::VectorXd x(nx);
-  x.head(nz) = cont.hb().pack(phase_shifted(c0, phase, o.harmonics), start.omega_rad_s);
+  x.head(nz) = cont.hb().pack(detail::phase_shifted(c0, phase, o.harmonics), start.omega_rad_s);
   x[nx - 1] = start.value;
   if (!(cont.amplitude(x) > 0.0)) {
     why = "the starting coefficients have no oscillating part";
@@ -639,10 +678,7 @@ std::optional<Continuer::Corrected> converge_fixed(Continuer& cont, Parametrized
 /// The phase coordinate of a start: given, or the state with the largest first harmonic.
 Eigen::Index start_phase(const BranchStart& start) {
   if (start.phase_coordinate >= 0) return start.phase_coordinate;
-  const Eigen::MatrixXd c0 = resize_harmonics(start.coefficients, 1);
-  Eigen::Index phase = 0;
-  (c0.col(1).cwiseAbs2() + c0.col(2).cwiseAbs2()).maxCoeff(&phase);
-  return phase;
+  return detail::largest_first_harmonic(start.coefficients);
 }
 
 /// 1. Converge the start at fixed p and take the first point, its tangent oriented by

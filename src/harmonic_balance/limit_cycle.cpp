@@ -48,8 +48,12 @@ void contact_measures(const MechanicalSystem& s, const Eigen::VectorXd& x0, cons
   d.contact_margin = d.min_contact_stress_pa / d.static_contact_stress_pa;
   d.contact_lost = d.min_contact_stress_pa < 0.0;
   if (d.contact_lost)
-    d.warnings.push_back("the discs separate on the cycle (min contact stress " + std::to_string(d.min_contact_stress_pa) +
-                         " Pa): the model's permanent-contact assumption is violated");
+    d.warnings.push_back("the discs separate on the cycle (the polynomial law's least stress " +
+                         std::to_string(d.min_contact_stress_pa) + " Pa): " +
+                         (s.unilateral_element() ? "the unilateral law applies no force there"
+                                                 : "the polynomial law pulls there, the permanent-contact "
+                                                   "assumption is violated (--set unilateral=1 for a contact "
+                                                   "that opens)"));
 }
 
 }  // namespace
@@ -317,7 +321,7 @@ ContinuationOptions branch_options(const LimitCycleOptions& o, int harmonics) {
 /// H + 2 harmonics (nullopt if that solve fails).
 std::optional<double> harmonic_convergence(const Model& model, const LimitCycleOptions& o, const BranchPoint& cycle,
                                            const Eigen::VectorXd& amplitude) {
-  ContinuationOptions co = branch_options(o, cycle.coefficients.cols() / 2 + 2);
+  ContinuationOptions co = branch_options(o, static_cast<int>(cycle.coefficients.cols() / 2) + 2);
   co.floquet = false;
   ModelFamily family(model, o.parameter);
   BranchStart start;
@@ -382,6 +386,11 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
 
 LimitCycleResult compute_limit_cycle(Model model, const LimitCycleOptions& options) {
   options.validate();
+  if (options.method == LimitCycleMethod::Reduced)
+    if (const PolynomialElement* el = model.assemble().unilateral_element())
+      throw std::invalid_argument("the reduced chain (centre manifold and Pade approximants) needs a polynomial "
+                                  "contact law, and the contact '" + el->name +
+                                  "' is unilateral: use --method hb, or --set unilateral=0 for the polynomial law");
   const auto start = Clock::now();
   auto stage = start;
   LimitCycleResult out;

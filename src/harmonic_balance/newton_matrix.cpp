@@ -216,6 +216,31 @@ Eigen::VectorXd BorderedNewtonMatrix::solve_once(const Eigen::VectorXd& rhs) con
   return x;
 }
 
+Eigen::VectorXd BorderedNewtonMatrix::solve_transposed(const Eigen::VectorXd& rhs) const {
+  if (rhs.size() != nc_ + k_)
+    throw std::invalid_argument("whirl::BorderedNewtonMatrix::solve_transposed: rhs has " + std::to_string(rhs.size()) +
+                                " entries, expected " + std::to_string(nc_ + k_));
+  if (!condensed_) {
+    const Eigen::VectorXd w = dense_.transpose().solve(dense_cols_.cwiseProduct(rhs));
+    return dense_rows_.cwiseProduct(w);
+  }
+  // K^T = K1^T + W^T U^T: x = h - K1^-T W^T Cap^-T U^T h, h = K1^-T rhs.
+  const Eigen::Index m = static_cast<Eigen::Index>(in_z_.size());
+  const Eigen::VectorXd h = solve_l0(rhs.head(nc_), true);
+  Eigen::VectorXd uh(m + 2 * k_);
+  uh.head(m) = -(bn_.transpose() * h(out_z_));
+  uh.segment(m, k_) = C_.transpose() * h;
+  uh.tail(k_) = rhs.tail(k_);
+  const Eigen::VectorXd y = cap_.transpose().solve(uh);
+  const Eigen::VectorXd t = cap_rows_.cwiseProduct(y);
+  Eigen::VectorXd wt = B_ * t.tail(k_);
+  wt(in_z_) += t.head(m);
+  Eigen::VectorXd x(nc_ + k_);
+  x.head(nc_) = h - solve_l0(wt, true);
+  x.tail(k_) = rhs.tail(k_) - (t.segment(m, k_) + (E_ - Eigen::MatrixXd::Identity(k_, k_)).transpose() * t.tail(k_));
+  return x;
+}
+
 Eigen::VectorXd BorderedNewtonMatrix::solve_l0(const Eigen::VectorXd& b, bool transpose) const {
   Eigen::VectorXd x(nc_);
   for (int h = 0; h <= harmonics_; ++h) {

@@ -30,7 +30,7 @@ void add_nonlinear_force(const std::vector<PolynomialElement>& elements, const E
                          Eigen::Ref<Eigen::VectorXd> out) {
   for (const auto& el : elements)
     for (const auto& p : el.points) {
-      const double f = p.weight * law_value(el.law, sparse_dot(p.a, q));
+      const double f = p.weight * el.force(sparse_dot(p.a, q));
       for (const auto& [i, v] : p.b) out[i] += f * v;
     }
 }
@@ -41,7 +41,7 @@ void add_nonlinear_jacobian(const std::vector<PolynomialElement>& elements, cons
                             double scale, const Eigen::VectorXd* row_scale, Block&& out) {
   for (const auto& el : elements)
     for (const auto& p : el.points) {
-      const double k = scale * p.weight * law_slope(el.law, sparse_dot(p.a, q));
+      const double k = scale * p.weight * el.force_slope(sparse_dot(p.a, q));
       for (const auto& [i, bv] : p.b) {
         const double ki = k * bv * (row_scale ? (*row_scale)[i] : 1.0);
         for (const auto& [j, av] : p.a) out(i, j) += ki * av;
@@ -50,6 +50,16 @@ void add_nonlinear_jacobian(const std::vector<PolynomialElement>& elements, cons
 }
 
 }  // namespace
+
+double PolynomialElement::force(double g) const { return unilateral && g < 0.0 ? 0.0 : law_value(law, g); }
+
+double PolynomialElement::force_slope(double g) const { return unilateral && g < 0.0 ? 0.0 : law_slope(law, g); }
+
+const PolynomialElement* MechanicalSystem::unilateral_element() const {
+  for (const auto& el : elements)
+    if (el.unilateral) return &el;
+  return nullptr;
+}
 
 double PolynomialElement::law_derivative(double g, int order) const {
   // d^order/dg^order of sum law[k-1] g^k.
@@ -114,6 +124,10 @@ PolynomialSystem MechanicalSystem::expand(const Eigen::VectorXd& q0) const {
   for (const auto& el : elements)
     for (const auto& p : el.points) {
       const double g0 = sparse_dot(p.a, q0);
+      if (el.unilateral && !(g0 > 0.0))
+        throw std::invalid_argument("the polynomial expansion needs the unilateral contact '" + el.name +
+                                    "' closed at the expansion point (it is open where the gap is " +
+                                    std::to_string(g0) + " m)");
       double factorial = 1.0;
       for (int d = 2; d <= el.degree(); ++d) {
         factorial *= d;
@@ -157,7 +171,7 @@ double MechanicalSystem::mean_contact_stress(const Eigen::VectorXd& q) const {
   for (const auto& el : elements) {
     if (!el.is_contact) continue;
     for (const auto& p : el.points) {
-      sum += p.weight * law_value(el.law, sparse_dot(p.a, q));
+      sum += p.weight * el.force(sparse_dot(p.a, q));
       area += p.weight;
     }
   }

@@ -43,7 +43,7 @@ struct LoadDef {
 struct ContactDef {
   std::string name;
   int line = 0;
-  Expression inner_radius, outer_radius, friction;
+  Expression inner_radius, outer_radius, friction, unilateral;
   std::vector<Expression> law;
   Eigen::Index xs = -1, ths = -1, pss = -1, phis = -1, xr = -1, thr = -1, psr = -1;
 };
@@ -52,6 +52,7 @@ struct SpringLawDef {
   std::string name;
   Eigen::Index i = -1, j = -1;
   std::vector<Expression> law;
+  Expression unilateral;
 };
 
 }  // namespace
@@ -338,6 +339,7 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     c.inner_radius = rd.expression_field(*t, "inner_radius", where);
     c.outer_radius = rd.expression_field(*t, "outer_radius", where);
     c.friction = t->get("friction") ? rd.expression_field(*t, "friction", where) : Expression::constant(0.0);
+    c.unilateral = t->get("unilateral") ? rd.expression_field(*t, "unilateral", where) : Expression::constant(0.0);
     c.law = rd.law(*t, where);
     const toml::table* s = (*t)["stator"].as_table();
     const toml::table* r = (*t)["rotor"].as_table();
@@ -359,6 +361,8 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     s.name = rd.string_field(*t, "name", "polynomial_spring", false, "polynomial spring");
     std::tie(s.i, s.j) = rd.dof_pair(*t, "polynomial_spring '" + s.name + "'");
     s.law = rd.law(*t, "polynomial_spring '" + s.name + "'");
+    s.unilateral = t->get("unilateral") ? rd.expression_field(*t, "unilateral", "polynomial_spring '" + s.name + "'")
+                                        : Expression::constant(0.0);
     def.springs.push_back(std::move(s));
   }
 
@@ -548,14 +552,17 @@ MechanicalSystem Model::assemble() const {
       throw ModelError(os.str());
     }
     el.stationary_gaps = stationary_points(el.law);
+    el.unilateral = c.unilateral.evaluate(values_) != 0.0;
     const double mu = c.friction.evaluate(values_);
     // Exact quadrature: N(x) has degree D in (r, sin, cos); the integrands of eqs. 5-8
     // are polynomials of degree <= D + 2 in r (Gauss-Legendre with ceil((D + 3) / 2)
     // nodes is exact) and trigonometric polynomials of degree <= D + 1 in theta (the
-    // trapezoidal rule with D + 2 equally spaced angles is exact).
+    // trapezoidal rule with D + 2 equally spaced angles is exact). A unilateral law is
+    // not a polynomial where the contact opens: a fine rule (kUnilateralRadii x
+    // kUnilateralAngles points, docs/model.md "Unilateral contact").
     const int D = el.degree();
-    const int nr = (D + 4) / 2;
-    const int nt = D + 2;
+    const int nr = el.unilateral ? kUnilateralRadii : (D + 4) / 2;
+    const int nt = el.unilateral ? kUnilateralAngles : D + 2;
     const auto [xi, wi] = gauss_legendre(nr);
     const double half = 0.5 * (el.outer_radius - el.inner_radius);
     for (int a = 0; a < nr; ++a) {
@@ -578,6 +585,7 @@ MechanicalSystem Model::assemble() const {
     PolynomialElement el;
     el.name = sp.name;
     for (const auto& e : sp.law) el.law.push_back(e.evaluate(values_));
+    el.unilateral = sp.unilateral.evaluate(values_) != 0.0;
     ForcePoint p;
     p.weight = 1.0;
     p.a = {{sp.i, 1.0}};

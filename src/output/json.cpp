@@ -242,6 +242,37 @@ Json to_json(const StabilityMap& m, const Model& model) {
 
 // ------------------------------------------------------------------ non-linear results
 
+Json to_json(const StabilityMap& m, const FoldOfCyclesResult& folds, const Model& model) {
+  Json j = to_json(m, model);
+  const Json prov = j["whirl"];
+  j.erase("whirl");
+  Json pts = Json::array();
+  for (const auto& p : folds.points)
+    pts.push_back({{folds.parameter, p.value}, {folds.along, p.along}, {"frequency_hz", p.frequency_hz},
+                   {"max_half_peak_to_peak", p.half_peak_to_peak.size() ? p.half_peak_to_peak.maxCoeff() : 0.0}});
+  j["fold_of_cycles"] = pts;
+  Json gh = Json::array();
+  if (folds.hopf_curve)
+    for (const auto& g : folds.hopf_curve->generalized_hopf)
+      gh.push_back({{folds.along, g.along}, {folds.parameter, g.critical_value}, {"frequency_hz", g.frequency_hz},
+                    {"located", g.located}});
+  j["generalized_hopf"] = gh;
+  j["nonlinear_boundary"] = {{"status", to_string(folds.status)}, {"message", folds.message},
+                             {"harmonics", folds.harmonics},  {"start_" + folds.along, folds.start_along},
+                             {"lower_end", folds.lower_end},   {"upper_end", folds.upper_end},
+                             {"wall_s", folds.wall_s}};
+  const Eigen::MatrixXi cells = bistable_cells(m, folds);
+  Json grid = Json::array();
+  for (Eigen::Index r = 0; r < cells.rows(); ++r) {
+    Json row = Json::array();
+    for (Eigen::Index c = 0; c < cells.cols(); ++c) row.push_back(cells(r, c));
+    grid.push_back(row);
+  }
+  j["bistable"] = grid;
+  j["whirl"] = prov;
+  return j;
+}
+
 Json to_json(const HopfCurveResult& r, const Model& model) {
   Json pts = Json::array();
   for (const auto& p : r.points) {
@@ -288,7 +319,9 @@ Json to_json(const SimulationResult& r, const Model& model) {
 }
 
 Json to_json(const LimitCycleResult& r, const Model& model) {
-  return with_provenance(limit_cycle_body(r, model.name()), model);
+  Json j = limit_cycle_body(r, model.name());
+  j["contact_law"] = model.assemble().unilateral_element() ? "unilateral" : "polynomial";
+  return with_provenance(j, model);
 }
 
 Json to_json(const BranchResult& r, const Model& model) {

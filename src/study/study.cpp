@@ -36,7 +36,8 @@ StudyResult run_study(const Model& model, const StudyOptions& options) {
       c.hopf = p.hopf;
       p.cycle = compute_limit_cycle(m, c);
       if (!p.cycle->ok() && out.status == Status::Converged) out.status = p.cycle->status;
-      if (options.reduced_too && options.cycle.method != LimitCycleMethod::Reduced) {
+      if (options.reduced_too && options.cycle.method != LimitCycleMethod::Reduced &&
+          !m.assemble().unilateral_element()) {  // the reduced chain needs a polynomial law
         LimitCycleOptions r = c;
         r.method = LimitCycleMethod::Reduced;
         r.harmonics = 0;
@@ -67,6 +68,7 @@ std::string StudyResult::report() const {
         if (n == d) shown.push_back(n);
   if (cycles) os << std::setw(14) << "f cycle (Hz)";
   for (const auto& n : shown) os << std::setw(13) << n;
+  if (cycles) os << std::setw(15) << "criticality" << std::setw(10) << "margin" << std::setw(10) << "stable";
   os << '\n';
   for (const auto& p : points) {
     os << "  " << std::setw(12) << std::setprecision(6) << p.value;
@@ -83,12 +85,20 @@ std::string StudyResult::report() const {
           if (p.cycle->dof_names[i] == n)
             os << std::setw(13) << std::scientific << std::setprecision(4)
                << p.cycle->half_peak_to_peak[static_cast<Eigen::Index>(i)] << std::defaultfloat;
+      os << std::setw(15) << p.cycle->criticality << std::setw(10) << std::setprecision(3)
+         << p.cycle->diagnostics.contact_margin << std::setw(10)
+         << (p.cycle->cycles.empty() || !p.cycle->cycles.front().cycle.floquet_computed
+                 ? "-"
+                 : (p.cycle->cycles.front().cycle.stable ? "yes" : "no"));
     } else if (p.cycle) {
       os << "  cycle: " << p.cycle->message;
     }
     os << '\n';
   }
-  if (cycles) os << "  (half peak-to-peak amplitudes of the " << points.front().cycle->variant << " cycles)\n";
+  if (cycles)
+    os << "  (half peak-to-peak amplitudes of the " << points.front().cycle->variant
+       << " cycles; margin: least contact stress over the cycle / static mean stress, < 0 where the discs "
+          "separate)\n";
   return os.str();
 }
 

@@ -22,12 +22,16 @@
 
 namespace whirl::test {
 
-class PlanarNormalForm final : public ParametrizedSystem {
+/// The second parameter (TwoParameterFamily) is a: a = 0 is a generalised Hopf
+/// point, and for a > 0, c < 0 the fold of cycles lies at p = a^2 / (4c), r*^2 = -a / (2c).
+class PlanarNormalForm final : public TwoParameterFamily {
  public:
   PlanarNormalForm(double p, double a, double c, double w, double b) : p_(p), a_(a), c_(c), w_(w), b_(b) {}
   [[nodiscard]] Eigen::Index dimension() const override { return 2; }
   void set_parameter(double p) override { p_ = p; }
   [[nodiscard]] double parameter() const override { return p_; }
+  void set_second_parameter(double a) override { a_ = a; }
+  [[nodiscard]] double second_parameter() const override { return a_; }
   void rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> d) const override {
     const double s = y[0] * y[0] + y[1] * y[1];
     const double g = p_ + a_ * s + c_ * s * s, om = w_ + b_ * s;

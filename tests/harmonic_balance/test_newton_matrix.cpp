@@ -103,6 +103,8 @@ TEST(BorderedNewtonMatrix, CondensedSolveEqualsTheDenseLuOnTheBrake) {
     EXPECT_EQ(m.dense_size(), 6 * 19 + 2 * borders);
     const Eigen::VectorXd f = Eigen::VectorXd::NullaryExpr(k.k.rows(), [&] { return std::normal_distribution<>()(rng); });
     EXPECT_LE(relative_difference(m.solve(f), k.k, f), kSolveAgreement) << borders << " borders";
+    const Eigen::MatrixXd kt = k.k.transpose();
+    EXPECT_LE(relative_difference(m.solve_transposed(f), kt, f), kSolveAgreement) << borders << " borders, K^T";
   }
 }
 
@@ -132,6 +134,8 @@ TEST(BorderedNewtonMatrix, WithoutASplitTheDensePathSolvesTheSameSystem) {
   EXPECT_EQ(m.dense_size(), problem.coefficient_count() + 2);
   const Eigen::VectorXd f = Eigen::VectorXd::Ones(k.k.rows());
   EXPECT_LE(relative_difference(m.solve(f), k.k, f), kSolveAgreement);
+  const Eigen::MatrixXd kt = k.k.transpose();
+  EXPECT_LE(relative_difference(m.solve_transposed(f), kt, f), kSolveAgreement);
 }
 
 /// Three oscillators driven by the first, x1'' + x1 = -x1^3 + 0.1 (1 - x1^2) x1'

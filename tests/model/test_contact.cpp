@@ -361,9 +361,11 @@ TEST(ContactJacobian, LinearSplitSeparatesTheContactFromTheStructure) {
   Eigen::MatrixXd J(n, n);
   ss.jacobian(y, J);
   const Eigen::MatrixXd nonlinear = J - split->linear;
-  for (Eigen::Index j = 0; j < n; ++j)
-    if (std::find(contact.begin(), contact.end(), j) == contact.end())
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (std::find(contact.begin(), contact.end(), j) == contact.end()) {
       EXPECT_EQ(nonlinear.col(j).norm(), 0.0) << "column " << j;
+    }
+  }
 }
 
 TEST(ContactJacobian, ConservativeWithoutFrictionAndFrictionOnlyInThePhiRow) {

@@ -104,7 +104,7 @@ std::vector<std::string> expected_cycle_keys(const whirl::LimitCycleResult& r) {
   k.emplace_back("criticality");
   if (r.method == whirl::LimitCycleMethod::HarmonicBalance)
     for (const char* s : {"stable", "floquet_moduli", "cycles"}) k.emplace_back(s);
-  for (const char* s : {"timings", "diagnostics", "whirl"}) k.emplace_back(s);
+  for (const char* s : {"timings", "diagnostics", "contact_law", "whirl"}) k.emplace_back(s);
   return k;
 }
 
@@ -132,6 +132,7 @@ TEST(Json, LimitCycleKeysAndValues) {
     const Json j = whirl::to_json(r, m);
     EXPECT_EQ(keys(j), expected_cycle_keys(r));
     EXPECT_EQ(keys(j["diagnostics"]), expected_diagnostics_keys(r));
+    EXPECT_EQ(j["contact_law"], "polynomial");
     EXPECT_EQ(j["mu"].get<double>(), r.value);
     EXPECT_EQ(j["factor"].get<double>(), r.value / r.critical_value);
     EXPECT_EQ(j["frequency_hz"].get<double>(), r.frequency_hz);

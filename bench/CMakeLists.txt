@@ -10,3 +10,4 @@ endfunction()
 
 whirl_add_bench(bench_linear bench_linear.cpp)
 whirl_add_bench(bench_limit_cycle bench_limit_cycle.cpp)
+whirl_add_bench(bench_branch bench_branch.cpp)

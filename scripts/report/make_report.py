@@ -487,7 +487,8 @@ def study_figures():
         for ax, dn in zip(axes[0], dofs):
             for i, P in enumerate(pressures):
                 c = PRESSURE_COLOURS[i % len(PRESSURE_COLOURS)]
-                for method, ls, lw, lab in (("hb", "-", 1.5, "full HB"), ("reduced_pade", "--", 1.1, "reduced chain")):
+                for method, ls, lw, lab in (("hb", "-", 1.5, "full HB"), ("reduced_pade", "--", 1.1, "reduced chain"),
+                                            ("hb_unilateral", ":", 1.8, "full HB, unilateral contact")):
                     sel = (d["P_Pa"] == P) & (d["method"] == method)
                     if sel.any():
                         ax.plot(d[dof_col(dn)][sel], d[vel_col(dn)][sel], color=c, ls=ls, lw=lw,
@@ -514,6 +515,16 @@ def study_figures():
             e = get(p, "reduced_vs_hb", "per_dof")
             text = (f"{head}, f = {g(get(p, 'hb', 'frequency_hz'))} Hz, " +
                     ", ".join(f"{pname(dn)} {g(amp.get(dn), 3)} {dof_unit(dn)}" for dn in dofs[:2]))
+            crit = get(p, "hb", "criticality")
+            margin = get(p, "hb", "contact_margin")
+            text += f", {crit} Hopf point, contact margin {g(margin, 3)}"
+            if get(p, "hb", "contact_lost"):
+                ua = get(p, "hb_unilateral", "half_peak_to_peak") or {}
+                text += (" — the discs separate during the cycle, where the polynomial law pulls; with the unilateral "
+                         "law (no force in tension, dotted): " +
+                         (", ".join(f"{pname(dn)} {g(ua.get(dn), 3)} {dof_unit(dn)}" for dn in dofs[:2])
+                          if get(p, "hb_unilateral", "status") == "converged"
+                          else f"not computed ({get(p, 'hb_unilateral', 'status', default='fast report')})"))
             if e:
                 text += " (reduced chain " + ", ".join(f"{pname(dn)} {pct(e.get(dn), 2)}" for dn in dofs[:2]) + ")"
             else:
@@ -525,6 +536,55 @@ def study_figures():
             "'a complex problem'.",
             "Full-system HB cycles (solid) and the paper's chain (dashed) at each pressure. " + "; ".join(parts) + ".",
             [st["cycles_file"], st["amplitudes_file"]])
+
+
+# ----------------------------------------------------------------------------- fold of cycles
+
+def fold_figure():
+    png = "fig23_nonlinear_boundary.png"
+    cap = (f"Non-linear stability boundary (not in the paper): the Hopf curve {MU_L}0(P) and the fold of cycles "
+           f"{MU_L}f(P) past the generalised Hopf point; shaded: the equilibrium is stable but a cycle of finite "
+           "amplitude coexists.")
+    fc = S.get("fold_of_cycles")
+    if not fc or not os.path.exists(path(fc["hopf_curve_file"])):
+        placeholder(png, cap, "not computed (the model has no pressure P)")
+        add(png, "—", cap, "", "not computed", [])
+        return
+    h = read_csv(fc["hopf_curve_file"])
+    f = read_csv(fc["file"]) if os.path.exists(path(fc["file"])) else None
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.4))
+    ok = h["status"] == "converged"
+    sub = ok & (h["lyapunov_coefficient"] > 0)
+    ax.plot(h[f"{MU}0"][ok], h["P_Pa"][ok] / 1e5, "k-", lw=1.4, label=f"Hopf curve {MU_L}0(P)")
+    ax.plot(h[f"{MU}0"][sub], h["P_Pa"][sub] / 1e5, "k.", ms=4, label="subcritical Hopf points")
+    if f is not None and len(f["P_Pa"]):
+        ax.plot(f[MU], f["P_Pa"] / 1e5, "r-", lw=1.6, label=f"fold of cycles {MU_L}f(P)")
+        order = np.argsort(f["P_Pa"])
+        p_f = f["P_Pa"][order]
+        m0 = np.interp(p_f, h["P_Pa"][ok], h[f"{MU}0"][ok])
+        ax.fill_betweenx(p_f / 1e5, f[MU][order], m0, color="tab:red", alpha=0.2,
+                         label="stable equilibrium + finite cycle (squeal after a disturbance)")
+        bx.plot(p_f / 1e5, 100 * (m0 - f[MU][order]) / m0, "r-", lw=1.6)
+        bx.set_xlabel("P (bar)")
+        bx.set_ylabel(f"({MU_L}0 - {MU_L}f) / {MU_L}0 (%)")
+        bx.set_title("how far below the linear threshold squeal can persist", fontsize=9)
+    for gh in fc.get("generalized_hopf", []):
+        ax.plot(gh["critical_value"], gh["P_Pa"] / 1e5, "bo", ms=6, label=f"generalised Hopf point, {g(gh['P_Pa'] / 1e5)} bar")
+    ax.set_xlabel(f"{MU_L}")
+    ax.set_ylabel("P (bar)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path(png))
+    plt.close(fig)
+    gh = fc.get("generalized_hopf", [])
+    where = (f"the Hopf point turns subcritical at P = {g(gh[0]['P_Pa'] / 1e5)} bar ({MU_L} = {g(gh[0]['critical_value'], 6)})"
+             if gh else "no generalised Hopf point in 5-30 bar")
+    add(png, "—", cap, "",
+        f"{where}. Above it the brake can squeal with the equilibrium linearly stable: between the fold of cycles and "
+        f"the Hopf curve a finite disturbance starts a large cycle, so the complex-eigenvalue analysis alone is unsafe "
+        f"there. Fold of cycles by the minimally extended system on the full-system harmonic balance "
+        f"(H = {fc.get('harmonics')}): {fc['message']}.",
+        [fc["hopf_curve_file"], fc["file"]])
 
 
 # ----------------------------------------------------------------------------- branch
@@ -710,6 +770,7 @@ def main():
     time_history_figure()
     limit_cycle_figures()
     study_figures()
+    fold_figure()
     branch_figure()
     write_index()
     if not QUIET:

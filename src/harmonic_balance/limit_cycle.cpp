@@ -386,8 +386,9 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
 
 LimitCycleResult compute_limit_cycle(Model model, const LimitCycleOptions& options) {
   options.validate();
+  const MechanicalSystem assembled = model.assemble();
   if (options.method == LimitCycleMethod::Reduced)
-    if (const PolynomialElement* el = model.assemble().unilateral_element())
+    if (const PolynomialElement* el = assembled.unilateral_element())
       throw std::invalid_argument("the reduced chain (centre manifold and Pade approximants) needs a polynomial "
                                   "contact law, and the contact '" + el->name +
                                   "' is unilateral: use --method hb, or --set unilateral=0 for the polynomial law");

@@ -25,6 +25,7 @@
 #include "whirl/integrate.hpp"
 #include "whirl/json.hpp"
 #include "whirl/limit_cycle.hpp"
+#include "whirl/fold_of_cycles.hpp"
 #include "whirl/map.hpp"
 #include "whirl/simulate.hpp"
 #include "whirl/study.hpp"
@@ -309,6 +310,57 @@ std::string ReportResult::report() const {
 }
 
 // ================================================================== the report
+
+/// The fold-of-cycles stage (fig23): the Hopf curve of bp along P with its first
+/// Lyapunov coefficient, the generalised Hopf point and the fold of cycles past it.
+void nonlinear_boundary_stage(Context& ctx, json& summary, const Model& base, const std::string& bp) {
+  ctx.run("fold of cycles (" + bp + ", P)", [&]() -> std::pair<Status, std::string> {
+    FoldOfCyclesOptions o;
+    o.parameter = bp;
+    o.along = "P";
+    o.from = 5e5;
+    o.to = 3e6;
+    o.progress = [&](double q, double) {
+      ctx.progress("fold of cycles (" + bp + ", P)", static_cast<int>(1000 * (q - o.from) / (o.to - o.from)), 1000);
+    };
+    const FoldOfCyclesResult r = fold_of_cycles(base, o);
+    {
+      auto f = ctx.csv("fig23_hopf_curve.csv", {"P_Pa", bp + "0", "frequency_hz", "lyapunov_coefficient", "status"});
+      if (r.hopf_curve)
+        for (const auto& p : r.hopf_curve->points) {
+          f << p.along << ',';
+          if (p.lyapunov) f << p.critical_value << ',' << p.frequency_hz << ',' << p.lyapunov->l1;
+          else f << ",,";
+          f << ',' << to_string(p.status) << '\n';
+        }
+    }
+    auto f = ctx.csv("fig23_fold_of_cycles.csv", {"P_Pa", bp, "frequency_hz", "max_half_peak_to_peak"});
+    for (const auto& p : r.points)
+      f << p.along << ',' << p.value << ',' << p.frequency_hz << ','
+        << (p.half_peak_to_peak.size() ? p.half_peak_to_peak.maxCoeff() : std::nan("")) << '\n';
+    json gh = json::array();
+    if (r.hopf_curve)
+      for (const auto& g : r.hopf_curve->generalized_hopf)
+        gh.push_back({{"P_Pa", g.along}, {"critical_value", g.critical_value}, {"frequency_hz", g.frequency_hz}});
+    summary["fold_of_cycles"] = {{"status", std::string(to_string(r.status))}, {"message", r.message},
+                                 {"hopf_curve_file", "fig23_hopf_curve.csv"}, {"file", "fig23_fold_of_cycles.csv"},
+                                 {"generalized_hopf", gh}, {"harmonics", r.harmonics},
+                                 {"command", ctx.command({"map", "--json", "--x", bp, "--y", "P", "--y-from", "5e5",
+                                                          "--y-to", "3e6", "--nonlinear"})}};
+    // No fold because the Hopf point is supercritical throughout is a result, not a failure.
+    return {r.status == Status::NotFound && r.points.empty() ? Status::Converged : r.status, r.message};
+  });
+}
+
+/// Where the polynomial cycle separates, the same cycle with the unilateral law
+/// (models with a parameter 'unilateral'); nullopt otherwise.
+std::optional<LimitCycleResult> unilateral_twin(const Model& m, const LimitCycleResult& polynomial,
+                                                const LimitCycleOptions& o) {
+  if (!polynomial.ok() || !polynomial.diagnostics.contact_lost || !m.has_parameter("unilateral")) return std::nullopt;
+  Model u = m;
+  u.set("unilateral", 1.0);
+  return compute_limit_cycle(u, o);
+}
 
 ReportResult write_report(const Model& base, const ReportOptions& options) {
   options.validate();
@@ -658,7 +710,16 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
                      {"command", ctx.command({"hopf", "--json", "--parameter", bp, "--set", "P=" + num(p.value)})}});
         else
           pj["message"] = p.hopf.message;
-        for (auto [c, name] : {std::pair{&p.cycle, "hb"}, std::pair{&p.reduced, "reduced_pade"}}) {
+        std::optional<LimitCycleResult> twin;
+        if (!fast && p.cycle) {
+          Model at = base;
+          at.set("P", p.value);
+          LimitCycleOptions uo = o.cycle;
+          uo.hopf = p.hopf;
+          twin = unilateral_twin(at, *p.cycle, uo);
+        }
+        for (auto [c, name] : {std::pair{&p.cycle, "hb"}, std::pair{&p.reduced, "reduced_pade"},
+                               std::pair{static_cast<const std::optional<LimitCycleResult>*>(&twin), "hb_unilateral"}}) {
           if (!c->has_value()) continue;
           const LimitCycleResult& lc = **c;
           pj[name] = summary_json(lc);
@@ -698,6 +759,8 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
       return {status, message};
     });
   }
+
+  if (has("P") && bp != "P") nonlinear_boundary_stage(ctx, summary, base, bp);
 
   // ---------------------------------------------------------------- the branch
   const std::vector<double> factors = fast ? std::vector<double>{1.02, 1.1} : std::vector<double>{1.01, 1.02, 1.05, 1.1, 1.15, 1.2, 1.3};

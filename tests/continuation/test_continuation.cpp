@@ -116,6 +116,61 @@ TEST(Continuation, TwoDofBranchMatchesTimeIntegration) {
   EXPECT_NEAR(r.checks[1].branch_half_peak_to_peak[0], 0.51, 0.05 * 0.51);
 }
 
+/// Integrate the two-DOF model from y0 until t_end_s: the last samples' largest |x1|.
+double final_amplitude(const StateSpaceSystem& sys, const Eigen::VectorXd& y0, IntegrationResult* out = nullptr) {
+  IntegrationOptions io;
+  io.t_end_s = 4000.0;
+  io.sample_dt_s = 0.05;
+  io.rtol = 1e-10;
+  io.atol = 1e-12;
+  io.settle_tolerance = 1e-7;
+  io.monitor = {0, 1};
+  io.stop_when_settled = out != nullptr;
+  const IntegrationResult ir = integrate(sys, y0, io);
+  if (out) *out = ir;
+  const Eigen::Index k = ir.sample_states.rows();
+  return ir.sample_states.col(0).tail(std::min<Eigen::Index>(k, 500)).cwiseAbs().maxCoeff();
+}
+
+// k3 < 0 < k5: a subcritical Hopf point. Just below mu0 the stable equilibrium, a
+// small unstable cycle and a large stable one coexist; the unstable cycle separates
+// the motions that decay from those that grow onto the large cycle.
+TEST(Continuation, SubcriticalTwoDofUnstableCycleSeparatesDecayFromSquealInTheIntegration) {
+  Model model = Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/two-dof-mode-coupling.toml");
+  model.set("k3", -0.5);
+  model.set("k5", 1.0);
+  ContinuationOptions o;
+  o.to_factor = 1.001;
+  o.check_factors.clear();
+  o.compare_reduced = false;
+  o.cycle_factors = {0.98};
+  const BranchResult r = continue_limit_cycle(model, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.criticality, "subcritical");
+  ASSERT_EQ(r.bifurcations.size(), 1u);
+  EXPECT_EQ(r.bifurcations[0].type, "fold");
+  EXPECT_LT(r.bifurcations[0].value, 0.98 * r.critical_value);
+  ASSERT_EQ(r.cycles.size(), 2u);
+  const BranchPoint& small = r.cycles[0].cycle;
+  const BranchPoint& large = r.cycles[1].cycle;
+  EXPECT_FALSE(small.stable);
+  EXPECT_EQ(small.instability, "fold");
+  EXPECT_TRUE(large.stable);
+  EXPECT_LT(small.half_peak_to_peak[0], large.half_peak_to_peak[0]);
+  model.set("mu", 0.98 * r.critical_value);
+  const StateSpaceSystem sys(model.assemble());
+  const Eigen::VectorXd y = small.initial_state();  // the equilibrium is q = 0
+  EXPECT_LT(final_amplitude(sys, 0.9 * y), 1e-3 * small.half_peak_to_peak[0]);
+  IntegrationResult grown;
+  final_amplitude(sys, 1.1 * y, &grown);
+  ASSERT_TRUE(grown.settled) << grown.message;
+  for (int k = 0; k < 2; ++k)
+    EXPECT_NEAR(grown.components[static_cast<std::size_t>(k)].half_peak_to_peak, large.half_peak_to_peak[k],
+                1e-3 * large.half_peak_to_peak[k])
+        << "DOF " << k;
+  EXPECT_NEAR(grown.frequency_hz, large.frequency_hz, 1e-5 * large.frequency_hz);
+}
+
 TEST(Continuation, HillAndMonodromyGiveTheSameStabilityOnTheBranch) {
   const Model model = Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/two-dof-mode-coupling.toml");
   ContinuationOptions o;

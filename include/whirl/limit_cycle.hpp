@@ -86,6 +86,12 @@ struct LimitCycleOptions {
   int harmonics = 0;
   int time_samples = 0;                ///< AFT samples, 0 = automatic (64 or more)
   bool convergence_check = true;       ///< hb: re-solve with H + 2 and report the amplitude change
+  /// hb: the branch from the Hopf point is followed up to to_factor * p0 (0: max(1, factor)
+  /// + max(0.25 |factor - 1|, 0.01), just past the value). `cycles` lists the cycles met at
+  /// `factor` inside that window and within max_points; a wider window finds those that
+  /// the branch reaches after further folds.
+  double to_factor = 0.0;
+  int max_points = 400;                ///< hb: budget of branch points
   /// hb: called after every point of the branch followed from the Hopf point.
   std::function<void(const BranchPoint&)> progress;
   int output_samples = 256;            ///< samples of one period in the result

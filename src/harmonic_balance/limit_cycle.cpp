@@ -149,6 +149,11 @@ std::optional<PadeOptions> parse_pade(const std::string& text) {
 }
 
 void LimitCycleOptions::validate() const {
+  if (to_factor != 0.0 && !(to_factor > std::max(1.0, factor) && std::isfinite(to_factor)))
+    throw std::invalid_argument("LimitCycleOptions::to_factor must be 0 or above max(1, factor), got " +
+                                std::to_string(to_factor));
+  if (max_points < 1 || max_points > 100000)
+    throw std::invalid_argument("LimitCycleOptions::max_points must be in [1, 100000], got " + std::to_string(max_points));
   if (!(factor > 0.0 && std::isfinite(factor)))
     throw std::invalid_argument("LimitCycleOptions::factor must be a positive number, got " + std::to_string(factor));
   if (order < 2) throw std::invalid_argument("LimitCycleOptions::order (m) must be >= 2, got " + std::to_string(order));
@@ -308,7 +313,8 @@ ContinuationOptions branch_options(const LimitCycleOptions& o, int harmonics) {
   co.time_samples = o.time_samples;
   const double margin = std::max(0.25 * std::abs(o.factor - 1.0), 0.01);
   co.from_factor = std::min(0.5, o.factor - margin);
-  co.to_factor = std::max(1.0, o.factor) + margin;
+  co.to_factor = o.to_factor > 0.0 ? o.to_factor : std::max(1.0, o.factor) + margin;
+  co.max_points = o.max_points;
   co.check_factors.clear();
   co.compare_reduced = false;
   co.cycle_factors = {o.factor};

@@ -198,19 +198,21 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
   sub->add_flag("!--no-boundary", o->trace_boundary, "do not trace the Hopf curve");
   sub->add_option("--out,-o", *out, "CSV file of the grid: x, y, max real part, frequency of the least stable mode");
   sub->add_option("--boundary-out", *boundary, "CSV file of the traced stability boundary");
-  auto nl = std::make_shared<FoldOfCyclesOptions>();
-  auto nonlinear = std::make_shared<bool>(false);
-  sub->add_flag("--nonlinear", *nonlinear,
+  sub->add_flag("--nonlinear", o->nonlinear,
                 "add the fold-of-cycles curve (the non-linear stability boundary past the generalised Hopf "
                 "point, docs/method.md) and the bistable region");
-  sub->add_option("--harmonics", nl->harmonics, "H of the harmonic balance of the fold of cycles")
+  sub->add_option("--harmonics", o->harmonics, "H of the harmonic balance of the fold of cycles")
       ->capture_default_str();
-  commands.emplace_back(sub, [c, o, out, boundary, nl, nonlinear] {
+  commands.emplace_back(sub, [c, o, out, boundary] {
     const Model model = c->load();
     Progress progress("map", !c->quiet);
     MapOptions options = *o;
     options.progress = [&](int done, int total) { progress(done, total); };
-    const StabilityMap m = stability_map(model, options);
+    const NonlinearMap nm = map_with_folds(model, options, [&](double q, double p) {
+      if (!c->quiet) std::cerr << "fold of cycles: " << options.y_parameter << " = " << q << ", " << options.x_parameter
+                               << " = " << p << '\n';
+    });
+    const StabilityMap& m = nm.map;
     progress.finish();
     if (!out->empty()) {
       auto f = open_csv(*out);
@@ -229,23 +231,9 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
       for (std::size_t b = 0; b < m.boundary.size(); ++b)
         for (const auto& p : m.boundary[b]) f << b + 1 << ',' << p.x << ',' << p.y << ',' << p.frequency_hz << '\n';
     }
-    if (!*nonlinear) {
-      if (c->json) print_json(to_json(m, model));
-      else std::cout << m.report();
-      return exit_code(m.status);
-    }
-    FoldOfCyclesOptions fo = *nl;
-    fo.parameter = m.x_parameter;
-    fo.along = m.y_parameter;
-    fo.from = options.y_from;
-    fo.to = options.y_to;
-    fo.progress = [&](double q, double p) {
-      if (!c->quiet) std::cerr << "fold of cycles: " << fo.along << " = " << q << ", " << fo.parameter << " = " << p << '\n';
-    };
-    const FoldOfCyclesResult folds = fold_of_cycles(model, fo);
-    if (c->json) print_json(to_json(m, folds, model));
-    else std::cout << m.report() << folds.report();
-    if (!folds.ok()) std::cerr << "whirl map: fold of cycles: " << folds.message << '\n';
+    if (c->json) print_json(to_json(nm, model));
+    else std::cout << m.report() << (nm.folds ? nm.folds->report() : "");
+    if (nm.folds && !nm.folds->ok()) std::cerr << "whirl map: fold of cycles: " << nm.folds->message << '\n';
     return exit_code(m.status);
   });
 }

@@ -117,7 +117,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
   sub->add_flag("--unfold", o->unfold, "reduced: full unfolding in the parameter (default: the paper's simplified eq. 50)");
   sub->add_option("--pade", *pade, "reduced: SOD Pade degrees M/N, or 'none' for the polynomial series")
       ->capture_default_str();
-  sub->add_option("--harmonics,-H", o->harmonics, "harmonics H (default: 1 reduced, 15 hb)");
+  sub->add_option("--harmonics,-H", o->harmonics, "harmonics H (default: 1 reduced, 25 hb)");
   sub->add_option("--time-samples", o->time_samples, "AFT time samples (default: automatic)");
   sub->add_option("--to-factor", o->to_factor,
                   "hb: follow the branch up to F times the Hopf value (default: just past --mu-factor); a wider "
@@ -169,7 +169,7 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   sub->add_option("--bifurcation-parameter", o->cycle.parameter, "the Hopf parameter")->capture_default_str();
   sub->add_option("--mu-factor", o->cycle.factor, "cycles at F times each Hopf value")->capture_default_str();
   sub->add_option("--method", *method, "hb or reduced, for the cycles")->capture_default_str();
-  sub->add_option("--harmonics,-H", o->cycle.harmonics, "harmonics (default: 1 reduced, 15 hb)");
+  sub->add_option("--harmonics,-H", o->cycle.harmonics, "harmonics (default: 1 reduced, 25 hb)");
   sub->add_flag("--no-cycles", *no_cycles, "Hopf points only (Table 2)");
   sub->add_flag("--no-reduced", *no_reduced, "do not add the reduced chain's cycles for comparison");
   sub->add_option("--out,-o", *out, "CSV: one row per value with the Hopf point and the cycle amplitudes of every DOF");

@@ -110,7 +110,10 @@ struct BranchPoint;
 /// H of the full-system harmonic balance on a branch unless told otherwise: on the
 /// bundled brake the period-doubling points move by 1 % / 3 % from H = 7 to H = 21
 /// but by < 0.1 % from H = 15 to H = 21 (the cycle is strongly non-linear above 1.1 mu0).
-inline constexpr int kDefaultBranchHarmonics = 15;
+/// Against AUTO-07p on the same equations (scripts/reference/auto07p/RESULTS.md), H = 15
+/// leaves up to 1.6e-3 on the 20-bar period doublings and 5.6 % on a multiplier far
+/// outside the circle (1.95 for 1.85); H = 25 agrees to 5e-6 and 1e-5.
+inline constexpr int kDefaultBranchHarmonics = 25;
 
 /// Options of continue_branch() / continue_limit_cycle() (inline defaults; validate()).
 struct ContinuationOptions {

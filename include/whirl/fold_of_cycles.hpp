@@ -61,7 +61,7 @@ struct FoldOfCyclesOptions {
   double scale_floor = 1e-3;   ///< amplitude floor of the weights
   /// A side of the curve ends (the generalised Hopf point is reached) when the
   /// oscillation amplitude falls below this fraction of the starting fold's.
-  double min_relative_amplitude = 0.1;
+  double min_relative_amplitude = 0.15;
   /// Called after every converged point.
   std::function<void(double q, double p)> progress;
   /// Throws std::invalid_argument naming the first field out of range.
@@ -118,6 +118,17 @@ struct FoldOfCyclesResult {
 /// there over [from, to]. NotFound (with the Hopf curve) when no Hopf point of the
 /// range is subcritical.
 [[nodiscard]] FoldOfCyclesResult fold_of_cycles(const Model& model, const FoldOfCyclesOptions& options = {});
+
+/// A stability map with, when asked, its fold-of-cycles curve.
+struct NonlinearMap {
+  StabilityMap map;
+  std::optional<FoldOfCyclesResult> folds;  ///< set when options.nonlinear
+};
+
+/// stability_map(), then, if options.nonlinear, fold_of_cycles() of x along y over
+/// [y_from, y_to] with H = options.harmonics (fold_progress(q, p) after every fold).
+[[nodiscard]] NonlinearMap map_with_folds(const Model& model, const MapOptions& options,
+                                          const std::function<void(double, double)>& fold_progress = {});
 
 /// The cells of a stability map in (p, q) = (x, y) where a cycle of finite amplitude
 /// coexists with the stable equilibrium: the equilibrium is stable and x lies between

@@ -74,6 +74,8 @@ using Json = nlohmann::ordered_json;
 /// `nonlinear_boundary` (status, message, start and the ends of the curve) and
 /// `bistable` (the grid of bistable_cells, rows = y).
 [[nodiscard]] Json to_json(const StabilityMap& m, const FoldOfCyclesResult& folds, const Model& model);
+/// The map's object, with the fold of cycles when it was computed.
+[[nodiscard]] Json to_json(const NonlinearMap& m, const Model& model);
 /// `whirl simulate --json`: the settled cycle's frequency, amplitudes and offsets by
 /// DOF, growth rates (1/s), integration counters and the contact diagnostics.
 [[nodiscard]] Json to_json(const SimulationResult& r, const Model& model);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "whirl/continuation.hpp"
 #include "whirl/model.hpp"
 #include "whirl/status.hpp"
 
@@ -24,6 +25,10 @@ struct MapOptions {
   int threads = 0;                 ///< 0: every hardware thread
   bool trace_boundary = true;      ///< continue the Hopf curve through the box
   int max_curve_points = 2000;     ///< per boundary branch
+  /// map_with_folds (fold_of_cycles.hpp, `whirl map --nonlinear`): also the
+  /// fold-of-cycles curve of x along y, by the harmonic balance with `harmonics` H.
+  bool nonlinear = false;
+  int harmonics = kDefaultBranchHarmonics;
   std::function<void(int done, int total)> progress;  ///< grid rows done (called from worker threads, serialised)
   void validate() const;
 };

@@ -21,6 +21,7 @@
 #include "whirl/continuation.hpp"
 #include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
+#include "whirl/fold_of_cycles.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/json.hpp"
 #include "whirl/limit_cycle.hpp"
@@ -59,8 +60,10 @@ struct SweepRun : Run<SweepResult> {
 };
 
 struct MapRun : Run<StabilityMap> {
-  MapRun(StabilityMap r, Model m);
+  MapRun(NonlinearMap r, Model m);
   std::vector<Eigen::MatrixXd> boundary_arrays;  ///< per branch: points x (x, y, frequency_hz)
+  std::optional<FoldOfCyclesResult> folds;       ///< when nonlinear=True
+  Eigen::MatrixXd fold_array;                    ///< points x (x, y, frequency_hz) of the fold of cycles
 };
 
 using SimulationRun = Run<SimulationResult>;
@@ -95,6 +98,7 @@ using ReportRun = Run<ReportResult>;
 /// The --json object of a result (whirl/json.hpp).
 [[nodiscard]] Json json_of(const EquilibriumRun& r);
 [[nodiscard]] Json json_of(const EigenRun& r);
+[[nodiscard]] Json json_of(const MapRun& r);
 template <class R>
 [[nodiscard]] Json json_of(const Run<R>& r) {
   return to_json(static_cast<const R&>(r), r.model);

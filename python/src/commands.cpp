@@ -80,7 +80,10 @@ const Keywords<MapOptions>& map_keywords() {
                             .field("x_steps", &O::x_steps, "", "grid points along x")
                             .field("y_steps", &O::y_steps, "", "grid points along y")
                             .field("threads", &O::threads, "", "worker threads (0: all cores)")
-                            .negated("no_boundary", &O::trace_boundary, "do not trace the Hopf curve");
+                            .negated("no_boundary", &O::trace_boundary, "do not trace the Hopf curve")
+                            .field("nonlinear", &O::nonlinear, "",
+                                   "add the fold-of-cycles curve and the bistable region (docs/method.md)")
+                            .field("harmonics", &O::harmonics, "", "H of the harmonic balance of the fold of cycles");
   return k;
 }
 
@@ -137,8 +140,12 @@ const Keywords<LimitCycleOptions>& limit_cycle_keywords() {
               "pade", "str", "", "reduced: SOD Pade degrees 'M/N', or 'none' for the polynomial series",
               [](const O& o) { return py::cast(pade_text(o.pade)); },
               [](O& o, py::handle v) { o.pade = parse_pade(v.cast<std::string>()); })
-          .field("harmonics", &O::harmonics, "", "harmonics H (0: the method's default, 1 reduced, 7 hb)")
+          .field("harmonics", &O::harmonics, "", "harmonics H (0: the method's default, 1 reduced, 25 hb)")
           .field("time_samples", &O::time_samples, "", "AFT time samples (0: automatic)")
+          .field("to_factor", &O::to_factor, "-",
+                 "hb: follow the branch up to F times the Hopf value (0: just past mu_factor); a wider window lists "
+                 "more of the coexisting cycles")
+          .field("max_points", &O::max_points, "", "hb: budget of branch points")
           .field("invariance_warning", &O::invariance_warning, "-",
                  "reduced: relative invariance residual above which the result is flagged");
   return k;
@@ -338,7 +345,7 @@ py::object hopf_curve(py::handle m, py::kwargs kw) {
 py::object stability_map(py::handle m, py::kwargs kw) {
   return run_command<MapOptions>(
       "map", m, kw, map_keywords(), [](MapOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
-      [](const Model& model, const MapOptions& o) { return MapRun(whirl::stability_map(model, o), model); });
+      [](const Model& model, const MapOptions& o) { return MapRun(whirl::map_with_folds(model, o), model); });
 }
 
 py::object simulate(py::handle m, py::kwargs kw) {

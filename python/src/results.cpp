@@ -41,7 +41,13 @@ SweepRun::SweepRun(SweepResult r, Model m) : Run(std::move(r), std::move(m)) {
       eigenvalue_table(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(b)) = eigenvalues[k][b];
 }
 
-MapRun::MapRun(StabilityMap r, Model m) : Run(std::move(r), std::move(m)) {
+MapRun::MapRun(NonlinearMap r, Model m) : Run(std::move(r.map), std::move(m)), folds(std::move(r.folds)) {
+  if (folds) {
+    fold_array.resize(static_cast<Eigen::Index>(folds->points.size()), 3);
+    for (std::size_t k = 0; k < folds->points.size(); ++k)
+      fold_array.row(static_cast<Eigen::Index>(k)) << folds->points[k].value, folds->points[k].along,
+          folds->points[k].frequency_hz;
+  }
   for (const auto& curve : boundary) {
     Eigen::MatrixXd a(static_cast<Eigen::Index>(curve.size()), 3);
     for (std::size_t k = 0; k < curve.size(); ++k)
@@ -77,6 +83,10 @@ StudyRun::StudyRun(StudyResult r, Model m) : Run(std::move(r), std::move(m)) {
 }
 
 Json json_of(const EquilibriumRun& r) { return to_json(static_cast<const EquilibriumResult&>(r), r.system, r.model); }
+Json json_of(const MapRun& r) {
+  const auto& map = static_cast<const StabilityMap&>(r);
+  return r.folds ? to_json(map, *r.folds, r.model) : to_json(map, r.model);
+}
 Json json_of(const EigenRun& r) { return to_json(static_cast<const StabilityResult&>(r), r.point, r.model); }
 
 namespace {
@@ -277,6 +287,8 @@ void bind_linear(py::module_& m) {
           "(y_steps, x_steps) bool: sigma_max < 0 (False where the point failed)")
       .def_readonly("boundary", &MapRun::boundary_arrays,
                     "the Hopf curve: one (points, 3) array per traced branch, columns x, y, frequency_hz")
+      .def_readonly("fold_of_cycles", &MapRun::fold_array,
+                    "nonlinear=True: the fold-of-cycles curve, (points, 3) array of x, y, frequency_hz (empty otherwise)")
       .def_readonly("failed_points", &StabilityMap::failed_points, "grid points whose equilibrium failed")
       .def_readonly("wall_s", &StabilityMap::wall_s, "wall time (s)")
       .def("__repr__", [](const MapRun& r) {

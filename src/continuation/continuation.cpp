@@ -221,6 +221,13 @@ MultiplierSignature signature(const Eigen::VectorXcd& mult, Eigen::Index trivial
   return s;
 }
 
+/// A located Neimark-Sacker point whose pair is further than this from the unit circle
+/// is not one (see detect_bifurcations).
+constexpr double kTorusModulusTolerance = 0.05;
+/// ... and one whose pair is closer than this angle (rad) to +1 is the fold's
+/// Jordan block (the 20-bar branch's torus points lie at 0.025 rad and beyond, AUTO's too).
+constexpr double kTorusMinimumAngle = 5e-3;
+
 /// "fold", "period-doubling", "torus" or their '+'-joined combination, from the signature.
 std::string instability_of(const MultiplierSignature& s) {
   std::string out;
@@ -818,10 +825,24 @@ void detect_bifurcations(Run& run) {
     if (!pa.floquet_computed || !pb.floquet_computed) continue;
     const MultiplierSignature sa = signature(pa.multipliers, pa.trivial_index);
     const MultiplierSignature sb = signature(pb.multipliers, pb.trivial_index);
-    if (sa.real_below_minus_one != sb.real_below_minus_one)
+    // Two real multipliers that meet outside the circle and leave the real axis (or a
+    // complex pair that lands on it) change the kinds, not the count outside: that is
+    // no bifurcation. A crossing at -1 changes the count below -1 by one; a pair
+    // crossing the circle changes the complex count without the real ones making up for it.
+    const int d_complex = sb.complex_outside - sa.complex_outside;
+    const int d_real = (sb.real_above_one + sb.real_below_minus_one) - (sa.real_above_one + sa.real_below_minus_one);
+    if (std::abs(sb.real_below_minus_one - sa.real_below_minus_one) % 2 == 1)
       run.out.bifurcations.push_back(locate(run.cont, run.o, "period-doubling", run.nodes[k], run.nodes[k + 1], pa, pb, k));
-    if (sa.complex_outside != sb.complex_outside)
-      run.out.bifurcations.push_back(locate(run.cont, run.o, "neimark-sacker", run.nodes[k], run.nodes[k + 1], pa, pb, k));
+    if (d_complex != 0 && d_complex + d_real != 0) {
+      Bifurcation ns = locate(run.cont, run.o, "neimark-sacker", run.nodes[k], run.nodes[k + 1], pa, pb, k);
+      // A located torus point has its pair on the circle; one that is not was a
+      // collision met together with another crossing. A pair at +1 is a fold, whose
+      // multiplier and the trivial one form a Jordan block that the numerics split
+      // into 1 +- i eps: the fold is reported by the tangent.
+      const bool on_circle = std::abs(std::abs(ns.multiplier) - 1.0) < kTorusModulusTolerance;
+      const bool at_one = std::abs(std::arg(ns.multiplier)) < kTorusMinimumAngle;
+      if (!ns.located || (on_circle && !at_one)) run.out.bifurcations.push_back(std::move(ns));
+    }
   }
 }
 

@@ -103,6 +103,21 @@ std::optional<double> interpolate(const std::vector<std::pair<double, double>>& 
 
 }  // namespace
 
+NonlinearMap map_with_folds(const Model& model, const MapOptions& options,
+                            const std::function<void(double, double)>& fold_progress) {
+  NonlinearMap out{stability_map(model, options), std::nullopt};
+  if (!options.nonlinear) return out;
+  FoldOfCyclesOptions fo;
+  fo.parameter = options.x_parameter;
+  fo.along = options.y_parameter;
+  fo.from = options.y_from;
+  fo.to = options.y_to;
+  fo.harmonics = options.harmonics;
+  fo.progress = fold_progress;
+  out.folds = fold_of_cycles(model, fo);
+  return out;
+}
+
 Eigen::MatrixXi bistable_cells(const StabilityMap& map, const FoldOfCyclesResult& folds) {
   const auto rows = static_cast<Eigen::Index>(map.y.size()), cols = static_cast<Eigen::Index>(map.x.size());
   Eigen::MatrixXi cells = Eigen::MatrixXi::Zero(rows, cols);

@@ -8,6 +8,8 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+
+#include "whirl/harmonic_balance.hpp"
 #include <thread>
 
 #include "whirl/eigen.hpp"
@@ -23,6 +25,9 @@ void MapOptions::validate() const {
                                 std::to_string(x_to) + "], y: [" + std::to_string(y_from) + ", " +
                                 std::to_string(y_to) + "])");
   if (threads < 0) throw std::invalid_argument("MapOptions::threads must be >= 0");
+  if (nonlinear && (harmonics < 1 || harmonics > kMaxHarmonics))
+    throw std::invalid_argument("MapOptions::harmonics must be in [1, " + std::to_string(kMaxHarmonics) + "], got " +
+                                std::to_string(harmonics));
 }
 
 namespace {

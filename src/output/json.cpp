@@ -242,6 +242,10 @@ Json to_json(const StabilityMap& m, const Model& model) {
 
 // ------------------------------------------------------------------ non-linear results
 
+Json to_json(const NonlinearMap& m, const Model& model) {
+  return m.folds ? to_json(m.map, *m.folds, model) : to_json(m.map, model);
+}
+
 Json to_json(const StabilityMap& m, const FoldOfCyclesResult& folds, const Model& model) {
   Json j = to_json(m, model);
   const Json prov = j["whirl"];

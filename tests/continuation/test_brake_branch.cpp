@@ -55,6 +55,33 @@ TEST(BrakeBranch, PeriodDoublingsAtTenBarAreConfirmedByTheMonodromyIntegration) 
   EXPECT_GE(doublings, 1) << r.report();
 }
 
+// 20 bar, subcritical: the branch leaves the Hopf point backwards and meanders. Every
+// fold, torus and period-doubling point up to 1.045 mu0 against AUTO-07p on the same
+// equations (scripts/reference/auto07p/results.json: labelled LP/TR points, and the
+// torus and period doubling that AUTO's test function skips, bisected there on the
+// count of multipliers outside the circle), in the order met along the branch.
+TEST(BrakeBranch, TwentyBarBifurcationsAreAutoSequence) {
+  whirl::Model model = brake();
+  model.set("P", 2e6);
+  whirl::ContinuationOptions o;
+  o.to_factor = 1.045;
+  o.check_factors.clear();
+  o.compare_reduced = false;
+  const whirl::BranchResult r = whirl::continue_limit_cycle(model, o);
+  EXPECT_EQ(r.criticality, "subcritical");
+  const std::vector<std::pair<std::string, double>> autos{
+      {"fold", 0.392052145},           {"neimark-sacker", 0.393803854}, {"neimark-sacker", 0.403861467},
+      {"fold", 0.403906150},           {"fold", 0.395132032},           {"period-doubling", 0.400540635},
+      {"period-doubling", 0.409641310}};
+  ASSERT_EQ(r.bifurcations.size(), autos.size()) << r.report();
+  for (std::size_t k = 0; k < autos.size(); ++k) {
+    EXPECT_EQ(r.bifurcations[k].type, autos[k].first) << k;
+    // AUTO's bisection of the first torus point is the coarsest of these (its bracket: 1e-4).
+    const double tol = k == 1 ? 1.5e-4 : 2e-5;
+    EXPECT_NEAR(r.bifurcations[k].value, autos[k].second, tol * autos[k].second) << k << ' ' << autos[k].first;
+  }
+}
+
 /// The least contact stress over the cycle and the annulus, sampled directly: the
 /// polynomial law on a 24 x 720 (r, theta) grid at 512 instants.
 double sampled_min_stress(const whirl::Model& model, const whirl::LimitCycleResult& c) {

@@ -56,11 +56,11 @@ TEST(FoldOfCycles, BrakeCurveMeetsTheGeneralisedHopfPointAndTheBranchFold) {
   const whirl::GeneralizedHopf& gh = r.hopf_curve->generalized_hopf.front();
   EXPECT_EQ(r.lower_end, "generalized-hopf");
   EXPECT_EQ(r.upper_end, "bound");
-  // The amplitude at the fold grows as sqrt(P - P_GH): at a tenth of the start's, P - P_GH
-  // is about 1 % of (P_start - P_GH) = 1.7e5 Pa.
+  // The amplitude at the fold grows as sqrt(P - P_GH): at 0.15 of the start's, P - P_GH
+  // is about 2 % of (P_start - P_GH) = 1.7e5 Pa.
   EXPECT_GT(r.points.front().along, gh.along);
-  EXPECT_LT(r.points.front().along - gh.along, 5e3);
-  EXPECT_NEAR(r.points.front().value, gh.critical_value, 1e-6 * gh.critical_value);
+  EXPECT_LT(r.points.front().along - gh.along, 1e4);
+  EXPECT_NEAR(r.points.front().value, gh.critical_value, 3e-6 * gh.critical_value);
   // Below the Hopf point all along (subcritical: the fold is on the stable side).
   for (const auto& pt : r.points) EXPECT_LT(pt.value, gh.critical_value + 0.01);
   EXPECT_DOUBLE_EQ(r.points.back().along, 2.2e6);

@@ -22,17 +22,22 @@ OperatingPoint linearise(const Model& model, const std::optional<Eigen::VectorXd
 }
 
 EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
+  if (!A.allFinite()) throw std::invalid_argument("eigen_decompose: the matrix has an infinite or NaN entry");
   // Parlett-Reinsch balancing: scale row/column pairs by powers of two until the
   // off-diagonal row and column norms match (as LAPACK's dgebal, without permutation).
+  // Balancing only conditions the QR iteration: a capped number of sweeps is always safe,
+  // and norms that overflow (entries near 1e308) are left unscaled.
+  constexpr int kMaxBalancingSweeps = 100;
   const Eigen::Index n = A.rows();
   Eigen::MatrixXd B = A;
   Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
-  for (bool converged = false; !converged;) {
+  bool converged = false;
+  for (int sweep = 0; sweep < kMaxBalancingSweeps && !converged; ++sweep) {
     converged = true;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double c = B.col(i).cwiseAbs().sum() - std::abs(B(i, i));
       const double r = B.row(i).cwiseAbs().sum() - std::abs(B(i, i));
-      if (c == 0.0 || r == 0.0) continue;
+      if (c == 0.0 || r == 0.0 || !std::isfinite(c + r)) continue;
       double f = 1.0;
       const double s = c + r;
       double cc = c, rr = r;

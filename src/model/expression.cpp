@@ -28,6 +28,11 @@ const std::array<Function, 10> kFunctions{{
     {"abs", [](double x) { return std::fabs(x); }},
 }};
 
+// The evaluator's fixed stack (evaluate() allocates nothing) and the parser's recursion
+// depth: both bounded at compile time, so no expression can overflow either stack.
+constexpr std::size_t kStackSize = 64;
+constexpr int kMaxNesting = 200;
+
 }  // namespace
 
 // Recursive descent: expr = term {(+|-) term}; term = unary {(*|/) unary};
@@ -45,11 +50,22 @@ class Parser {
   }
 
  private:
-  void emit(Expression::Op op, double value = 0.0, int index = 0) { out_.program_.push_back({op, value, index}); }
+  void emit(Expression::Op op, double value = 0.0, int index = 0) {
+    out_.program_.push_back({op, value, index});
+    // Push and Load grow the evaluation stack, binary operators shrink it, Neg and Call keep it.
+    if (op == Expression::Op::Push || op == Expression::Op::Load) {
+      if (++stack_ > kStackSize)
+        fail("needs more than " + std::to_string(kStackSize) + " intermediate values (nested too deeply)");
+    } else if (op != Expression::Op::Neg && op != Expression::Op::Call) {
+      --stack_;
+    }
+  }
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw std::invalid_argument("in expression \"" + std::string(text_) + "\" at column " +
-                                std::to_string(pos_ + 1) + ": " + what);
+    // A pathological expression (the fuzzer's 100k-level nestings) is quoted by its start only.
+    constexpr std::size_t kQuoted = 80;
+    const std::string quoted = text_.size() <= kQuoted ? std::string(text_) : std::string(text_.substr(0, kQuoted)) + "...";
+    throw std::invalid_argument("in expression \"" + quoted + "\" at column " + std::to_string(pos_ + 1) + ": " + what);
   }
   void skip_space() {
     while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
@@ -90,7 +106,13 @@ class Parser {
       }
     }
   }
+  // Every recursion of the grammar passes through unary(): its depth bounds the C++ stack.
   void unary() {
+    if (++depth_ > kMaxNesting) fail("nested more than " + std::to_string(kMaxNesting) + " levels deep");
+    unary_body();
+    --depth_;
+  }
+  void unary_body() {
     if (accept('-')) {
       unary();
       emit(Expression::Op::Neg);
@@ -161,6 +183,8 @@ class Parser {
   const Expression::Resolver& resolve_;
   Expression& out_;
   std::size_t pos_ = 0;
+  int depth_ = 0;
+  std::size_t stack_ = 0;
 };
 
 Expression Expression::compile(std::string_view text, const Resolver& resolve) {
@@ -179,7 +203,7 @@ Expression Expression::constant(double value) {
 
 double Expression::evaluate(const std::vector<double>& values) const {
   // Expressions are short: a fixed stack avoids allocation on every parameter change.
-  std::array<double, 64> stack{};
+  std::array<double, kStackSize> stack{};
   std::size_t top = 0;
   for (const auto& in : program_) {
     switch (in.op) {
@@ -193,7 +217,6 @@ double Expression::evaluate(const std::vector<double>& values) const {
       case Op::Neg: stack[top - 1] = -stack[top - 1]; break;
       case Op::Call: stack[top - 1] = kFunctions[static_cast<std::size_t>(in.index)].fn(stack[top - 1]); break;
     }
-    if (top >= stack.size()) throw std::invalid_argument("expression \"" + text_ + "\" is too deeply nested");
   }
   return stack[0];
 }

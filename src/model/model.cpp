@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -28,16 +29,19 @@ struct MatrixEntry {
   Eigen::Index row, col;
   Expression value;
   double sign;
+  int line;
 };
 
 struct RodDef {
   Expression stiffness;
   std::vector<std::pair<Eigen::Index, Expression>> elongation;
+  int line;
 };
 
 struct LoadDef {
   Eigen::Index dof;
   Expression value;
+  int line;
 };
 
 struct ContactDef {
@@ -50,9 +54,25 @@ struct ContactDef {
 
 struct SpringLawDef {
   std::string name;
+  int line = 0;
   Eigen::Index i = -1, j = -1;
   std::vector<Expression> law;
 };
+
+int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+
+/// Optimal string alignment distance (Levenshtein with adjacent transpositions): "dampign" -> "damping" is 1.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
 
 }  // namespace
 
@@ -157,13 +177,40 @@ class Reader {
     return out;
   }
 
+  /// Every key of `t` is one of `known`, else "unknown key 'frition' in [[contact]]: did you mean
+  /// 'friction'?" (the nearest known key, when it is within a third of the key's length plus one
+  /// edit) or the list of known keys.
+  void check_keys(const toml::table& t, const std::string& where, std::initializer_list<std::string_view> known,
+                  std::string_view noun = "key") const {
+    for (const auto& [key, node] : t) {
+      const std::string_view k = key.str();
+      if (std::find(known.begin(), known.end(), k) != known.end()) continue;
+      const auto nearest = std::min_element(known.begin(), known.end(), [&](std::string_view a, std::string_view b) {
+        return edit_distance(k, a) < edit_distance(k, b);
+      });
+      std::string what = "unknown " + std::string(noun) + " '" + std::string(k) + "' in " + where;
+      if (edit_distance(k, *nearest) <= 1 + k.size() / 3) {
+        what += ": did you mean '" + std::string(*nearest) + "'?";
+      } else {
+        std::string list;
+        for (std::string_view n : known) list += (list.empty() ? "" : ", ") + std::string(n);
+        what += " (known: " + list + ")";
+      }
+      fail(&node, what);
+    }
+  }
+
   Model::Definition& def_;
 };
 
 void parse_definition(const toml::table& root, Model::Definition& def) {
   Reader rd(def);
+  rd.check_keys(root, "the model file",
+                {"model", "parameters", "derived", "dofs", "spring", "block", "rod", "load", "contact", "polynomial_spring"},
+                "section");
 
   if (const toml::table* m = root["model"].as_table()) {
+    rd.check_keys(*m, "[model]", {"name", "description"});
     def.name = rd.string_field(*m, "name", "[model]", false, def.name);
     def.description = rd.string_field(*m, "description", "[model]", false);
   }
@@ -176,6 +223,7 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     Parameter p;
     p.name = std::string(key.str());
     if (const toml::table* t = node.as_table()) {
+      rd.check_keys(*t, "parameter '" + p.name + "'", {"value", "unit", "description"});
       const toml::node* v = t->get("value");
       if (!v || !v->is_number()) rd.fail(&node, "parameter '" + p.name + "': 'value' must be a number");
       p.value = *v->value<double>();
@@ -199,6 +247,7 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
       p.derived = true;
       if (def.symbol(p.name) >= 0) rd.fail(&node, "derived quantity '" + p.name + "' is also a parameter");
       if (const toml::table* t = node.as_table()) {
+        rd.check_keys(*t, "derived '" + p.name + "'", {"expression", "unit", "description"});
         p.expression = rd.string_field(*t, "expression", "derived '" + p.name + "'");
         p.unit = rd.string_field(*t, "unit", "derived '" + p.name + "'", false);
         p.description = rd.string_field(*t, "description", "derived '" + p.name + "'", false);
@@ -242,6 +291,7 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
   for (const toml::node& node : *dofs) {
     const toml::table* t = node.as_table();
     if (!t) rd.fail(&node, "each entry of 'dofs' must be a table { name = ..., inertia = ... }");
+    rd.check_keys(*t, "dofs", {"name", "inertia", "unit", "description"});
     Dof d;
     d.name = rd.string_field(*t, "name", "dof");
     for (const auto& other : def.dofs)
@@ -269,17 +319,19 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
   // [[spring]]: linear spring and/or damper to ground or between two DOFs.
   for (const toml::table* t : tables("spring")) {
     const std::string where = "spring";
+    rd.check_keys(*t, "[[spring]]", {"dofs", "stiffness", "damping"});
     auto [i, j] = rd.dof_pair(*t, where);
     bool any = false;
     for (auto [key, matrix] : {std::pair{"stiffness", Matrix::Stiffness}, std::pair{"damping", Matrix::Damping}}) {
       if (!t->get(key)) continue;
       any = true;
       const Expression e = rd.expression_field(*t, key, where);
-      def.entries.push_back({matrix, i, i, e, 1.0});
+      const int line = line_of(*t->get(key));
+      def.entries.push_back({matrix, i, i, e, 1.0, line});
       if (j >= 0) {
-        def.entries.push_back({matrix, j, j, e, 1.0});
-        def.entries.push_back({matrix, i, j, e, -1.0});
-        def.entries.push_back({matrix, j, i, e, -1.0});
+        def.entries.push_back({matrix, j, j, e, 1.0, line});
+        def.entries.push_back({matrix, i, j, e, -1.0, line});
+        def.entries.push_back({matrix, j, i, e, -1.0, line});
       }
     }
     if (!any) rd.fail(t, where + ": give 'stiffness' and/or 'damping'");
@@ -288,6 +340,7 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
   // [[block]]: a 2 x 2 stiffness (and optionally damping) block on two DOFs; may be non-symmetric.
   for (const toml::table* t : tables("block")) {
     const std::string where = "block";
+    rd.check_keys(*t, "[[block]]", {"dofs", "stiffness", "damping"});
     auto [i, j] = rd.dof_pair(*t, where, false);
     bool any = false;
     for (auto [key, matrix] : {std::pair{"stiffness", Matrix::Stiffness}, std::pair{"damping", Matrix::Damping}}) {
@@ -301,8 +354,8 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
         const toml::array* row = rows->get(r)->as_array();
         if (!row || row->size() != 2) rd.fail(n, where + ": '" + std::string(key) + "' must be [[a, b], [c, d]]");
         for (std::size_t c = 0; c < 2; ++c)
-          def.entries.push_back({matrix, idx[r], idx[c],
-                                 rd.expression(row->get(c), where + " " + std::string(key)), 1.0});
+          def.entries.push_back({matrix, idx[r], idx[c], rd.expression(row->get(c), where + " " + std::string(key)),
+                                 1.0, line_of(*row->get(c))});
       }
     }
     if (!any) rd.fail(t, where + ": give 'stiffness' and/or 'damping'");
@@ -310,7 +363,8 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
 
   // [[rod]]: linear rod K_rod g g^T, elongation delta = g . q (from a potential, symmetric).
   for (const toml::table* t : tables("rod")) {
-    RodDef rod{rd.expression_field(*t, "stiffness", "rod"), {}};
+    rd.check_keys(*t, "[[rod]]", {"stiffness", "elongation"});
+    RodDef rod{rd.expression_field(*t, "stiffness", "rod"), {}, line_of(*t)};
     const toml::table* el = (*t)["elongation"].as_table();
     if (!el || el->empty()) rd.fail(t, "rod: 'elongation' must be a table { dof = coefficient, ... }");
     for (const auto& [key, node] : *el) {
@@ -324,15 +378,19 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
   }
 
   // [[load]]: static generalised force on one DOF.
-  for (const toml::table* t : tables("load"))
-    def.loads.push_back({rd.dof(t->get("dof"), "load"), rd.expression_field(*t, "value", "load")});
+  for (const toml::table* t : tables("load")) {
+    rd.check_keys(*t, "[[load]]", {"dof", "value"});
+    def.loads.push_back({rd.dof(t->get("dof"), "load"), rd.expression_field(*t, "value", "load"), line_of(*t)});
+  }
 
   // [[contact]]: annular polynomial friction contact between a stator and a rotor body.
   for (const toml::table* t : tables("contact")) {
+    rd.check_keys(*t, "[[contact]]",
+                  {"name", "type", "inner_radius", "outer_radius", "friction", "law", "stator", "rotor"});
     ContactDef c;
     c.name = rd.string_field(*t, "name", "contact", false, "contact");
     const std::string where = "contact '" + c.name + "'";
-    c.line = static_cast<int>(t->source().begin.line);
+    c.line = line_of(*t);
     const std::string type = rd.string_field(*t, "type", where, false, "annular");
     if (type != "annular") rd.fail(t, where + ": unknown type '" + type + "' (supported: annular)");
     c.inner_radius = rd.expression_field(*t, "inner_radius", where);
@@ -342,6 +400,8 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     const toml::table* s = (*t)["stator"].as_table();
     const toml::table* r = (*t)["rotor"].as_table();
     if (!s || !r) rd.fail(t, where + ": needs 'stator' and 'rotor' tables naming the DOFs x, theta, psi (and phi on the stator)");
+    rd.check_keys(*s, "[[contact]] stator", {"x", "theta", "psi", "phi"});
+    rd.check_keys(*r, "[[contact]] rotor", {"x", "theta", "psi"});
     c.xs = rd.dof(s->get("x"), where + " stator.x");
     c.ths = rd.dof(s->get("theta"), where + " stator.theta");
     c.pss = rd.dof(s->get("psi"), where + " stator.psi");
@@ -355,19 +415,15 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
 
   // [[polynomial_spring]]: restoring force N(g), g = q_i - q_j (or q_i to ground).
   for (const toml::table* t : tables("polynomial_spring")) {
+    rd.check_keys(*t, "[[polynomial_spring]]", {"name", "dofs", "law"});
     SpringLawDef s;
     s.name = rd.string_field(*t, "name", "polynomial_spring", false, "polynomial spring");
+    s.line = line_of(*t);
     std::tie(s.i, s.j) = rd.dof_pair(*t, "polynomial_spring '" + s.name + "'");
     s.law = rd.law(*t, "polynomial_spring '" + s.name + "'");
     def.springs.push_back(std::move(s));
   }
 
-  for (const auto& [key, node] : root) {
-    static const char* known[] = {"model", "parameters", "derived", "dofs", "spring", "block",
-                                  "rod", "load", "contact", "polynomial_spring"};
-    if (std::none_of(std::begin(known), std::end(known), [&](const char* k) { return key.str() == k; }))
-      rd.fail(&node, "unknown section '" + std::string(key.str()) + "'");
-  }
 }
 
 /// Gauss-Legendre nodes and weights on [-1, 1] (Golub-Welsch).
@@ -502,19 +558,65 @@ void Model::set_from_string(const std::string& assignment) {
   set(name, v);
 }
 
+namespace {
+
+[[noreturn]] void physical_error(const Model::Definition& d, int line, const std::string& what) {
+  std::ostringstream os;
+  os << d.origin;
+  if (line > 0) os << ':' << line;
+  os << ": " << what;
+  throw ModelError(os.str());
+}
+
+/// The value of `e`, or ModelError "file:line: <what> 'text' = inf is not finite" (inf or nan
+/// from an expression, e.g. a division by zero, is invalid input for every solver).
+double finite(const Model::Definition& d, const Expression& e, const std::vector<double>& values, int line,
+              const std::string& what) {
+  const double v = e.evaluate(values);
+  if (!std::isfinite(v)) {
+    std::ostringstream os;
+    os << what << " '" << e.text() << "' = " << v << " is not finite";
+    physical_error(d, line, os.str());
+  }
+  return v;
+}
+
+/// Every stiffness, damping and load divided by the DOF's inertia (the entries of the state
+/// matrix and of the accelerations) is representable: K_pss = 1e308 or I_phis = 1e-320 overflow
+/// there and would reach the solvers as inf.
+void check_scales(const Model::Definition& d, const MechanicalSystem& s) {
+  const Eigen::MatrixXd tangent = s.tangent_stiffness(Eigen::VectorXd::Zero(s.size()));  // contacts included
+  for (Eigen::Index i = 0; i < s.size(); ++i) {
+    const double largest = std::max({tangent.row(i).cwiseAbs().maxCoeff(), s.damping.row(i).cwiseAbs().maxCoeff(),
+                                     std::abs(s.load[i])});
+    const bool representable = tangent.row(i).allFinite() && s.damping.row(i).allFinite() &&
+                               std::isfinite(largest / s.mass[i]) && std::isfinite(1.0 / s.mass[i]);
+    if (!representable) {
+      std::ostringstream os;
+      os << "DOF '" << d.dofs[static_cast<std::size_t>(i)].name << "': the stiffness, damping or load (up to " << largest
+         << ") over the inertia (" << s.mass[i] << ") overflows the double range";
+      physical_error(d, d.dof_lines[static_cast<std::size_t>(i)], os.str());
+    }
+  }
+}
+
+}  // namespace
+
 MechanicalSystem Model::assemble() const {
   const Definition& d = *definition_;
   const auto n = static_cast<Eigen::Index>(d.dofs.size());
+  auto value = [&](const Expression& e, int line, const std::string& what) { return finite(d, e, values_, line, what); };
   MechanicalSystem s;
   s.dofs = std::shared_ptr<const std::vector<Dof>>(definition_, &definition_->dofs);
   s.mass.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double m = d.inertia[static_cast<std::size_t>(i)].evaluate(values_);
-    if (!std::isfinite(m) || m <= 0.0) {
+    const auto k = static_cast<std::size_t>(i);
+    const std::string dof = "DOF '" + d.dofs[k].name + "': inertia";
+    const double m = value(d.inertia[k], d.dof_lines[k], dof);
+    if (m <= 0.0) {
       std::ostringstream os;
-      os << d.origin << ':' << d.dof_lines[static_cast<std::size_t>(i)] << ": DOF '" << d.dofs[static_cast<std::size_t>(i)].name
-         << "': inertia " << d.inertia[static_cast<std::size_t>(i)].text() << " = " << m << " must be positive";
-      throw ModelError(os.str());
+      os << dof << ' ' << d.inertia[k].text() << " = " << m << " must be positive";
+      physical_error(d, d.dof_lines[k], os.str());
     }
     s.mass[i] = m;
   }
@@ -522,33 +624,33 @@ MechanicalSystem Model::assemble() const {
   s.damping = Eigen::MatrixXd::Zero(n, n);
   s.load = Eigen::VectorXd::Zero(n);
   for (const auto& e : d.entries) {
-    Eigen::MatrixXd& target = e.matrix == Matrix::Stiffness ? s.stiffness : s.damping;
-    target(e.row, e.col) += e.sign * e.value.evaluate(values_);
+    const bool stiffness = e.matrix == Matrix::Stiffness;
+    (stiffness ? s.stiffness : s.damping)(e.row, e.col) += e.sign * value(e.value, e.line, stiffness ? "stiffness" : "damping");
   }
   for (const auto& rod : d.rods) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-    for (const auto& [k, e] : rod.elongation) g[k] += e.evaluate(values_);
-    s.stiffness += rod.stiffness.evaluate(values_) * (g * g.transpose()).eval();  // exactly symmetric
+    for (const auto& [k, e] : rod.elongation) g[k] += value(e, rod.line, "rod elongation");
+    s.stiffness += value(rod.stiffness, rod.line, "rod stiffness") * (g * g.transpose()).eval();  // exactly symmetric
   }
-  for (const auto& l : d.loads) s.load[l.dof] += l.value.evaluate(values_);
+  for (const auto& l : d.loads) s.load[l.dof] += value(l.value, l.line, "load");
 
   for (const auto& c : d.contacts) {
+    const std::string where = "contact '" + c.name + "'";
     PolynomialElement el;
     el.name = c.name;
     el.is_contact = true;
-    for (const auto& e : c.law) el.law.push_back(e.evaluate(values_));
-    el.inner_radius = c.inner_radius.evaluate(values_);
-    el.outer_radius = c.outer_radius.evaluate(values_);
+    for (const auto& e : c.law) el.law.push_back(value(e, c.line, where + " law coefficient"));
+    el.inner_radius = value(c.inner_radius, c.line, where + " inner_radius");
+    el.outer_radius = value(c.outer_radius, c.line, where + " outer_radius");
     el.x_stator = c.xs, el.theta_stator = c.ths, el.psi_stator = c.pss;
     el.x_rotor = c.xr, el.theta_rotor = c.thr, el.psi_rotor = c.psr;
     if (!(el.inner_radius >= 0.0 && el.inner_radius < el.outer_radius)) {
       std::ostringstream os;
-      os << d.origin << ':' << c.line << ": contact '" << c.name << "': need 0 <= inner_radius < outer_radius, got "
-         << el.inner_radius << " and " << el.outer_radius;
-      throw ModelError(os.str());
+      os << where << ": need 0 <= inner_radius < outer_radius, got " << el.inner_radius << " and " << el.outer_radius;
+      physical_error(d, c.line, os.str());
     }
     el.stationary_gaps = stationary_points(el.law);
-    const double mu = c.friction.evaluate(values_);
+    const double mu = value(c.friction, c.line, where + " friction");
     // Exact quadrature: N(x) has degree D in (r, sin, cos); the integrands of eqs. 5-8
     // are polynomials of degree <= D + 2 in r (Gauss-Legendre with ceil((D + 3) / 2)
     // nodes is exact) and trigonometric polynomials of degree <= D + 1 in theta (the
@@ -577,7 +679,7 @@ MechanicalSystem Model::assemble() const {
   for (const auto& sp : d.springs) {
     PolynomialElement el;
     el.name = sp.name;
-    for (const auto& e : sp.law) el.law.push_back(e.evaluate(values_));
+    for (const auto& e : sp.law) el.law.push_back(value(e, sp.line, "polynomial_spring '" + sp.name + "' law coefficient"));
     ForcePoint p;
     p.weight = 1.0;
     p.a = {{sp.i, 1.0}};
@@ -586,10 +688,9 @@ MechanicalSystem Model::assemble() const {
     el.points.push_back(std::move(p));
     s.elements.push_back(std::move(el));
   }
-
-  auto finite = [](const auto& m) { return m.allFinite(); };
-  if (!finite(s.stiffness) || !finite(s.damping) || !finite(s.load))
-    throw ModelError(d.origin + ": the stiffness, damping or load evaluates to a non-finite number at the current parameters");
+  if (!s.stiffness.allFinite() || !s.damping.allFinite() || !s.load.allFinite())
+    physical_error(d, 0, "the stiffness, damping or load overflows the double range when its terms are summed");
+  check_scales(d, s);
   return s;
 }
 

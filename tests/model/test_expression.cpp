@@ -122,17 +122,36 @@ TEST(Expression, SyntaxErrorsNameTheColumnAndTheToken) {
 }
 
 TEST(Expression, DeepNestingThrowsInsteadOfOverflowing) {
-  // The evaluator's stack has 64 slots: a right-nested sum needs one per level.
+  // The evaluator's stack has 64 slots: a right-nested sum needs one per level, and
+  // compile() says so (evaluate() then never overruns it).
   std::string text;
   for (int k = 0; k < 100; ++k) text += "1 + (";
   text += "1";
   for (int k = 0; k < 100; ++k) text += ")";
-  const Expression e = Expression::compile(text, resolve);
-  EXPECT_THROW((void)e.evaluate(kValues), std::invalid_argument);
-  // a long but flat expression is fine
+  EXPECT_NE(compile_error(text).find("intermediate values"), std::string::npos);
+  // a long but flat expression is fine, and so are 150 nested parentheses
   std::string flat = "1";
   for (int k = 0; k < 200; ++k) flat += " + 1";
   EXPECT_DOUBLE_EQ(eval(flat), 201.0);
+  EXPECT_DOUBLE_EQ(eval(std::string(150, '(') + "a" + std::string(150, ')')), 3.0);
+}
+
+TEST(Expression, NestingDepthIsBoundedAtOneHundredThousandLevels) {
+  // Each of these overflowed the recursive-descent parser's C++ stack (SIGSEGV at 24k
+  // levels in Release, 2-5k under AddressSanitizer) before its depth was limited.
+  constexpr int kLevels = 100000;
+  std::string sqrt_chain, power_chain;
+  for (int k = 0; k < kLevels; ++k) sqrt_chain += "sqrt(", power_chain += "a^-";
+  sqrt_chain += "a" + std::string(kLevels, ')');
+  power_chain += "a";
+  for (const std::string& text : {std::string(kLevels, '-') + "a", std::string(kLevels, '(') + "a" + std::string(kLevels, ')'),
+                                  sqrt_chain, power_chain}) {
+    const std::string what = compile_error(text);
+    EXPECT_NE(what.find("nested"), std::string::npos) << what.substr(0, 200);
+    EXPECT_LT(what.size(), 300u) << "the message quotes the start of the expression only";
+  }
+  EXPECT_DOUBLE_EQ(eval(std::string(198, '-') + "a"), 3.0);  // 199 levels (198 signs and the operand) are allowed
+  EXPECT_NE(compile_error(std::string(200, '-') + "a").find("nested more than 200 levels deep"), std::string::npos);
 }
 
 TEST(Expression, ThroughAModelFile) {

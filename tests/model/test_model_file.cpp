@@ -7,7 +7,10 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <initializer_list>
 #include <limits>
 #include <stdexcept>
@@ -288,6 +291,74 @@ TEST(ModelErrors, DerivedParameterCycle) {
 
 TEST(ModelErrors, UnknownSection) {
   expect_model_error(std::string(kSmallModel) + "[dampers]\nc = 1\n", {"bad.toml:12", "unknown section 'dampers'"});
+  expect_model_error(std::string(kSmallModel) + "[[contacts]]\nname = \"a\"\n", {"did you mean 'contact'?"});
+}
+
+/// The bundled brake's text with the first `from` after `after` replaced by `to`.
+std::string brake_text_with(const std::string& after, const std::string& from, const std::string& to) {
+  std::ifstream in(brake_path());
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::string text = buffer.str();
+  const std::size_t at = text.find(from, text.find(after));
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+/// Line (1-based) of the first `what` after `after` in the bundled brake's text.
+int brake_line_of(const std::string& after, const std::string& what) {
+  const std::string text = brake_text_with(after, what, what);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(text.find(what, text.find(after))), '\n'));
+}
+
+TEST(ModelErrors, EveryMisspeltKeyIsRejectedWithTheNearestValidKey) {
+  // Each of these loaded silently before: a misspelt optional key was dropped (the
+  // friction became 0 and the brake "stable").
+  const int friction_line = brake_line_of("[[contact]]", "friction");
+  expect_model_error(brake_text_with("[[contact]]", "friction", "frition"),
+                     {"bad.toml:" + std::to_string(friction_line) + ":", "unknown key 'frition' in [[contact]]",
+                      "did you mean 'friction'?"});
+  expect_model_error(brake_text_with("[[spring]]", "damping", "dampign"),
+                     {"unknown key 'dampign' in [[spring]]", "did you mean 'damping'?"});
+  expect_model_error(brake_text_with("[[contact]]", "phi", "phy"), {"in [[contact]] stator", "did you mean 'phi'?"});
+  expect_model_error(brake_text_with("[model]", "description", "desription"), {"in [model]", "'description'"});
+  expect_model_error(brake_text_with("[parameters]", "unit", "units"), {"in parameter 'mu'", "did you mean 'unit'?"});
+  expect_model_error(brake_text_with("[derived]", "expression", "expresion"), {"in derived 'F_hyd'"});
+  expect_model_error(brake_text_with("dofs = [", "inertia", "inertial"), {"in dofs", "did you mean 'inertia'?"});
+  expect_model_error(brake_text_with("[[block]]", "stiffness", "stifness"), {"in [[block]]", "'stiffness'"});
+  expect_model_error(std::string(kSmallModel) + "[[load]]\ndof = \"x\"\nvalue = 1.0\nscale = 2.0\n",
+                     {"bad.toml:15", "unknown key 'scale' in [[load]] (known: dof, value)"});
+  expect_model_error(std::string(kSmallModel) + "[[rod]]\nstiffness = 1.0\nelongation = { x = 1.0 }\nlenght = 1\n",
+                     {"in [[rod]]"});
+  expect_model_error(std::string(kSmallModel) + "[[polynomial_spring]]\ndofs = [\"x\"]\nlaws = [1.0]\n",
+                     {"did you mean 'law'?"});
+}
+
+TEST(ModelErrors, NonFiniteEvaluatedValuesAreInvalidInput) {
+  // inf or nan from an expression (a division by zero, an overflow) is rejected at
+  // assembly, naming the line and the item, for every kind of element.
+  whirl::Model small = whirl::Model::from_string(std::string(kSmallModel) + "[[load]]\ndof = \"x\"\nvalue = \"1 / (k - 8)\"\n",
+                                                 "small.toml");
+  expect_error<whirl::ModelError>([&] { (void)small.assemble(); }, {"small.toml:12", "load '1 / (k - 8)' = inf is not finite"});
+  whirl::Model model = brake();
+  model.set("K1", 1e300);
+  model.set("K3", 1e300);
+  model.set("K2", 1e300);
+  (void)model.assemble();  // large but representable
+  struct Case {
+    const char* name;
+    double value;
+    const char* fragment;
+  };
+  for (const Case& c : {Case{"K_pss", 1e308, "DOF 'pss'"},
+                        Case{"I_phis", 1e-320, "DOF 'phis'"}}) {
+    whirl::Model m = brake();
+    m.set(c.name, c.value);
+    expect_error<whirl::ModelError>([&] { (void)m.assemble(); }, {"brake-sinou2004.toml:", c.fragment, "overflows"});
+  }
+  whirl::Model radius = brake();
+  radius.set("R_o", 1e200);  // R_o^2 in no expression, but the contact's r^2 overflows the tangent
+  EXPECT_THROW((void)radius.assemble(), whirl::ModelError);
 }
 
 TEST(ModelErrors, StructuralProblems) {

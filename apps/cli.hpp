@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -23,6 +24,7 @@ enum Exit : int {
   kInvalidInput = 2,   ///< bad option, unknown name, malformed model file
   kNotFound = 3,       ///< no crossing / no cycle in the range asked for
   kNotConverged = 4,   ///< a solver stopped without meeting its tolerances
+  kEnvironment = 5,    ///< an output cannot be written, a plotting script or Python package is missing
 };
 
 [[nodiscard]] int exit_code(Status s);
@@ -38,10 +40,28 @@ struct Common {
   [[nodiscard]] Model load() const;
 };
 
-/// Print a JSON document (one object on stdout).
+/// Print a JSON document (one object on stdout); EnvironmentError when stdout cannot take it.
 void print_json(const Json& j);
-/// Open a CSV file for writing, throwing std::invalid_argument naming the path on failure.
-[[nodiscard]] std::ofstream open_csv(const std::string& path);
+
+/// An output file written whole or not at all: the text goes to a temporary file in the same
+/// folder, which commit() checks (every write and the flush: a full disk is an error) and
+/// renames onto the path; without commit() the temporary is removed. An existing path that is
+/// not a regular file (/dev/stdout, /dev/full) is written in place and checked the same way.
+class OutputFile : public std::ofstream {
+ public:
+  /// Numbers with `precision` significant digits (12: the commands' CSV tables).
+  explicit OutputFile(const std::string& path, int precision = 12);  ///< throws EnvironmentError naming the path
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  ~OutputFile() override;
+  void commit();  ///< throws EnvironmentError naming the path
+ private:
+  std::filesystem::path path_, temporary_;
+};
+/// Throws EnvironmentError unless `path` can be written: an existing writable file or device,
+/// or a new name in an existing writable folder (`directory`: a folder to create or fill).
+/// The CLI checks every --out and --boundary-out with it before any computation.
+void check_writable(const std::filesystem::path& path, bool directory);
 
 /// A progress line on stderr ("label: 12/61"), rewritten in place on a terminal,
 /// every 10 % otherwise; silent with --quiet or --json piping nothing to a terminal.
@@ -63,5 +83,6 @@ using Runner = std::function<int()>;
 void register_linear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
 void register_nonlinear_commands(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
 void register_report_command(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
+void register_models_command(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands);
 
 }  // namespace whirl::cli

@@ -1,5 +1,6 @@
 // whirl equilibrium | eigen | sweep | hopf | map: the linear part of the pipeline.
 
+#include <cmath>
 #include <complex>
 #include <iomanip>
 #include <memory>
@@ -76,7 +77,7 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
     const SweepResult r = sweep(model, options);
     progress.finish();
     if (!out->empty()) {
-      auto f = open_csv(*out);
+      OutputFile f(*out);
       f << r.parameter << ",branch,real_part_1_s,imag_rad_s,frequency_hz,dominant_dofs\n";
       for (std::size_t k = 0; k < r.values.size(); ++k)
         for (std::size_t b = 0; b < r.branches(); ++b) {
@@ -86,6 +87,7 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
           f << r.values[k] << ',' << b + 1 << ',' << l.real() << ',' << l.imag() << ','
             << std::abs(l.imag()) / (2 * std::numbers::pi) << ',' << names << '\n';
         }
+      f.commit();
     }
     if (c->json) {
       print_json(to_json(r, model));
@@ -163,7 +165,7 @@ void add_hopf_curve(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& co
     if (pt->count()) options.hopf.to = *to;
     const HopfCurveResult r = hopf_curve(model, options);
     if (!out->empty()) {
-      auto f = open_csv(*out);
+      OutputFile f(*out);
       f << options.along << ',' << options.parameter << "0,frequency_hz,lyapunov_coefficient,criticality,status\n";
       for (const auto& p : r.points) {
         f << p.along << ',';
@@ -171,6 +173,7 @@ void add_hopf_curve(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& co
         else f << ",,,";
         f << ',' << to_string(p.status) << '\n';
       }
+      f.commit();
     }
     if (c->json) print_json(to_json(r, model));
     else std::cout << "model " << model.name() << '\n' << r.report();
@@ -205,27 +208,35 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
     const StabilityMap m = stability_map(model, options);
     progress.finish();
     if (!out->empty()) {
-      auto f = open_csv(*out);
-      f << m.x_parameter << ',' << m.y_parameter << ",max_real_part_1_s,frequency_hz,stable\n";
+      OutputFile f(*out);
+      // A point without equilibrium (NaN) has empty fields and says so, never "unstable".
+      f << m.x_parameter << ',' << m.y_parameter << ",max_real_part_1_s,frequency_hz,stable,status\n";
       for (std::size_t j = 0; j < m.y.size(); ++j)
         for (std::size_t i = 0; i < m.x.size(); ++i) {
           const double s = m.max_real_part(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i));
-          f << m.x[i] << ',' << m.y[j] << ',' << s << ','
-            << m.frequency_hz(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) << ',' << (s < 0 ? 1 : 0)
-            << '\n';
+          f << m.x[i] << ',' << m.y[j] << ',';
+          if (std::isnan(s))
+            f << ",,,no-equilibrium\n";
+          else
+            f << s << ',' << m.frequency_hz(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) << ','
+              << (s < 0 ? 1 : 0) << ",converged\n";
         }
+      f.commit();
     }
     if (!boundary->empty()) {
-      auto f = open_csv(*boundary);
+      OutputFile f(*boundary);
       f << "branch," << m.x_parameter << ',' << m.y_parameter << ",frequency_hz\n";
       for (std::size_t b = 0; b < m.boundary.size(); ++b)
         for (const auto& p : m.boundary[b]) f << b + 1 << ',' << p.x << ',' << p.y << ',' << p.frequency_hz << '\n';
+      f.commit();
     }
     if (c->json) {
       print_json(to_json(m, model));
     } else {
       std::cout << m.report();
     }
+    if (m.failed_points > 0)
+      std::cerr << "whirl map: warning: " << m.failed_points << " grid points have no equilibrium (empty in --out, null in --json)\n";
     return exit_code(m.status);
   });
 }

@@ -31,6 +31,14 @@ std::vector<Eigen::Index> dof_selection(const std::vector<std::string>& names, c
   return out;
 }
 
+/// "converged", or the first stage of a study point that failed ("hopf not-found", "cycle diverged").
+std::string study_point_status(const StudyPoint& p) {
+  if (!p.hopf.ok()) return "hopf " + std::string(to_string(p.hopf.status));
+  if (p.cycle && !p.cycle->ok()) return "cycle " + std::string(to_string(p.cycle->status));
+  if (p.reduced && !p.reduced->ok()) return "reduced " + std::string(to_string(p.reduced->status));
+  return "converged";
+}
+
 void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
   auto* sub = app.add_subcommand("simulate", "integrate the full non-linear model to a settled limit cycle (the reference)");
   auto c = std::make_shared<Common>();
@@ -76,7 +84,7 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
     progress.finish();
     if (!out->empty()) {
       const auto idx = dof_selection(*dofs, r.dof_names);
-      auto file = open_csv(*out);
+      OutputFile file(*out);
       file << "t_s";
       for (auto i : idx) file << ',' << r.dof_names[static_cast<std::size_t>(i)];
       file << '\n';
@@ -86,6 +94,7 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
         for (auto i : idx) file << ',' << I.sample_states(k, i);
         file << '\n';
       }
+      file.commit();
     }
     if (c->json) {
       print_json(to_json(r, model));
@@ -128,9 +137,11 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     LimitCycleOptions options = *o;
     options.method = parse_limit_cycle_method(*method);
     options.pade = parse_pade(*pade);
-    const LimitCycleResult r = compute_limit_cycle(model, options);
+    if (pade_text(options.pade) != *pade)  // "3/2x" or "3 / 2": only the canonical spelling is taken
+      throw std::invalid_argument("--pade expects M/N (two integers, e.g. 3/2) or none, got '" + *pade + "'");
+    const LimitCycleResult r = check_manifold_validity(compute_limit_cycle(model, options));
     if (!out->empty() && r.ok()) {
-      auto f = open_csv(*out);
+      OutputFile f(*out);
       f << "t_s";
       for (const auto& n : r.dof_names) f << ',' << n;
       f << '\n';
@@ -139,6 +150,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
         for (Eigen::Index i = 0; i < r.displacements.cols(); ++i) f << ',' << r.displacements(k, i);
         f << '\n';
       }
+      f.commit();
     }
     if (c->json)
       print_json(to_json(r, model));
@@ -180,23 +192,33 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
     const StudyResult r = run_study(model, options);
     progress.finish();
     if (!out->empty()) {
-      auto f = open_csv(*out);
-      std::vector<std::string> dofs = model.assemble().dof_names();
+      // Failed stages leave their fields empty (never zeros) and say why in the status column.
+      OutputFile f(*out);
+      const std::vector<std::string> dofs = model.assemble().dof_names();
       f << r.parameter << ',' << options.cycle.parameter << "0,frequency_hz,transversality,cycle_" << options.cycle.parameter
         << ",cycle_frequency_hz";
       for (const auto& d : dofs) f << ",amp_" << d;
       for (const auto& d : dofs) f << ",reduced_amp_" << d;
-      f << '\n';
+      f << ",status\n";
+      auto amplitudes = [&](const std::optional<LimitCycleResult>& c) {
+        for (std::size_t i = 0; i < dofs.size(); ++i) {
+          f << ',';
+          if (c && c->ok()) f << c->half_peak_to_peak[static_cast<Eigen::Index>(i)];
+        }
+      };
       for (const auto& p : r.points) {
-        f << p.value << ',' << (p.hopf.ok() ? p.hopf.critical_value : 0.0) << ',' << p.hopf.frequency_hz << ','
-          << p.hopf.transversality;
+        f << p.value << ',';
+        if (p.hopf.ok()) f << p.hopf.critical_value << ',' << p.hopf.frequency_hz << ',' << p.hopf.transversality;
+        else f << ",,";
         const bool ok = p.cycle && p.cycle->ok();
-        f << ',' << (ok ? p.cycle->value : 0.0) << ',' << (ok ? p.cycle->frequency_hz : 0.0);
-        for (std::size_t i = 0; i < dofs.size(); ++i) f << ',' << (ok ? p.cycle->half_peak_to_peak[static_cast<Eigen::Index>(i)] : 0.0);
-        const bool rok = p.reduced && p.reduced->ok();
-        for (std::size_t i = 0; i < dofs.size(); ++i) f << ',' << (rok ? p.reduced->half_peak_to_peak[static_cast<Eigen::Index>(i)] : 0.0);
-        f << '\n';
+        f << ',';
+        if (ok) f << p.cycle->value << ',' << p.cycle->frequency_hz;
+        else f << ',';
+        amplitudes(p.cycle);
+        amplitudes(p.reduced);
+        f << ',' << study_point_status(p) << '\n';
       }
+      f.commit();
     }
     if (c->json) {
       print_json(to_json(r, model));
@@ -239,7 +261,7 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
     };
     const BranchResult r = continue_limit_cycle(model, options);
     if (!out->empty()) {
-      auto f = open_csv(*out);
+      OutputFile f(*out);
       f << r.parameter << ",factor,frequency_hz,stable,unstable_multipliers,instability,max_nontrivial_modulus,trivial_error";
       for (const auto& d : r.dof_names) f << ",amp_" << d;
       f << '\n';
@@ -252,6 +274,7 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
         for (Eigen::Index i = 0; i < p.half_peak_to_peak.size(); ++i) f << ',' << p.half_peak_to_peak[i];
         f << '\n';
       }
+      f.commit();
     }
     if (c->json) {
       print_json(to_json(r, model));

@@ -5,7 +5,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 
 #include "cli.hpp"
 #include "whirl/version.hpp"
@@ -35,13 +37,61 @@ Model Common::load() const {
   return m;
 }
 
-void print_json(const Json& j) { std::cout << j.dump(2) << std::endl; }
+void print_json(const Json& j) {
+  std::cout << j.dump(2) << std::endl;
+  if (!std::cout) throw EnvironmentError("cannot write the JSON output to stdout");
+}
 
-std::ofstream open_csv(const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw std::invalid_argument("cannot write '" + path + "'");
-  out.precision(12);
-  return out;
+OutputFile::OutputFile(const std::string& path, int precision) : path_(path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool in_place = fs::exists(path_, ec) && !fs::is_regular_file(path_, ec);  // a device or a pipe
+  if (!in_place) {
+    // A unique sibling (pid and address): renaming within one folder is atomic.
+    temporary_ = path_;
+    temporary_ += ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(reinterpret_cast<std::uintptr_t>(this));
+  }
+  open(in_place ? path_ : temporary_);
+  if (!is_open()) throw EnvironmentError("cannot write '" + path + "'");
+  this->precision(precision);
+}
+
+OutputFile::~OutputFile() {
+  if (temporary_.empty()) return;
+  close();
+  std::error_code ec;
+  std::filesystem::remove(temporary_, ec);  // not committed: leave nothing behind
+}
+
+void OutputFile::commit() {
+  flush();
+  const bool written = good();
+  close();
+  if (!written || fail()) throw EnvironmentError("writing '" + path_.string() + "' failed (disk full?); nothing written");
+  if (temporary_.empty()) return;
+  std::error_code ec;
+  std::filesystem::rename(temporary_, path_, ec);
+  if (ec) throw EnvironmentError("cannot rename the written data onto '" + path_.string() + "': " + ec.message());
+  temporary_.clear();
+}
+
+void check_writable(const std::filesystem::path& path, bool directory) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path target = path.empty() ? fs::path(".") : path;
+  if (fs::exists(target, ec)) {
+    if (directory != fs::is_directory(target, ec))
+      throw EnvironmentError("'" + path.string() + "' exists and is " + (directory ? "not a folder" : "a folder"));
+    if (access(target.c_str(), W_OK) != 0) throw EnvironmentError("'" + path.string() + "' is not writable");
+    return;
+  }
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) {
+    if (directory) return check_writable(parent, true);  // create_directories makes the missing folders
+    throw EnvironmentError("cannot write '" + path.string() + "': no folder '" + parent.string() + "'");
+  }
+  if (access(parent.c_str(), W_OK) != 0)
+    throw EnvironmentError("cannot write '" + path.string() + "': the folder '" + parent.string() + "' is not writable");
 }
 
 Progress::Progress(std::string label, bool enabled)
@@ -80,6 +130,7 @@ int main(int argc, char** argv) {
   register_linear_commands(app, commands);
   register_nonlinear_commands(app, commands);
   register_report_command(app, commands);
+  register_models_command(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help, --help-all, --version
@@ -90,17 +141,29 @@ int main(int argc, char** argv) {
   }
   for (auto& [sub, run] : commands) {
     if (!sub->parsed()) continue;
+    const std::string name = sub->get_name();
+    auto fail = [&](const std::exception& e, int code) {
+      std::fprintf(stderr, "whirl %s: %s\n", name.c_str(), e.what());
+      return code;
+    };
     try {
+      // Outputs that cannot be written are found before any computation.
+      for (const CLI::Option* opt : sub->get_options())
+        if (opt->count() && (opt->check_lname("out") || opt->check_lname("boundary-out")))
+          check_writable(opt->as<std::string>(), name == "report");
       return run();
-    } catch (const whirl::ModelError& e) {
-      std::fprintf(stderr, "whirl %s: %s\n", sub->get_name().c_str(), e.what());
-      return kInvalidInput;
+    } catch (const whirl::ModelError& e) {  // exceptions by meaning: README "exit codes"
+      return fail(e, kInvalidInput);
     } catch (const std::invalid_argument& e) {
-      std::fprintf(stderr, "whirl %s: %s\n", sub->get_name().c_str(), e.what());
-      return kInvalidInput;
+      return fail(e, kInvalidInput);
+    } catch (const whirl::EnvironmentError& e) {
+      return fail(e, kEnvironment);
+    } catch (const std::filesystem::filesystem_error& e) {
+      return fail(e, kEnvironment);
+    } catch (const std::bad_alloc& e) {
+      return fail(e, kEnvironment);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "whirl %s: %s\n", sub->get_name().c_str(), e.what());
-      return kNotConverged;
+      return fail(e, kNotConverged);
     }
   }
   return kInvalidInput;

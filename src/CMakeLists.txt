@@ -13,8 +13,9 @@ target_link_libraries(whirl
           SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial
           SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense Threads::Threads)
 target_compile_definitions(whirl PRIVATE
-  WHIRL_BUILD_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
-  WHIRL_INSTALL_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/whirl/models")
+  WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WHIRL_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  WHIRL_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/whirl")
 set_target_properties(whirl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_subdirectory(model)

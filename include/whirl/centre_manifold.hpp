@@ -28,9 +28,14 @@
 
 namespace whirl {
 
+/// Highest manifold order m accepted: the homological equations grow as m^3 (with the
+/// unfolding) and the series' coefficients grow geometrically, so that far beyond this the
+/// manifold means nothing on any model (order 12 on the brake already gives metres).
+inline constexpr int kMaxManifoldOrder = 24;
+
 /// Settings of the centre-manifold reduction.
 struct CentreManifoldOptions {
-  /// m, the highest total degree of h in (vc1, vc2, p_hat) (eq. 48); m >= 2.
+  /// m, the highest total degree of h in (vc1, vc2, p_hat) (eq. 48); 2 <= m <= kMaxManifoldOrder.
   int order = 2;
   /// true: the full unfolding h(vc, p_hat) with the parameter terms of the system
   /// (eqs. 47-49); false: the paper's simplified form h(vc) at p0 (eq. 50,

@@ -152,4 +152,14 @@ struct LimitCycleResult {
 /// Compute the limit cycle of `model` at factor * p0.
 [[nodiscard]] LimitCycleResult compute_limit_cycle(Model model, const LimitCycleOptions& options = {});
 
+/// Relative invariance residual of a reduced-chain cycle above which the centre manifold
+/// does not describe the cycle at all: its error is as large as the dynamics it stands for.
+inline constexpr double kManifoldValidityLimit = 1.0;
+
+/// `r` judged against the validity of its centre manifold: a converged reduced-chain cycle
+/// whose invariance residual exceeds kManifoldValidityLimit (order 12 on the brake: 2e4 and
+/// amplitudes of metres) becomes Status::Diverged, "outside the centre manifold's validity";
+/// every other result is returned unchanged.
+[[nodiscard]] LimitCycleResult check_manifold_validity(LimitCycleResult r);
+
 }  // namespace whirl

@@ -14,14 +14,19 @@
 
 namespace whirl {
 
+/// Budgets of stability_map, checked by MapOptions::validate() before anything is allocated:
+/// grid points (two doubles each, a linearisation and an eigenvalue problem each) and threads.
+inline constexpr long kMaxMapPoints = 4'000'000;
+inline constexpr int kMaxMapThreads = 256;
+
 /// Options of stability_map (inline defaults; validate() throws std::invalid_argument).
 struct MapOptions {
   std::string x_parameter = "mu";
   std::string y_parameter = "P";
   double x_from = 0.1, x_to = 1.0;
   double y_from = 5e5, y_to = 2.5e6;
-  int x_steps = 61, y_steps = 61;  ///< grid points per axis (>= 2)
-  int threads = 0;                 ///< 0: every hardware thread
+  int x_steps = 61, y_steps = 61;  ///< grid points per axis (>= 2, product <= kMaxMapPoints)
+  int threads = 0;                 ///< 0: every hardware thread; at most kMaxMapThreads, and no more than y_steps run
   bool trace_boundary = true;      ///< continue the Hopf curve through the box
   int max_curve_points = 2000;     ///< per boundary branch
   std::function<void(int done, int total)> progress;  ///< grid rows done (called from worker threads, serialised)
@@ -43,7 +48,7 @@ struct StabilityMap {
   Eigen::MatrixXd max_real_part;     ///< (y_steps x x_steps): sigma_max (1/s), NaN where the equilibrium failed
   Eigen::MatrixXd frequency_hz;      ///< of the least stable mode
   std::vector<std::vector<BoundaryPoint>> boundary;  ///< one polyline per traced branch of the Hopf curve
-  int failed_points = 0;             ///< grid points whose equilibrium failed
+  int failed_points = 0;             ///< grid points whose equilibrium failed (NaN in the matrices)
   double wall_s = 0.0;
   [[nodiscard]] std::string report() const;
 };

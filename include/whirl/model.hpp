@@ -30,6 +30,11 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// True for the exceptions that mean the caller's input is unusable (ModelError,
+/// std::invalid_argument): loops that turn a failed point into a status rethrow these,
+/// so that invalid input is reported as such (the CLI's exit code 2), not as "not found".
+[[nodiscard]] bool is_input_error(const std::exception& e) noexcept;
+
 /// A named model parameter (SI units).
 struct Parameter {
   std::string name;
@@ -170,9 +175,17 @@ class Model {
   void update_derived();
 };
 
-/// Directories searched for bundled models: $WHIRL_MODEL_PATH (colon-separated),
-/// the source tree's models/ (build tree) and the installed share/whirl/models.
+/// Folders of whirl's bundled data of one `kind` ("models", "report": the report's plotting
+/// script), found from the binary that holds this library (the whirl executable, a test, the
+/// Python module): the source tree's (models/, scripts/report/) when that binary lies in the
+/// build tree, else <prefix>/share/whirl/<kind> for the nearest ancestor folder that has one
+/// (an install moved anywhere), then the configured install prefix's.
+[[nodiscard]] std::vector<std::filesystem::path> data_directories(const std::string& kind);
+/// Directories searched for bundled models: $WHIRL_MODEL_PATH (colon-separated), then
+/// data_directories("models").
 [[nodiscard]] std::vector<std::filesystem::path> model_search_path();
+/// Every bundled model: the first file of each name (stem) along model_search_path().
+[[nodiscard]] std::vector<std::filesystem::path> bundled_models();
 /// Resolve a bundled model name ("brake-sinou2004") or a file path.
 [[nodiscard]] std::filesystem::path find_model(const std::string& name_or_path);
 /// `Model::from_file(find_model(name_or_path))`.

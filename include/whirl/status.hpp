@@ -3,6 +3,7 @@
 /// The termination status shared by every solver (Ceres/Spectra style: numerical
 /// failure is a status the caller must look at; contract violations throw).
 
+#include <stdexcept>
 #include <string_view>
 
 namespace whirl {
@@ -15,6 +16,13 @@ enum class Status {
   NotFound,       ///< the requested object (a root, a crossing, a cycle) does not exist in the range
   Diverged,       ///< the iteration or the trajectory left every sensible bound
   InvalidInput,   ///< the caller's data cannot be used (the message says why)
+};
+
+/// The environment cannot do what was asked (an output that cannot be written, a missing
+/// plotting script or Python package): neither invalid input nor a numerical failure.
+class EnvironmentError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// "converged", "max-iterations", ... (the spelling used in JSON output).

@@ -16,6 +16,7 @@ OperatingPoint linearise(const Model& model, const std::optional<Eigen::VectorXd
   EquilibriumOptions eo;
   eo.initial_guess = initial_guess;
   p.equilibrium = solve_equilibrium(p.system, eo);
+  if (p.equilibrium.status == Status::InvalidInput) throw std::invalid_argument(p.equilibrium.message);
   if (!p.equilibrium.ok()) throw std::runtime_error(p.equilibrium.message);
   p.state_matrix = p.system.state_matrix(p.equilibrium.q);
   return p;
@@ -235,6 +236,7 @@ SweepResult sweep(Model model, const SweepOptions& options) {
     try {
       op = linearise(model, guess);
     } catch (const std::exception& e) {
+      if (is_input_error(e)) throw;
       out.status = Status::NotFound;
       out.message = options.parameter + " = " + std::to_string(p) + ": " + e.what();
       return out;

@@ -105,7 +105,15 @@ EquilibriumResult solve_equilibrium(const MechanicalSystem& system, const Equili
   out.q = q;
   out.iterations = newton.iterations;
   out.residual_norm = system.static_residual(q).norm();
-  if (ok && q.allFinite()) {
+  if (ok && q.allFinite() && system.has_contact() && system.mean_contact_stress(q) < 0.0) {
+    // A contact in tension (e.g. a negative brake pressure pulling the discs apart) is
+    // outside the permanent-contact model: invalid input, not an equilibrium to analyse.
+    out.status = Status::InvalidInput;
+    std::ostringstream os;
+    os << "the contact is in tension at the static equilibrium (mean contact stress " << system.mean_contact_stress(q)
+       << " Pa < 0): the permanent-contact model needs a compressive static load (e.g. a positive pressure)";
+    out.message = os.str();
+  } else if (ok && q.allFinite()) {
     out.status = Status::Converged;
     out.message = "converged";
     if (system.has_contact() && system.min_contact_stress(q) < 0.0)

@@ -93,6 +93,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
       }
     }
   } catch (const std::exception& e) {
+    if (is_input_error(e)) throw;  // e.g. a derived parameter as -p, a stiffness that evaluates to inf
     out.status = Status::NotFound;
     out.message = std::string("while scanning ") + options.parameter + ": " + e.what();
     return out;

@@ -1,5 +1,6 @@
 #include "whirl/map.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -22,7 +23,12 @@ void MapOptions::validate() const {
     throw std::invalid_argument("MapOptions: ranges must satisfy from < to (x: [" + std::to_string(x_from) + ", " +
                                 std::to_string(x_to) + "], y: [" + std::to_string(y_from) + ", " +
                                 std::to_string(y_to) + "])");
-  if (threads < 0) throw std::invalid_argument("MapOptions::threads must be >= 0");
+  if (static_cast<long>(x_steps) * y_steps > kMaxMapPoints)
+    throw std::invalid_argument("MapOptions: x_steps * y_steps = " + std::to_string(static_cast<long>(x_steps) * y_steps) +
+                                " grid points, expected at most " + std::to_string(kMaxMapPoints));
+  if (threads < 0 || threads > kMaxMapThreads)
+    throw std::invalid_argument("MapOptions::threads must be in [0, " + std::to_string(kMaxMapThreads) + "], got " +
+                                std::to_string(threads));
 }
 
 namespace {
@@ -101,8 +107,13 @@ std::vector<BoundaryPoint> trace(Evaluator& ev, const MapOptions& o, double u0, 
 
 StabilityMap stability_map(const Model& model, const MapOptions& options) {
   options.validate();
-  (void)model.parameter(options.x_parameter);
-  (void)model.parameter(options.y_parameter);
+  {
+    // Both names must be settable base parameters (unknown or derived: std::invalid_argument),
+    // checked here because a failing grid point only becomes NaN.
+    Model probe = model;
+    probe.set(options.x_parameter, model.parameter(options.x_parameter));
+    probe.set(options.y_parameter, model.parameter(options.y_parameter));
+  }
   const auto t0 = std::chrono::steady_clock::now();
   StabilityMap out;
   out.x_parameter = options.x_parameter;
@@ -114,8 +125,9 @@ StabilityMap stability_map(const Model& model, const MapOptions& options) {
   out.max_real_part.resize(options.y_steps, options.x_steps);
   out.frequency_hz.resize(options.y_steps, options.x_steps);
 
-  const int threads = options.threads > 0 ? options.threads
-                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // Each thread takes every threads-th row: more threads than rows would idle.
+  const int threads = std::min(options.y_steps, options.threads > 0 ? options.threads
+                                                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   std::mutex mutex;
   int rows_done = 0, failed = 0;
   auto work = [&](int first) {

@@ -1,5 +1,6 @@
 // Model files (TOML) -> Model definition -> MechanicalSystem at given parameter values.
 
+#include <dlfcn.h>
 #include <toml++/toml.h>
 
 #include <Eigen/Eigenvalues>
@@ -455,6 +456,10 @@ std::vector<double> stationary_points(const std::vector<double>& law) {
 
 // ---------------------------------------------------------------- Model
 
+bool is_input_error(const std::exception& e) noexcept {
+  return dynamic_cast<const ModelError*>(&e) != nullptr || dynamic_cast<const std::invalid_argument*>(&e) != nullptr;
+}
+
 std::uint64_t fnv1a_64(std::string_view bytes) noexcept {
   std::uint64_t h = 0xcbf29ce484222325ULL;  // the FNV-1a 64 offset basis
   for (unsigned char b : bytes) {
@@ -696,6 +701,40 @@ MechanicalSystem Model::assemble() const {
 
 // ---------------------------------------------------------------- finding models
 
+namespace {
+
+/// The file of the binary (executable or shared object) that holds this code.
+std::filesystem::path this_binary() {
+  namespace fs = std::filesystem;
+  Dl_info info{};
+  std::error_code ec;
+  // dladdr names the executable itself by argv[0], which may be relative to PATH: then /proc/self/exe.
+  if (dladdr(reinterpret_cast<void*>(&data_directories), &info) != 0 && info.dli_fname &&
+      fs::path(info.dli_fname).has_parent_path() && fs::exists(info.dli_fname, ec))
+    return fs::weakly_canonical(info.dli_fname, ec);
+  return fs::read_symlink("/proc/self/exe", ec);
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> data_directories(const std::string& kind) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> out;
+  const fs::path binary = this_binary();
+  const fs::path build_tree = fs::weakly_canonical(WHIRL_BINARY_DIR);
+  const auto [in_build, _] = std::mismatch(build_tree.begin(), build_tree.end(), binary.begin(), binary.end());
+  if (!binary.empty() && in_build == build_tree.end())
+    out.emplace_back(fs::path(WHIRL_SOURCE_DIR) / (kind == "report" ? "scripts/report" : kind));
+  std::error_code ec;
+  for (fs::path dir = binary.parent_path(); !dir.empty() && dir != dir.root_path(); dir = dir.parent_path())
+    if (fs::is_directory(dir / "share" / "whirl" / kind, ec)) {
+      out.push_back(dir / "share" / "whirl" / kind);
+      break;
+    }
+  out.emplace_back(fs::path(WHIRL_INSTALL_DATA_DIR) / kind);
+  return out;
+}
+
 std::vector<std::filesystem::path> model_search_path() {
   std::vector<std::filesystem::path> out;
   if (const char* env = std::getenv("WHIRL_MODEL_PATH")) {
@@ -704,8 +743,21 @@ std::vector<std::filesystem::path> model_search_path() {
     while (std::getline(ss, item, ':'))
       if (!item.empty()) out.emplace_back(item);
   }
-  out.emplace_back(WHIRL_BUILD_MODELS_DIR);
-  out.emplace_back(WHIRL_INSTALL_MODELS_DIR);
+  for (auto& dir : data_directories("models")) out.push_back(std::move(dir));
+  return out;
+}
+
+std::vector<std::filesystem::path> bundled_models() {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  for (const auto& dir : model_search_path()) {
+    std::vector<std::filesystem::path> here;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+      if (e.path().extension() == ".toml") here.push_back(e.path());
+    std::sort(here.begin(), here.end());
+    for (const auto& p : here)
+      if (std::none_of(out.begin(), out.end(), [&](const auto& q) { return q.stem() == p.stem(); })) out.push_back(p);
+  }
   return out;
 }
 

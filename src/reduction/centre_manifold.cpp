@@ -316,6 +316,9 @@ void CentreManifoldOptions::validate() const {
   if (order < 2)
     throw std::invalid_argument("CentreManifoldOptions::order = " + std::to_string(order) +
                                 ": the manifold has no constant or linear terms, need order >= 2");
+  if (order > kMaxManifoldOrder)
+    throw std::invalid_argument("CentreManifoldOptions::order = " + std::to_string(order) + ": at most " +
+                                std::to_string(kMaxManifoldOrder) + " (the series' terms grow without bound)");
   if (!std::isfinite(resonance_threshold) || resonance_threshold < 0.0)
     throw std::invalid_argument("CentreManifoldOptions::resonance_threshold = " + std::to_string(resonance_threshold) +
                                 ": need a finite value >= 0");

@@ -95,7 +95,7 @@ class Context {
   /// Open `name` in the directory with a header line, remembering it.
   std::ofstream csv(const std::string& name, const std::vector<std::string>& header) {
     std::ofstream out(dir_ / name);
-    if (!out) throw std::runtime_error("write_report: cannot write '" + (dir_ / name).string() + "'");
+    if (!out) throw EnvironmentError("write_report: cannot write '" + (dir_ / name).string() + "'");
     out.precision(17);  // round-trips every double: the files hold exactly what was computed
     for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << header[i];
     out << '\n';
@@ -266,32 +266,23 @@ void ReportOptions::validate() const {
 
 fs::path find_report_script() {
   std::vector<fs::path> tried;
-  if (const char* env = std::getenv("WHIRL_REPORT_SCRIPT"); env && *env) {
-    if (fs::exists(env)) return env;
-    tried.emplace_back(env);
-  }
-#ifdef WHIRL_BUILD_REPORT_SCRIPT
-  if (fs::exists(WHIRL_BUILD_REPORT_SCRIPT)) return WHIRL_BUILD_REPORT_SCRIPT;
-  tried.emplace_back(WHIRL_BUILD_REPORT_SCRIPT);
-#endif
-#ifdef WHIRL_INSTALL_REPORT_SCRIPT
-  if (fs::exists(WHIRL_INSTALL_REPORT_SCRIPT)) return WHIRL_INSTALL_REPORT_SCRIPT;
-  tried.emplace_back(WHIRL_INSTALL_REPORT_SCRIPT);
-#endif
+  if (const char* env = std::getenv("WHIRL_REPORT_SCRIPT"); env && *env) tried.emplace_back(env);
+  for (const auto& dir : data_directories("report")) tried.push_back(dir / "make_report.py");
+  for (const auto& p : tried)
+    if (fs::exists(p)) return p;
   std::string list;
   for (const auto& p : tried) list += (list.empty() ? "" : ", ") + p.string();
-  throw std::runtime_error("write_report: cannot find make_report.py (tried: " + (list.empty() ? "nothing" : list) +
-                           "; set WHIRL_REPORT_SCRIPT)");
+  throw EnvironmentError("write_report: cannot find make_report.py (tried: " + list + "; set WHIRL_REPORT_SCRIPT)");
 }
 
 void check_report_python(const std::string& python) {
   if (!fs::exists(python))
-    throw std::runtime_error(python +
+    throw EnvironmentError(python +
                              " not found; the figures need Python 3 with matplotlib (Debian: apt-get install "
                              "python3-matplotlib)");
   const std::string cmd = "'" + python + "' -c 'import matplotlib, numpy' >/dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0)
-    throw std::runtime_error(python +
+    throw EnvironmentError(python +
                              " cannot import matplotlib; install it (Debian: apt-get install python3-matplotlib)");
 }
 
@@ -317,13 +308,13 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
   fs::path script;
   if (options.plot) {
     script = options.script.empty() ? find_report_script() : fs::path(options.script);
-    if (!fs::exists(script)) throw std::runtime_error("write_report: no plotting script at '" + script.string() + "'");
+    if (!fs::exists(script)) throw EnvironmentError("write_report: no plotting script at '" + script.string() + "'");
     check_report_python(options.python);
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
-    throw std::runtime_error("write_report: cannot create the directory '" + dir.string() + "'");
+    throw EnvironmentError("write_report: cannot create the directory '" + dir.string() + "'");
 
   const bool fast = options.fast;
   const std::string& bp = options.parameter;
@@ -900,7 +891,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
   summary["data_files"] = ctx.files();
   {
     std::ofstream f(dir / "summary.json");
-    if (!f) throw std::runtime_error("write_report: cannot write '" + (dir / "summary.json").string() + "'");
+    if (!f) throw EnvironmentError("write_report: cannot write '" + (dir / "summary.json").string() + "'");
     f << summary.dump(1) << '\n';
   }
   out.data_files = ctx.files();
@@ -919,10 +910,9 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
     // Whatever the script prints goes to stderr: stdout carries only the caller's output (one JSON object).
     const int rc = std::system((cmd + " 1>&2").c_str());
     ctx.progress("figures (matplotlib)", 1, 1);
-    if (rc != 0) {
-      out.status = Status::InvalidInput;
-      out.message = "the plotting script failed (" + cmd + ", exit status " + std::to_string(rc) + ")";
-    }
+    if (rc != 0)
+      throw EnvironmentError("the plotting script failed (" + cmd + ", exit status " + std::to_string(rc) +
+                             "); the data files are in " + dir.string());
     for (const auto& e : fs::directory_iterator(dir))
       if (e.path().extension() == ".png") out.figures.push_back(e.path().filename().string());
     std::sort(out.figures.begin(), out.figures.end());

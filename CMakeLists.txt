@@ -8,6 +8,7 @@ option(WHIRL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(WHIRL_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(WHIRL_BUILD_EXAMPLES "Build the examples" ON)
 option(WHIRL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(WHIRL_FUZZ "Build the libFuzzer target of the model reader (clang; scripts/fuzz.sh)" OFF)
 option(WHIRL_BUILD_PYTHON "Build the Python module when Python3 (Development) and pybind11 are found" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -31,6 +32,15 @@ if(WHIRL_SANITIZE)
   target_compile_options(whirl_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(whirl_warnings INTERFACE -fsanitize=address,undefined)
 endif()
+if(WHIRL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "WHIRL_FUZZ needs clang (CXX=clang++)")
+  endif()
+  # Coverage instrumentation everywhere; only the fuzz target links libFuzzer's main.
+  target_compile_options(whirl_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                  -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(whirl_warnings INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_subdirectory(src)
 add_subdirectory(apps)
@@ -47,6 +57,9 @@ if(WHIRL_BUILD_BENCH)
 endif()
 if(WHIRL_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(WHIRL_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # Installable, exported package: find_package(whirl) gives whirl::whirl.

@@ -79,7 +79,9 @@ struct IntegrationOptions {
   double atol = 1e-12;         ///< Adaptive/Implicit: absolute tolerance (>= 0), in state units
   double initial_step_s = 0.0; ///< Adaptive/Implicit: first step (s); 0 = the integrator's estimate
   double max_step_s = 0.0;     ///< Adaptive/Implicit: step ceiling (s); 0 = none
-  long max_steps = 100'000'000;  ///< total step budget of the run (Status::MaxIterations when hit)
+  /// Total step budget of the run (Status::MaxIterations when hit); a run whose mean step
+  /// after 10,000 steps projects beyond it to t_end_s stops then (a collapsed step size).
+  long max_steps = 100'000'000;
 
   /// Components whose envelope decides settling (and among which the reference
   /// component of the period measurement is chosen). Empty = all components.

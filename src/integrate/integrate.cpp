@@ -545,6 +545,22 @@ bool Run::accept_step(double t, const double* y) {
               format_double(t) + " s of t_end_s = " + format_double(options.t_end_s) + " s";
     return false;
   }
+  // A collapsed step size (a violent transient on a stiff contact, e.g. a huge initial
+  // perturbation) would exhaust max_steps only after hours: stop as soon as the mean step
+  // so far, over enough steps to smooth the start, projects the run beyond the budget.
+  constexpr long kProjectionSteps = 10'000;
+  const double elapsed = t - options.t_start_s;
+  if (steps >= kProjectionSteps && elapsed > 0.0 && t < options.t_end_s) {
+    const double projected = static_cast<double>(steps) * (options.t_end_s - options.t_start_s) / elapsed;
+    if (projected > static_cast<double>(options.max_steps)) {
+      status = Status::MaxIterations;
+      stopped = true;
+      message = "the step size collapsed: " + std::to_string(steps) + " steps reached only t = " + format_double(t) +
+                " s, a pace that needs about " + format_double(projected) + " steps to t_end_s = " +
+                format_double(options.t_end_s) + " s (max_steps = " + std::to_string(options.max_steps) + ")";
+      return false;
+    }
+  }
   if (options.progress) {
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - last_progress_).count() >= options.progress_interval_s) {

@@ -2,7 +2,7 @@
 # independent numpy/scipy transcription of model.md (scripts/reference/). Python
 # is Debian's /usr/bin/python3 (numpy, scipy), as everywhere in whirl.
 set(WHIRL_PYTHON /usr/bin/python3)
-foreach(check errors hopf_reference simulate_vs_hb json)
+foreach(check errors hopf_reference simulate_vs_hb json trust)
   add_test(NAME cli_${check}
            COMMAND ${WHIRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py ${check} $<TARGET_FILE:whirl_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -10,6 +10,10 @@ usage: test_cli.py CHECK WHIRL_BINARY SOURCE_DIR
                   the two-DOF model against its closed form
   simulate_vs_hb  the settled time integration (every method) against the
                   full-system harmonic balance: two independent routes to one cycle
+  trust           input errors are exit 2 before any solver (misspelt keys, inf stiffness,
+                  derived -p, tension, caps), environment errors 5 (unwritable --out,
+                  /dev/full, missing plotting script), meaningless results 4; outputs
+                  whole or not at all; failed study/map points empty with a status
   json            every command's --json stdout is exactly one JSON object with the
                   provenance (version from CMakeLists.txt, model name, FNV-1a 64 of
                   the model file computed here, the --set values); whirl --version;
@@ -160,6 +164,79 @@ def simulate_vs_hb():
         check(f"{method}: discs stay in contact", not s["contact"]["lost"])
 
 
+def trust():
+    brake = open(os.path.join(SOURCE, "models", "brake-sinou2004.toml")).read()
+    with tempfile.TemporaryDirectory() as d:
+        misspelt = os.path.join(d, "frition.toml")
+        at = brake.index("friction", brake.index("[[contact]]"))
+        open(misspelt, "w").write(brake[:at] + "frition" + brake[at + len("friction"):])
+        line = brake[:at].count("\n") + 1
+        existing = os.path.join(d, "a-file")
+        open(existing, "w").write("keep")
+        # (arguments, exit code, a word of the one-line message); every one of these ran a solver
+        # (or hung, or crashed) before: exit 3 or 4 for invalid input, 0 with a silent wrong answer.
+        cases = [
+            (["eigen", "--model", misspelt, "--set", "mu=0.45"], 2, f"{misspelt}:{line}: unknown key 'frition' in [[contact]]: did you mean 'friction'?"),
+            (["hopf", "-p", "F_hyd"], 2, "derived"),
+            (["sweep", "-p", "F_hyd", "--steps", "3"], 2, "derived"),
+            (["hopf", "--set", "K_pss=1e308"], 2, "overflows"),
+            (["eigen", "--set", "I_phis=1e-320"], 2, "overflows"),
+            (["sweep", "--set", "K_pss=1e308", "--steps", "3"], 2, "overflows"),
+            (["eigen", "--set", "P=-1e6"], 2, "tension"),
+            (["map", "--threads", "100000"], 2, "threads"),
+            (["map", "--x-steps", "100000", "--y-steps", "100000"], 2, "grid points"),
+            (["limit-cycle", "--harmonics", "100000"], 2, "harmonics"),
+            (["limit-cycle", "--method", "reduced", "--order", "50"], 2, "order"),
+            (["limit-cycle", "--method", "reduced", "--pade", "3/2x"], 2, "--pade"),
+            (["simulate", "--step", "-1e-4"], 2, "step"),
+            (["sweep", "--steps", "3", "--out", "/dev/full"], 5, "disk full"),
+            (["sweep", "--steps", "3", "--out", os.path.join(d, "no", "such", "x.csv")], 5, "no folder"),
+            (["report", "--fast", "--out", existing], 5, "not a folder"),
+            (["report", "--fast", "--out", os.path.join(d, "r"), "--script", "/nonexistent/make_report.py"], 5,
+             "no plotting script"),
+            (["limit-cycle", "--method", "reduced", "--order", "12"], 4, "validity"),
+        ]
+        for args, code, word in cases:
+            p = subprocess.run([WHIRL, *args, "-q"], capture_output=True, text=True, timeout=600)
+            lines = [l for l in p.stderr.strip().splitlines() if l.strip() and "warning" not in l]
+            check(f"{' '.join(args)} -> exit {code}", p.returncode == code and len(lines) == 1 and word in lines[0],
+                  f"exit {p.returncode}, stderr {p.stderr[-400:]!r}")
+        check("an unwritable --out is found before the computation (no file left behind)",
+              sorted(os.listdir(d)) == ["a-file", "frition.toml"], f"{os.listdir(d)}")
+        p = subprocess.run([WHIRL, "eigen", "--json"], stdout=open("/dev/full", "w"), stderr=subprocess.PIPE, text=True)
+        check("--json onto a full disk -> exit 5", p.returncode == 5, p.stderr)
+        # A huge perturbation on the adaptive and implicit methods ends (the step size collapses).
+        for method in ("adaptive", "implicit"):
+            p = run("simulate", "--perturbation", "1e6", "--method", method, "-q", expect=None)
+            check(f"simulate --perturbation 1e6 --method {method} ends with a status", p.returncode in (3, 4),
+                  f"exit {p.returncode}: {p.stderr[-300:]}")
+        # Failed study points: empty fields and a status column, never zeros (kc = 0.01 puts the
+        # two-DOF Hopf point at mu0 = 656, outside the search range).
+        csv = os.path.join(d, "study.csv")
+        p = run("study", "--model", "two-dof-mode-coupling", "-p", "kc", "--values", "0.3,0.01", "--no-reduced",
+                "--out", csv, "-q", expect=None)
+        rows = [l.split(",") for l in open(csv).read().strip().splitlines()]
+        header, good, bad = rows[0], rows[1], rows[2]
+        check("study CSV has a status column", header[-1] == "status" and good[-1] == "converged", f"{header} {good}")
+        check("study CSV: the failed point has empty fields and says why",
+              bad[-1].startswith("hopf ") and all(v == "" for v in bad[1:-1]), f"{bad}")
+        check("study with a failed point exits non-zero", p.returncode != 0, f"{p.returncode}")
+        # map: every grid row carries its status ("no-equilibrium" rows have empty fields)
+        grid = os.path.join(d, "map.csv")
+        p = run("map", "--model", "two-dof-mode-coupling", "--x", "mu", "--y", "kc", "--x-steps", "3", "--y-steps", "3",
+                "--y-from", "0.2", "--y-to", "0.4", "--no-boundary", "--out", grid, "-q")
+        rows = [l.split(",") for l in open(grid).read().strip().splitlines()]
+        check("map CSV has a status column", rows[0][-1] == "status" and all(r[-1] == "converged" for r in rows[1:]),
+              f"{rows[:2]}")
+        # whirl models: the bundled models and one model's parameters with units
+        listing = run("models").stdout
+        check("whirl models lists the bundled models", "brake-sinou2004" in listing and "two-dof-mode-coupling" in listing,
+              listing)
+        shown = run("models", "brake-sinou2004").stdout
+        check("whirl models NAME shows parameters with units and descriptions",
+              re.search(r"K_rod\s+1e\+08 N/m\s+axial stiffness of the brake rod", shown) is not None, shown[:500])
+
+
 def fnv1a_64(data):
     """FNV-1a 64 (offset basis 0xcbf29ce484222325, prime 0x100000001b3), written from its definition."""
     h = 0xCBF29CE484222325
@@ -224,6 +301,7 @@ def json_output():
         check("hopf (brake): provenance", j.get("whirl") == provenance_of(brake, {"P": 1.5e6}), f"{j.get('whirl')}")
 
 
-{"errors": errors, "hopf_reference": hopf_reference, "simulate_vs_hb": simulate_vs_hb, "json": json_output}[CHECK]()
+{"errors": errors, "hopf_reference": hopf_reference, "simulate_vs_hb": simulate_vs_hb, "json": json_output,
+ "trust": trust}[CHECK]()
 print(f"{passed} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)

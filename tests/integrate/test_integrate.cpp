@@ -603,6 +603,22 @@ TEST(IntegrateFailure, StepBudgetIsMaxIterations) {
   EXPECT_NEAR(r.final_state[0], std::cos(1.0), 1e-8);
 }
 
+TEST(IntegrateFailure, CollapsedStepSizeStopsOnceTheBudgetIsProjectedToRunOut) {
+  // 1e-4 s steps to t_end = 1000 s need 1e7 steps, ten times the budget: the run stops after
+  // the 10,000 steps that fix the pace, not after the whole budget (the hang of
+  // `simulate --perturbation 1e6` with the adaptive and implicit methods).
+  IntegrationOptions o = quiet(IntegrationMethod::Rk4, 1000.0, 0.01);
+  o.step_s = 1e-4;
+  o.max_steps = 1'000'000;
+  const auto r = whirl::integrate(oscillator(), Eigen::Vector2d(1.0, 0.0), o);
+  EXPECT_EQ(r.status, Status::MaxIterations) << r.message;
+  EXPECT_EQ(r.steps, 10'000);
+  EXPECT_NE(r.message.find("step size collapsed"), std::string::npos) << r.message;
+  o.max_steps = 20'000'000;  // a budget that suffices: the same pace is left alone
+  o.t_end_s = 5.0;
+  EXPECT_EQ(whirl::integrate(oscillator(), Eigen::Vector2d(1.0, 0.0), o).steps, 50'000);
+}
+
 TEST(IntegrateFailure, ExceptionsFromTheSystemPropagate) {
   const FunctionSystem bad(
       1, [](const auto&, auto) { throw std::runtime_error("model failure"); }, [](const auto&, auto) {});

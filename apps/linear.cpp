@@ -17,7 +17,7 @@ namespace whirl::cli {
 namespace {
 
 void add_equilibrium(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
-  auto* sub = app.add_subcommand("equilibrium", "static equilibrium under the static loads (method.md section 2)");
+  auto* sub = app.add_subcommand("equilibrium", "static equilibrium under the static loads (docs/method.md section 2)");
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
   commands.emplace_back(sub, [c] {
@@ -38,7 +38,7 @@ void add_equilibrium(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
 }
 
 void add_eigen(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
-  auto* sub = app.add_subcommand("eigen", "complex eigenvalues and modes at the equilibrium (method.md section 3)");
+  auto* sub = app.add_subcommand("eigen", "complex eigenvalues and modes at the equilibrium (docs/method.md section 3)");
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
   auto count = std::make_shared<std::size_t>(0);
@@ -117,7 +117,7 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
 }
 
 void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
-  auto* sub = app.add_subcommand("hopf", "Hopf bifurcation of the equilibrium in one parameter (method.md section 4)");
+  auto* sub = app.add_subcommand("hopf", "Hopf bifurcation of the equilibrium in one parameter (docs/method.md section 4)");
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
   auto o = std::make_shared<HopfOptions>();

@@ -2,7 +2,7 @@
 /// \file centre_manifold.hpp
 /// Centre-manifold reduction of a polynomial system at a Hopf point, with the
 /// parameter offset p_hat = p - p0 as an unfolding variable (paper section 5,
-/// eqs. 46-50, Appendix C; method.md sections 6, 7 and 12).
+/// eqs. 46-50, Appendix C; docs/method.md sections 6, 7 and 12).
 ///
 /// Modal coordinates v = V^-1 y = (vc1, vc2, vs) with V = [phi, conj(phi), stable
 /// eigenvectors]; the stable coordinates are slaved to the critical ones by
@@ -44,7 +44,7 @@ struct CentreManifoldOptions {
   /// A homological denominator |i lambda1 + j lambda2 - lambda_sk| below
   /// resonance_threshold * omega0 is reported as a near-resonance warning. A few
   /// percent is needed on the brake: the stable partner of the coalescing pair
-  /// sits about 3 % away from the critical frequency (method.md section 13).
+  /// sits about 3 % away from the critical frequency (docs/method.md section 13).
   double resonance_threshold = 0.05;
   /// A complex eigenvalue is "on the imaginary axis" when |Re lambda| <=
   /// centre_tolerance * |lambda| (a damping ratio); a real eigenvalue counts as a
@@ -85,7 +85,7 @@ struct MaxInvarianceResidual {
 };
 
 /// A state reconstructed from centre coordinates: y = V [vc; h(vc, p_hat)]
-/// (method.md section 10), about the equilibrium branch.
+/// (docs/method.md section 10), about the equilibrium branch.
 struct LiftedState {
   Eigen::VectorXd state;        ///< Re(y), the real state vector
   double imaginary_norm = 0.0;  ///< ||Im(y)||_2: round-off when vc2 = conj(vc1) (a conjugacy check)
@@ -97,7 +97,7 @@ struct LiftedStates {
   double imaginary_norm = 0.0;  ///< max over the points of ||Im(y)||_2
 };
 
-/// The first Lyapunov coefficient of the Hopf point (method.md section 12),
+/// The first Lyapunov coefficient of the Hopf point (docs/method.md section 12),
 /// computed from the reduced series at p0 written as
 /// vc1' = i omega0 vc1 + sum f_ij vc1^i vc2^j:
 ///

@@ -1,6 +1,6 @@
 #pragma once
 /// \file eigen.hpp
-/// Linearised stability (method.md section 3, paper eqs. 15-28): the state matrix
+/// Linearised stability (docs/method.md section 3, paper eqs. 15-28): the state matrix
 /// at the equilibrium, its complex eigenvalues lambda = sigma +- i omega and mode
 /// shapes, and parameter sweeps with mode tracking (paper Figs 3-5).
 
@@ -68,7 +68,7 @@ struct EigenDecomposition {
 [[nodiscard]] EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors);
 
 /// Normalise an eigenvector: unit 2-norm, largest-modulus component real and positive
-/// (method.md section 13, pitfall 1).
+/// (docs/method.md section 13, pitfall 1).
 [[nodiscard]] Eigen::VectorXcd normalise_eigenvector(const Eigen::VectorXcd& v);
 
 /// One eigenpair of a second-order state matrix A = [[0, I], [X, Y]] (every
@@ -116,7 +116,7 @@ struct SweepResult {
 };
 
 /// Sweep `options.parameter` and track every mode with Im(lambda) >= 0 from
-/// step to step by the modal assurance criterion (method.md section 3).
+/// step to step by the modal assurance criterion (docs/method.md section 3).
 [[nodiscard]] SweepResult sweep(Model model, const SweepOptions& options);
 
 }  // namespace whirl

@@ -1,6 +1,6 @@
 #pragma once
 /// \file equilibrium.hpp
-/// Static equilibrium (method.md section 2, paper eq. 14): solve
+/// Static equilibrium (docs/method.md section 2, paper eq. 14): solve
 /// R(q0) = K q0 - F - f_nl(q0) = 0 by Newton with the analytic tangent
 /// K - d f_nl/dq, a backtracking line search, and load stepping when a direct
 /// Newton from the start fails.

@@ -1,6 +1,6 @@
 #pragma once
 /// \file floquet.hpp
-/// Stability of a limit cycle by its Floquet multipliers (method.md section 12:
+/// Stability of a limit cycle by its Floquet multipliers (docs/method.md section 12:
 /// "stability of the cycles (Floquet multipliers)").
 ///
 /// For a T-periodic orbit y*(t) of y' = f(y), a perturbation obeys the

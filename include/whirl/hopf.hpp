@@ -1,6 +1,6 @@
 #pragma once
 /// \file hopf.hpp
-/// Hopf bifurcation of the equilibrium (method.md section 4, paper eq. 29): the
+/// Hopf bifurcation of the equilibrium (docs/method.md section 4, paper eq. 29): the
 /// parameter value p0 where one pair lambda = +- i omega0 crosses the imaginary
 /// axis transversally while every other eigenvalue stays off it.
 
@@ -41,7 +41,7 @@ struct HopfResult {
   std::string direction;
   double margin = 0.0;            ///< min |Re lambda| over the other eigenvalues (1/s)
   std::complex<double> nearest_other_eigenvalue;  ///< the eigenvalue that sets the margin
-  Eigen::VectorXcd right_eigenvector;  ///< phi: A phi = i omega0 phi (state space), normalised (method.md pitfall 1)
+  Eigen::VectorXcd right_eigenvector;  ///< phi: A phi = i omega0 phi (state space), normalised (docs/method.md pitfall 1)
   Eigen::VectorXcd left_eigenvector;   ///< psi: psi^H A = i omega0 psi^H, scaled so psi^H phi = 1
   Eigen::VectorXd equilibrium;         ///< q0 at p0
   std::vector<std::string> dof_names;

@@ -2,7 +2,7 @@
 /// \file hopf_curve.hpp
 /// The Hopf point followed in a second parameter, with its first Lyapunov
 /// coefficient, and the generalised Hopf (Bautin) points where that coefficient
-/// changes sign (method.md section 12). Past a generalised Hopf point the Hopf
+/// changes sign (docs/method.md section 12). Past a generalised Hopf point the Hopf
 /// bifurcation is subcritical: a stable large cycle coexists with the stable
 /// equilibrium below p0, and the linear (complex-eigenvalue) analysis no longer
 /// tells where the brake can squeal.

@@ -1,7 +1,7 @@
 #pragma once
 /// \file integrate.hpp
 /// Time integration of the full system y' = f(y) to a settled limit cycle, the
-/// reference every reduced method is judged against (method.md section 11; the
+/// reference every reduced method is judged against (docs/method.md section 11; the
 /// paper integrates with fixed-step fourth-order Runge-Kutta, section 4, Figs 11-12).
 ///
 /// One free function, `integrate(system, y0, options)`, with three methods:
@@ -88,7 +88,7 @@ struct IntegrationOptions {
   std::vector<Eigen::Index> monitor;
   bool stop_when_settled = true;  ///< stop at the first time the cycle is settled (else run to t_end_s)
   /// Relative change of the per-period half peak-to-peak amplitude below which a
-  /// period counts as settled (method.md section 11). See IntegrationResult::settled.
+  /// period counts as settled (docs/method.md section 11). See IntegrationResult::settled.
   double settle_tolerance = 1e-4;
   int settle_periods = 8;  ///< consecutive settled periods required (>= 2)
   /// A monitored component takes part in the settling test only if its amplitude is
@@ -121,7 +121,7 @@ struct ComponentCycle {
   double maximum = 0.0;            ///< largest value (parabolic refinement of the sampled peak)
   double minimum = 0.0;            ///< smallest value (parabolic refinement of the sampled trough)
   double mean = 0.0;               ///< time average over the whole measured periods
-  double half_peak_to_peak = 0.0;  ///< (maximum - minimum) / 2: the limit-cycle amplitude (method.md 10)
+  double half_peak_to_peak = 0.0;  ///< (maximum - minimum) / 2: the limit-cycle amplitude (docs/method.md 10)
 };
 
 /// What `integrate` did and what it measured.
@@ -182,7 +182,7 @@ struct IntegrationResult {
   [[nodiscard]] std::string report() const;
 };
 
-/// Integrates y' = f(y) from y(t_start_s) = y0 (method.md section 11).
+/// Integrates y' = f(y) from y(t_start_s) = y0 (docs/method.md section 11).
 ///
 /// Records y at uniform times sample_dt_s (dense output of the integrator), tracks
 /// the per-period envelope of the monitored components and stops once the cycle

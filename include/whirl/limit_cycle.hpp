@@ -1,6 +1,6 @@
 #pragma once
 /// \file limit_cycle.hpp
-/// Limit cycles near the Hopf point (issue 4; method.md sections 5-13):
+/// Limit cycles near the Hopf point (issue 4; docs/method.md sections 5-13):
 ///
 ///  - `Reduced`: the paper's chain. Polynomial form about the equilibrium branch
 ///    (eqs. 41-45) -> centre manifold h of order m (eqs. 46-50, simplified or with
@@ -131,7 +131,7 @@ struct LimitCycleResult {
   int harmonics = 0;
   std::vector<std::string> dof_names;
   Eigen::VectorXd equilibrium;         ///< x0(p)
-  Eigen::VectorXd half_peak_to_peak;   ///< per DOF (method.md 10)
+  Eigen::VectorXd half_peak_to_peak;   ///< per DOF (docs/method.md 10)
   Eigen::VectorXd mean_offset;         ///< per DOF, time mean minus x0(p) (pitfall 4)
   Eigen::MatrixXd harmonic_amplitudes; ///< DOFs x (H + 1): |a_0 - x0|, sqrt(a_k^2 + b_k^2)
   Eigen::VectorXd times_s;             ///< one period, output_samples points

@@ -1,11 +1,11 @@
 #pragma once
 /// \file model.hpp
-/// Models as data (issue 2, model.md): a TOML file declares named parameters,
+/// Models as data (issue 2, docs/model.md): a TOML file declares named parameters,
 /// degrees of freedom, linear elements, polynomial contacts and springs, and
 /// static loads. `Model` holds that definition with the current parameter values;
 /// `Model::assemble()` turns it into the numbers of
 ///
-///     M q'' + C q' + K q = F + f_nl(q)          (method.md eq. of section 1, paper eq. 13)
+///     M q'' + C q' + K q = F + f_nl(q)          (docs/method.md eq. of section 1, paper eq. 13)
 ///
 /// as a `MechanicalSystem`. All quantities are SI.
 
@@ -63,7 +63,7 @@ struct ForcePoint {
 };
 
 /// A polynomial force element: N(g) = sum_{k >= 1} law[k-1] g^k, applied at
-/// quadrature points that make the annulus integrals exact (model.md "Contact").
+/// quadrature points that make the annulus integrals exact (docs/model.md "Contact").
 struct PolynomialElement {
   std::string name;
   std::vector<double> law;  ///< coefficients of g, g^2, ..., g^D
@@ -99,9 +99,9 @@ class MechanicalSystem {
   [[nodiscard]] Eigen::VectorXd nonlinear_force(const Eigen::VectorXd& q) const;
   /// d f_nl / dq, analytic.
   [[nodiscard]] Eigen::MatrixXd nonlinear_jacobian(const Eigen::VectorXd& q) const;
-  /// R(q) = K q - F - f_nl(q): zero at a static equilibrium (method.md section 2).
+  /// R(q) = K q - F - f_nl(q): zero at a static equilibrium (docs/method.md section 2).
   [[nodiscard]] Eigen::VectorXd static_residual(const Eigen::VectorXd& q) const;
-  /// K_t(q) = K - d f_nl/dq, the tangent stiffness (method.md section 3).
+  /// K_t(q) = K - d f_nl/dq, the tangent stiffness (docs/method.md section 3).
   [[nodiscard]] Eigen::MatrixXd tangent_stiffness(const Eigen::VectorXd& q) const;
   /// A = [[0, I], [-M^-1 K_t, -M^-1 C]], the state matrix at q (eq. 43).
   [[nodiscard]] Eigen::MatrixXd state_matrix(const Eigen::VectorXd& q) const;

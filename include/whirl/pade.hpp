@@ -1,7 +1,7 @@
 #pragma once
 /// \file pade.hpp
 /// Symmetric off-diagonal (SOD) Pade approximants [M/N] of a two-variable
-/// complex power series (paper section 6, eqs. 51-58; method.md section 8;
+/// complex power series (paper section 6, eqs. 51-58; docs/method.md section 8;
 /// errata 14 and 15), and their analytic gradient (Appendix D).
 ///
 ///     [M/N]_f(x, y) = P(x, y) / Q(x, y),

@@ -1,7 +1,7 @@
 #pragma once
 /// \file polynomial_system.hpp
 /// The polynomial form of the equations about the equilibrium branch (paper
-/// eqs. 41-45, method.md section 5), with the parameter offset p_hat = p - p0 as
+/// eqs. 41-45, docs/method.md section 5), with the parameter offset p_hat = p - p0 as
 /// an unfolding variable (eq. 46):
 ///
 ///     y' = (A + sum_l p_hat^l A_l) y + sum_k c_k p_hat^{l_k} (a_k . y)^{d_k} b_k
@@ -46,7 +46,7 @@ struct PolynomialTerm {
 };
 
 /// y' = A(p_hat) y + N(y, p_hat) about the equilibrium branch; y = 0 is an
-/// equilibrium for every p_hat (f(0; p) = 0, method.md section 6).
+/// equilibrium for every p_hat (f(0; p) = 0, docs/method.md section 6).
 class PolynomialSystem final : public FirstOrderSystem {
  public:
   Eigen::MatrixXd linear;                         ///< A = A(p0), eq. 43
@@ -68,7 +68,7 @@ class PolynomialSystem final : public FirstOrderSystem {
 };
 
 /// The polynomial form of `model` about its equilibrium branch x0(p) at p = p0
-/// (method.md sections 5-6): the state is y = (q - x0(p), q'), so y = 0 is an
+/// (docs/method.md sections 5-6): the state is y = (q - x0(p), q'), so y = 0 is an
 /// equilibrium for every p, and the parameter enters as p_hat = p - p0 through
 /// A(p) = A + sum_{l=1}^{L} p_hat^l A_l and through parameter-dependent non-linear
 /// coefficients. Terms are kept up to total degree `order` in (y, p_hat) for the

@@ -1,7 +1,7 @@
 #pragma once
 /// \file simulate.hpp
 /// The reference: integration of the full non-linear model in time to a settled
-/// limit cycle (method.md section 11, paper section 4 and Figs 11-12), reported in
+/// limit cycle (docs/method.md section 11, paper section 4 and Figs 11-12), reported in
 /// physical terms: per-DOF half peak-to-peak amplitude and mean offset about the
 /// equilibrium, frequency, growth rate, and whether the discs stay in contact.
 

@@ -1,7 +1,7 @@
 #pragma once
 /// \file system.hpp
 /// The one abstraction every solver downstream of the model works on: an
-/// autonomous first-order system y' = f(y) (method.md section 1, state-space form).
+/// autonomous first-order system y' = f(y) (docs/method.md section 1, state-space form).
 
 #include <Eigen/Core>
 #include <optional>

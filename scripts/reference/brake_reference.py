@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Independent numpy/scipy reference implementation of the bundled brake model.
 
-This is a transcription of /work/shared/spec/model.md (the 15-DOF
+This is a transcription of /work/docs/model.md (the 15-DOF
 rotor/stator brake of Sinou, Thouverez & Jezequel, as whirl ships it under the
 name ``brake-sinou2004``) written without looking at the C++ code.  It is used
 only as a test and benchmark reference:
@@ -47,7 +47,7 @@ import numpy as np
 from scipy import integrate, linalg, optimize
 
 # --------------------------------------------------------------------------
-# Model definition (model.md, typed by hand, SI units)
+# Model definition (docs/model.md, typed by hand, SI units)
 # --------------------------------------------------------------------------
 
 DOFS = ["xs", "ths", "pss", "phis", "xr", "thr", "psr",
@@ -72,7 +72,7 @@ DEFAULT_PARAMS = {
     "K_psab": 4.5e6, "K_thab": 4.5e6, "K_yab": 3.25e8, "K_zab": 3.25e8,
     "K_a11": 1.8e9, "K_a12": 2.1e8, "K_a22": 4.3e7, "K_b11": 8.9e7,
     "K_b12": 2.5e7, "K_b22": 9.6e6, "K_rod": 1.0e8,
-    "K_phis": 2.8e7,  # listed in the paper, unused (model.md / errata 2)
+    "K_phis": 2.8e7,  # listed in the paper, unused (docs/model.md / errata 2)
     # damping
     "C_phis": 15.0, "C_xs": 60.0, "C_xr": 120.0, "C_as": 1200.0, "C_br": 1500.0,
     "C_psab": 1.0, "C_thab": 1.0, "C_yab": 1500.0, "C_zab": 1500.0,
@@ -81,7 +81,7 @@ DEFAULT_PARAMS = {
 
 
 class BrakeModel:
-    """The 15-DOF brake of model.md: M q'' + C q' + (K_s + K_rod) q = F_hyd + Q(q; mu)."""
+    """The 15-DOF brake of docs/model.md: M q'' + C q' + (K_s + K_rod) q = F_hyd + Q(q; mu)."""
 
     def __init__(self, params=None, **overrides):
         p = dict(DEFAULT_PARAMS)
@@ -911,7 +911,7 @@ def main(argv=None):
 
     def common(sp):
         sp.add_argument("--set", action="append", metavar="NAME=VALUE",
-                        help="override a model.md parameter (repeatable)")
+                        help="override a docs/model.md parameter (repeatable)")
         sp.add_argument("--P", type=float, help="hydraulic pressure in Pa (same as --set P=...)")
         sp.add_argument("--json", action="store_true", help="print JSON")
         sp.add_argument("--verbose", action="store_true")

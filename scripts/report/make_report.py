@@ -259,7 +259,7 @@ def eigen_figures():
         f"Same mechanism, another frequency: the critical mode (dominant DOFs {cd}, "
         f"{g(sw['critical_frequency_first_hz'])} Hz at {MU_L} = {g(sw['from'])}) couples with its partner ({pd}, "
         f"{g(sw['partner_frequency_first_hz'])} Hz); the critical one crosses at f0 = {g(F0)} Hz, {MU_L}0 = {g(MU0)}. "
-        f"The paper's 480 Hz is not reproducible from its printed data (errata 9, model.md: the stator torsion "
+        f"The paper's 480 Hz is not reproducible from its printed data (errata 9, docs/model.md: the stator torsion "
         f"coupled with the in-phase axial mode).", [sw["file"]])
     add(pngs[1], "Fig. 4", caps[1],
         f"One real part crosses zero at {MU_L}0 (stable below, unstable above); its partner becomes more damped.",
@@ -595,7 +595,7 @@ def branch_figure():
         line = "The branch was not computed in this run (--no-branch or no Hopf point)."
     add(png, "(branch)", cap,
         "The paper has no branch: it computes single cycles at 1.1 μ0 (and claims good agreement of the reduced chain).",
-        line + " The reduced chain's amplitudes depart from the branch as μ grows (method.md section 13, errata 16).",
+        line + " The reduced chain's amplitudes depart from the branch as μ grows (docs/method.md section 13, errata 16).",
         [f for f in ((br or {}).get("file"), (red or {}).get("file")) if f])
 
 
@@ -625,7 +625,7 @@ def table1_html():
             "harmonic, V<sub>3</sub>, V<sub>4</sub> those of the second, of vc = (vc1, vc2 = conj vc1) on the centre "
             "manifold (m = 2, Padé [3/2]). The magnitudes are not comparable: the coefficients depend on the "
             "normalisation of the critical eigenvector, which the paper does not state (errata 13); whirl's is unit "
-            "2-norm in state space with the largest component real (method.md section 13). Compare the physical "
+            "2-norm in state space with the largest component real (docs/method.md section 13). Compare the physical "
             f"amplitudes of Figs 17-20 instead. Data: <a href='{t['file']}'>{t['file']}</a>.</p>")
 
 
@@ -642,7 +642,7 @@ def table2_html():
                     f"<td>{g(p.get('frequency_hz'), 5)}</td><td>{g(PAPER['frequency_hz'])} (at 10 bar)</td></tr>")
     return ("<table><tr><th>pressure (bar)</th><th>whirl μ0</th><th>paper μ0</th><th>whirl f0 (Hz)</th>"
             "<th>paper f0 (Hz)</th></tr>" + "".join(rows) + "</table>"
-            "<p>μ0 at 10 bar matches the paper; the frequency and the 15/20 bar values do not. model.md and errata 9: "
+            "<p>μ0 at 10 bar matches the paper; the frequency and the 15/20 bar values do not. docs/model.md and errata 9: "
             "no consistent reading of the printed equations gives 480 Hz together with Table 2; on the stated masses, "
             "K_rr and contact stiffness the instability is the coalescence of the stator torsion with the in-phase "
             "axial mode, near 171 Hz. whirl reports its own numbers and never tunes toward the paper's. "

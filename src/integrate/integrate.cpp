@@ -1,7 +1,7 @@
 /// \file integrate.cpp
 /// whirl::integrate: options, the uniform-sample cycle monitor (envelope per
 /// period, settling test, decimated output, final cycle measurement) and the
-/// dispatch to the drivers in rk4.cpp and sundials.cpp (method.md section 11).
+/// dispatch to the drivers in rk4.cpp and sundials.cpp (docs/method.md section 11).
 
 #include <algorithm>
 #include <chrono>

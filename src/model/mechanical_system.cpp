@@ -1,5 +1,5 @@
 // Forces, tangents, the state-space form and the exact polynomial expansion of a
-// MechanicalSystem (model.md "Equations"; method.md sections 2, 3, 5).
+// MechanicalSystem (docs/model.md "Equations"; docs/method.md sections 2, 3, 5).
 
 #include <algorithm>
 #include <cmath>

@@ -266,7 +266,7 @@ void evaluate_h(const CentreManifoldData& d, std::complex<double> vc1, std::comp
   }
 }
 
-/// Rotate x so that its largest-modulus component is real and positive (method.md
+/// Rotate x so that its largest-modulus component is real and positive (docs/method.md
 /// section 13, pitfall 1), after normalising to unit 2-norm.
 Eigen::VectorXcd normalise(Eigen::VectorXcd x) {
   x /= x.norm();

@@ -1,5 +1,5 @@
 // The polynomial form about the equilibrium branch with the parameter as an
-// unfolding variable (method.md section 6; paper eq. 46).
+// unfolding variable (docs/method.md section 6; paper eq. 46).
 
 #include <Eigen/LU>
 #include <cmath>

@@ -1,5 +1,5 @@
 # The command line end to end, and the accuracy of its answers against the
-# independent numpy/scipy transcription of model.md (scripts/reference/). Python
+# independent numpy/scipy transcription of docs/model.md (scripts/reference/). Python
 # is Debian's /usr/bin/python3 (numpy, scipy), as everywhere in whirl.
 set(WHIRL_PYTHON /usr/bin/python3)
 foreach(check errors hopf_reference simulate_vs_hb json trust)

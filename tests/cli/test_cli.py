@@ -6,7 +6,7 @@ usage: test_cli.py CHECK WHIRL_BINARY SOURCE_DIR
   errors          bad input gives one clear line and a distinct non-zero exit code,
                   never a crash or a NaN; --json output has the documented keys
   hopf_reference  `whirl hopf --json` at 10, 15, 20 bar against the independent
-                  numpy/scipy transcription of model.md (scripts/reference/), and
+                  numpy/scipy transcription of docs/model.md (scripts/reference/), and
                   the two-DOF model against its closed form
   simulate_vs_hb  the settled time integration (every method) against the
                   full-system harmonic balance: two independent routes to one cycle
@@ -137,7 +137,7 @@ def hopf_reference():
         worst = max(abs(w["equilibrium"][k] - r["equilibrium"][k]) / max(abs(r["equilibrium"][k]), 1e-12)
                     for k in r["equilibrium"])
         check(f"P={P:g}: equilibrium agrees to 1e-6", worst < 1e-6, f"worst relative difference {worst}")
-    # Two-DOF model: the closed form of model.md.
+    # Two-DOF model: the closed form of docs/model.md.
     for c, kc in ((0.05, 0.3), (0.1, 0.5), (0.02, 0.25)):
         k1, k2 = 1.0, 1.5
         mu0 = (((k1 - k2) / 2) ** 2 + c * c * (k1 + k2) / 2) / kc ** 2

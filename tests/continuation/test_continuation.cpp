@@ -72,7 +72,7 @@ TEST(Continuation, TwoDofBranchMatchesTimeIntegration) {
   o.compare_reduced = false;
   const BranchResult r = continue_limit_cycle(model, o);
   ASSERT_EQ(r.status, Status::Converged) << r.message << '\n' << r.report();
-  // Exact Hopf point (model.md): mu0 = (((k1 - k2)/2)^2 + c^2 (k1 + k2)/2) / kc^2.
+  // Exact Hopf point (docs/model.md): mu0 = (((k1 - k2)/2)^2 + c^2 (k1 + k2)/2) / kc^2.
   const double mu0 = (0.25 * 0.25 + 0.05 * 0.05 * 1.25) / (0.3 * 0.3);
   EXPECT_NEAR(r.critical_value, mu0, 1e-10);
   EXPECT_NEAR(r.points.back().value, 1.12 * mu0, 1e-12);
@@ -111,7 +111,7 @@ TEST(Continuation, TwoDofBranchMatchesTimeIntegration) {
     EXPECT_EQ(c.status, Status::Converged) << c.message;
     EXPECT_LT(c.max_relative_difference, kAmplitudeTol);
   }
-  // model.md: x1 half peak-to-peak about 0.33 at 1.05 mu0 and 0.51 at 1.1 mu0 ("about": 5 %).
+  // docs/model.md: x1 half peak-to-peak about 0.33 at 1.05 mu0 and 0.51 at 1.1 mu0 ("about": 5 %).
   EXPECT_NEAR(r.checks[0].branch_half_peak_to_peak[0], 0.33, 0.05 * 0.33);
   EXPECT_NEAR(r.checks[1].branch_half_peak_to_peak[0], 0.51, 0.05 * 0.51);
 }

@@ -1,4 +1,4 @@
-// Linearised stability (method.md section 3) against independent references: the
+// Linearised stability (docs/method.md section 3) against independent references: the
 // damped oscillator's closed-form eigenvalues, the two-DOF model's characteristic
 // equation lambda^2 + c lambda + s = 0 (s the eigenvalues of K_eff), similarity
 // transforms with known spectra for the balanced eigen-solver, and eigen-residuals
@@ -105,7 +105,7 @@ TEST(Eigen, OverdampedOscillatorHasTwoRealEigenvalues) {
   EXPECT_NEAR(r.max_real_part, (-c + d) / (2 * m), kEigenTolerance);
 }
 
-/// Roots of lambda^2 + c lambda + s = 0 for s in eig([[k1, -mu kc], [kc, k2]]) (model.md).
+/// Roots of lambda^2 + c lambda + s = 0 for s in eig([[k1, -mu kc], [kc, k2]]) (docs/model.md).
 std::vector<cd> two_dof_closed_form(double mu, double k1 = 1.0, double k2 = 1.5, double kc = 0.3, double c = 0.05) {
   const cd disc = std::sqrt(cd(0.25 * (k1 - k2) * (k1 - k2) - mu * kc * kc));
   std::vector<cd> out;
@@ -119,7 +119,7 @@ std::vector<cd> two_dof_closed_form(double mu, double k1 = 1.0, double k2 = 1.5,
 
 TEST(Eigen, TwoDofEigenvaluesEqualTheCharacteristicEquation) {
   whirl::Model model = two_dof();
-  const double mu0 = (0.0625 + 0.0025 * 1.25) / 0.09;  // model.md's Hopf point
+  const double mu0 = (0.0625 + 0.0025 * 1.25) / 0.09;  // docs/model.md's Hopf point
   for (double mu : {0.0, 0.3, 0.6, 0.69, 0.7, mu0, 0.9, 1.2, 2.0}) {
     model.set("mu", mu);
     const whirl::OperatingPoint op = whirl::linearise(model);
@@ -254,7 +254,7 @@ TEST(Eigen, BrakeModesSatisfyTheEigenEquation) {
 }
 
 TEST(Eigen, BrakeIsStableBelowAndUnstableAboveTheHopfPoint) {
-  // model.md: mu0 = 0.4146 at 10 bar, stable below, unstable above.
+  // docs/model.md: mu0 = 0.4146 at 10 bar, stable below, unstable above.
   whirl::Model model = brake();
   model.set("mu", 0.35);
   const whirl::StabilityResult below = whirl::analyse_stability(model);
@@ -264,7 +264,7 @@ TEST(Eigen, BrakeIsStableBelowAndUnstableAboveTheHopfPoint) {
   const whirl::StabilityResult above = whirl::analyse_stability(model);
   EXPECT_FALSE(above.stable);
   EXPECT_EQ(above.unstable_modes, 1);
-  // the unstable mode is the ~170 Hz torsion/axial coalescence (model.md)
+  // the unstable mode is the ~170 Hz torsion/axial coalescence (docs/model.md)
   EXPECT_NEAR(above.modes[above.least_stable].frequency_hz, 171.0, 10.0);
 }
 

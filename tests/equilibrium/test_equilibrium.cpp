@@ -1,5 +1,5 @@
-// Static equilibrium (method.md section 2): the brake's equilibrium against the
-// independent reference residual of brake_reference.hpp and model.md's interpenetration,
+// Static equilibrium (docs/method.md section 2): the brake's equilibrium against the
+// independent reference residual of brake_reference.hpp and docs/model.md's interpenetration,
 // a hardening spring against its Cardano root (direct Newton, a bad start, load
 // stepping), and the failure paths (a softening law whose load path folds, bad options).
 
@@ -11,7 +11,9 @@
 #include <string>
 
 #include "model/brake_reference.hpp"
+#include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
+#include "whirl/hopf.hpp"
 #include "whirl/model.hpp"
 
 namespace {
@@ -41,7 +43,7 @@ TEST(Equilibrium, BrakeAt10BarSatisfiesTheReferenceResidual) {
   EXPECT_LE(brake_reference_residual(p, r.q).norm(), kReferenceResidual * F);
   EXPECT_NEAR(r.residual_norm, s.static_residual(r.q).norm(), 1e-300 + 1e-12 * F);
   EXPECT_LE(r.residual_norm, 1e-10 * F);
-  // model.md: the interpenetration xs - xr is 1.128e-4 m at 10 bar (4 digits: +- 5e-8 m)
+  // docs/model.md: the interpenetration xs - xr is 1.128e-4 m at 10 bar (4 digits: +- 5e-8 m)
   EXPECT_NEAR(r.q[xs] - r.q[xr], 1.128e-4, 5e-8);
   // the stator is pressed onto the rotor, which rests on K_rr: K_rr xr = F_X to within the
   // shaft coupling of the tilts (xr is pushed by the contact only)
@@ -248,6 +250,24 @@ value = "F"
   EXPECT_TRUE(r.q.allFinite());
   EXPECT_TRUE(std::isfinite(r.residual_norm));
   EXPECT_GE(r.residual_norm, 0.75 - 1e-12);  // min over x of |x - x^2 - 1| = 3/4
+}
+
+TEST(Equilibrium, ContactInTensionIsInvalidInputEverywhere) {
+  // A negative pressure pulls the discs apart: the permanent-contact model does not
+  // apply. This ran silently (eigen, hopf) with the discs in tension before.
+  whirl::Model model = brake();
+  model.set("P", -1e6);
+  const whirl::EquilibriumResult eq = whirl::solve_equilibrium(model.assemble());
+  EXPECT_EQ(eq.status, whirl::Status::InvalidInput);
+  EXPECT_NE(eq.message.find("tension"), std::string::npos) << eq.message;
+  EXPECT_THROW((void)whirl::linearise(model), std::invalid_argument);
+  // every scan that meets it reports invalid input, not "not found"
+  EXPECT_THROW((void)whirl::find_hopf(model, {}), std::invalid_argument);
+  whirl::SweepOptions so;
+  so.from = 0.3, so.to = 0.5, so.steps = 3;
+  EXPECT_THROW((void)whirl::sweep(model, so), std::invalid_argument);
+  model.set("P", 0.0);  // no load: the discs just touch, a valid (if trivial) equilibrium
+  EXPECT_TRUE(whirl::solve_equilibrium(model.assemble()).ok());
 }
 
 TEST(Equilibrium, InvalidOptionsThrow) {

@@ -1,4 +1,4 @@
-/// Tests of the AFT harmonic balance (paper eqs. 61-66, Appendix D; method.md section 9).
+/// Tests of the AFT harmonic balance (paper eqs. 61-66, Appendix D; docs/method.md section 9).
 /// Every reference is independent of the code under test: closed forms (Hopf
 /// normal form), perturbation series and literature values (Van der Pol),
 /// central finite differences (Jacobian), an RK4 shooting residual (periodicity

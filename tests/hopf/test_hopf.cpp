@@ -1,9 +1,9 @@
-// Hopf bifurcation of the equilibrium (method.md section 4, paper eq. 29) against
-// independent references: the two-DOF model's closed form (model.md)
+// Hopf bifurcation of the equilibrium (docs/method.md section 4, paper eq. 29) against
+// independent references: the two-DOF model's closed form (docs/model.md)
 //   mu0 = (((k1 - k2)/2)^2 + c^2 (k1 + k2)/2) / kc^2,  omega0 = sqrt((k1 + k2)/2),
 // solved for mu or for c; the transversality against a finite difference of the largest
 // real part of lambda^2 + c lambda + s = 0 computed here; the brake's Hopf points
-// against model.md's table (a sanity check: the exact cross-check against the Python
+// against docs/model.md's table (a sanity check: the exact cross-check against the Python
 // reference is a separate CTest); and the failure paths.
 
 #include <gtest/gtest.h>
@@ -89,7 +89,7 @@ TEST(Hopf, TwoDofMatchesTheClosedForm) {
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_EQ(r.status, whirl::Status::Converged);
   EXPECT_EQ(r.parameter, "mu");
-  EXPECT_NEAR(t.mu0(), 0.7291666666666666, 1e-15);  // model.md: 0.729166...
+  EXPECT_NEAR(t.mu0(), 0.7291666666666666, 1e-15);  // docs/model.md: 0.729166...
   EXPECT_NEAR(r.critical_value, t.mu0(), kHopfTolerance * t.mu0());
   EXPECT_NEAR(r.omega_rad_s, t.omega0(), kHopfTolerance * t.omega0());
   EXPECT_NEAR(r.frequency_hz, t.omega0() / (2 * kPi), kHopfTolerance * t.omega0());
@@ -141,7 +141,7 @@ TEST(Hopf, TwoDofWithOtherParametersSetThroughTheModel) {
     EXPECT_NEAR(r.transversality, slope, kTransversalityTolerance * std::abs(slope));
     EXPECT_NEAR(r.margin, c, 1e-10);
   }
-  // c = 0.1, kc = 0.5 is model.md's mu0 = (0.0625 + 0.0125) / 0.25 = 0.3
+  // c = 0.1, kc = 0.5 is docs/model.md's mu0 = (0.0625 + 0.0125) / 0.25 = 0.3
   TwoDof t;
   t.c = 0.1, t.kc = 0.5;
   EXPECT_NEAR(t.mu0(), 0.3, 1e-15);
@@ -193,7 +193,7 @@ TEST(Hopf, DefaultRangeForOtherParametersIsHalfToTwiceTheCurrentValue) {
 }
 
 TEST(Hopf, BrakeHopfPointsAreInModelMdRange) {
-  // model.md: mu0 = 0.4146, 0.394, 0.392 at 10, 15, 20 bar; 171.0 Hz at 10 bar.
+  // docs/model.md: mu0 = 0.4146, 0.394, 0.392 at 10, 15, 20 bar; 171.0 Hz at 10 bar.
   // Sanity check only (2e-3): the exact comparison with the independent Python
   // reference (scripts/reference/) is a separate CTest.
   constexpr double kTableTolerance = 2e-3;

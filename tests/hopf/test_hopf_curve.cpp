@@ -1,6 +1,6 @@
 // The Hopf curve and its generalised Hopf points against exact answers on the
 // two-DOF model with cubic and quintic springs: its linear part does not depend
-// on k3, so mu0 and omega0 are the closed forms of model.md all along the curve;
+// on k3, so mu0 and omega0 are the closed forms of docs/model.md all along the curve;
 // with no quadratic terms c1 is linear in the cubic coefficient k3, so the first
 // Lyapunov coefficient changes sign exactly at k3 = 0 (a Bautin point, where the
 // quintic term takes over).

@@ -1,4 +1,4 @@
-// Tests of whirl::integrate (method.md section 11) against independent references:
+// Tests of whirl::integrate (docs/method.md section 11) against independent references:
 // closed-form solutions (y' = y^2, the harmonic oscillator, a stiff linear system via
 // its eigen-decomposition, the Hopf normal form's radius equation) and the published
 // Van der Pol limit cycle. Convergence order in the style of Boost.Odeint.

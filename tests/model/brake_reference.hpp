@@ -1,7 +1,7 @@
 #pragma once
-// An independent reference of the bundled brake (model.md), written from the spec's
+// An independent reference of the bundled brake (docs/model.md), written from the spec's
 // text and numbers only: it shares nothing with the TOML file or the library (its own
-// parameter list, its own structural matrices from model.md's element list, its own
+// parameter list, its own structural matrices from docs/model.md's element list, its own
 // Gauss-Legendre rule by Newton on the Legendre recurrence, its own fine quadrature of
 // the contact integrals eqs. 1-8 and the closed forms in A_k = pi (R_o^k - R_i^k)
 // derived by hand below). Used by the model, equilibrium and eigen tests.
@@ -15,10 +15,10 @@ namespace whirl_test {
 
 inline constexpr double kPi = std::numbers::pi;
 
-/// DOF order of model.md (A.1-A.15).
+/// DOF order of docs/model.md (A.1-A.15).
 enum BrakeDof : Eigen::Index { xs, ths, pss, phis, xr, thr, psr, yb, thb, zb, psb, ya, tha, za, psa, kBrakeDofs };
 
-/// Every number of model.md's "Parameters (SI)" section.
+/// Every number of docs/model.md's "Parameters (SI)" section.
 struct BrakeParameters {
   double mu = 0.3, P = 1.0e6;
   double R_o = 0.076, R_i = 0.024, n_piston = 6, R_po = 0.015, R_pi = 0.0075, d_e = 0.01, R_e = 0.064,
@@ -33,7 +33,7 @@ struct BrakeParameters {
          C_zab = 1500, C_a11 = 6900, C_b11 = 6900, C_a22 = 2, C_b22 = 2;
 };
 
-/// M: the diagonal of inertias of model.md's DOF table.
+/// M: the diagonal of inertias of docs/model.md's DOF table.
 inline Eigen::VectorXd brake_mass(const BrakeParameters& p) {
   Eigen::VectorXd m(kBrakeDofs);
   m << p.ms, p.I_ths, p.I_pss, p.I_phis, p.mr, p.I_thr, p.I_psr, p.mb, p.Ib, p.mb, p.Ib, p.ma, p.Ia, p.ma, p.Ia;
@@ -54,7 +54,7 @@ inline void coupling(Eigen::MatrixXd& K, Eigen::Index i, Eigen::Index j, double 
 }
 }  // namespace detail
 
-/// K_s: model.md "Structure K_s, C", stiffness terms (no rod, no K_phis).
+/// K_s: docs/model.md "Structure K_s, C", stiffness terms (no rod, no K_phis).
 inline Eigen::MatrixXd brake_structural_stiffness(const BrakeParameters& p) {
   using namespace detail;
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(kBrakeDofs, kBrakeDofs);
@@ -84,7 +84,7 @@ inline Eigen::MatrixXd brake_structural_stiffness(const BrakeParameters& p) {
   return K;
 }
 
-/// C: model.md "Structure K_s, C", damping terms.
+/// C: docs/model.md "Structure K_s, C", damping terms.
 inline Eigen::MatrixXd brake_damping(const BrakeParameters& p) {
   using namespace detail;
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(kBrakeDofs, kBrakeDofs);
@@ -162,7 +162,7 @@ inline void gauss_legendre(int n, std::vector<double>& x, std::vector<double>& w
   }
 }
 
-/// The generalised contact forces of model.md by a fine quadrature of eqs. 1-8:
+/// The generalised contact forces of docs/model.md by a fine quadrature of eqs. 1-8:
 /// composite Gauss-Legendre in r (panels x order nodes) and the trapezoidal rule in
 /// theta (angles points). `scale` holds the integrals of |N| |dx/dq_i| (|N| r for phis),
 /// the natural size of each component against which round-off is measured.

@@ -1,4 +1,4 @@
-// The brake's annular friction contact (model.md "Contact", paper eqs. 1-11) and its
+// The brake's annular friction contact (docs/model.md "Contact", paper eqs. 1-11) and its
 // derivatives against independent references:
 //  - an independent fine quadrature of eqs. 1-8 (composite Gauss-Legendre in r, a fine
 //    trapezoid in theta) at seeded random states near and far from the equilibrium;
@@ -345,7 +345,7 @@ TEST(ContactJacobian, LinearSplitSeparatesTheContactFromTheStructure) {
   const whirl::StateSpaceSystem ss(model.assemble());
   const auto split = ss.linear_split();
   ASSERT_TRUE(split.has_value());
-  // The contact gap reads xs, ths, pss, xr, thr, psr (model.md "Contact"), nothing else.
+  // The contact gap reads xs, ths, pss, xr, thr, psr (docs/model.md "Contact"), nothing else.
   const std::vector<Eigen::Index> contact{0, 1, 2, 4, 5, 6};
   EXPECT_EQ(split->nonlinear_inputs, contact);
   const Eigen::Index n = 2 * kBrakeDofs;

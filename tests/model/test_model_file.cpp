@@ -1,5 +1,5 @@
-// Model files (issue 2, model.md): the bundled brake assembles to the matrices written
-// from model.md's element list in brake_reference.hpp (independently of the TOML), the
+// Model files (issue 2, docs/model.md): the bundled brake assembles to the matrices written
+// from docs/model.md's element list in brake_reference.hpp (independently of the TOML), the
 // parameters it derives follow `set`, and every malformed or non-physical model gives
 // one clear error naming the problem (and the file and line where there is one).
 
@@ -77,7 +77,7 @@ TEST(BrakeModel, AssembledMatricesEqualModelMdElementList) {
     for (Eigen::Index j = 0; j < i; ++j)
       EXPECT_LE(std::abs(s.stiffness(i, j) - s.stiffness(j, i)), 2.3e-16 * size(i, j)) << i << ", " << j;
   EXPECT_EQ((s.damping - s.damping.transpose()).cwiseAbs().maxCoeff(), 0.0);
-  // F_hyd = P n pi (R_po^2 - R_pi^2) on xs only: 3181 N at 10 bar (model.md)
+  // F_hyd = P n pi (R_po^2 - R_pi^2) on xs only: 3181 N at 10 bar (docs/model.md)
   ASSERT_EQ(s.load.size(), kBrakeDofs);
   EXPECT_NEAR(s.load[xs], brake_hydraulic_force(p), 1e-12 * brake_hydraulic_force(p));
   EXPECT_NEAR(s.load[xs], 3181.0, 0.5);

@@ -75,7 +75,7 @@ def test_readme_example_as_a_dict():
     b = whirl.Model.from_toml(text, "example")
     assert_same_model(a, b)
     assert a.parameters["kc"].derived and a.parameters["kc"].value == 0.3
-    # Closed form of the class (model.md): mu0 = (((k1 - k2)/2)^2 + c^2 (k1 + k2)/2) / kc^2.
+    # Closed form of the class (docs/model.md): mu0 = (((k1 - k2)/2)^2 + c^2 (k1 + k2)/2) / kc^2.
     mu0 = (((1.0 - 1.5) / 2) ** 2 + 0.05 ** 2 * (1.0 + 1.5) / 2) / 0.3 ** 2
     assert whirl.hopf(a).critical_value == pytest.approx(mu0, rel=1e-9)
 

@@ -1,2 +1,3 @@
 # Tests of this stage.
 whirl_add_test(test_centre_manifold test_centre_manifold.cpp)
+whirl_add_test(test_validity test_validity.cpp)

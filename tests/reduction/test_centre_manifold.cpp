@@ -1,4 +1,4 @@
-// Tests of the centre-manifold reduction (method.md sections 6, 7, 12; paper
+// Tests of the centre-manifold reduction (docs/method.md sections 6, 7, 12; paper
 // section 5 and Appendix C). Every expected value is derived independently:
 // Appendix C's order-2 closed forms rebuilt from PolynomialSystem::multilinear,
 // a system whose manifold and normal form are known in closed form (to any
@@ -389,6 +389,28 @@ TEST(CentreManifold, PlanarHopfNormalFormMatchesGuckenheimerHolmes) {
     EXPECT_NEAR(ly.c1.real(), 2.0 * a, kRoundOff);
     EXPECT_EQ(ly.supercritical, a < 0.0);
     EXPECT_GT(std::abs(a), 0.01);
+  }
+
+  // Real AND imaginary parts with the quadratic and cubic terms together, against
+  // Kuznetsov's formula (Elements of Applied Bifurcation Theory, eq. 3.20) written here in
+  // z = x + i y: z' = i w z + sum g_kl z^k zbar^l / (k! l!), g_kl the Wirtinger derivatives
+  // of h = f + i g, c1_z = i/(2w) (g20 g11 - 2|g11|^2 - |g02|^2/3) + g21/2. With whirl's
+  // unit eigenvector (1, -i)/sqrt(2), z = sqrt(2) vc1, so c1 = 2 c1_z. A sign slip in the
+  // imaginary part of the quadratic contribution changes Im c1 by O(1) here.
+  auto h = [&](int k) { return cd(F[k], Gc[k]); };
+  const cd hxx = 2.0 * h(0), hxy = h(1), hyy = 2.0 * h(2);
+  const cd hxxx = 6.0 * h(3), hxxy = 2.0 * h(4), hxyy = 2.0 * h(5), hyyy = 6.0 * h(6);
+  const cd g20 = (hxx - 2.0 * I * hxy - hyy) / 4.0, g11 = (hxx + hyy) / 4.0, g02 = (hxx + 2.0 * I * hxy - hyy) / 4.0;
+  const cd g21 = (hxxx + hxyy - I * (hxxy + hyyy)) / 8.0;
+  const cd c1_z = I / (2.0 * w) * (g20 * g11 - 2.0 * std::norm(g11) - std::norm(g02) / 3.0) + g21 / 2.0;
+  EXPECT_NEAR(c1_z.real(), a, kRoundOff);  // the two independent references agree
+  for (int m : {2, 3}) {
+    CentreManifoldOptions opt;
+    opt.order = m;
+    const auto ly = whirl::compute_centre_manifold(s, opt).lyapunov();
+    EXPECT_NEAR(ly.c1.real(), 2.0 * c1_z.real(), kRoundOff) << "m = " << m;
+    EXPECT_NEAR(ly.c1.imag(), 2.0 * c1_z.imag(), kRoundOff) << "m = " << m;
+    EXPECT_GT(std::abs(c1_z.imag() - g21.imag() / 2.0), 0.05) << "the quadratic terms reach Im c1";
   }
 
   // The pure cubic normal form z' = i w z + (alpha + i beta) |z|^2 z: c1 = 2 (alpha + i beta)

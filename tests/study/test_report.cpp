@@ -1,5 +1,5 @@
 // write_report on the two-DOF mode-coupling model, whose linear stability is
-// known in closed form (model.md, last section), and the report's failure paths.
+// known in closed form (docs/model.md, last section), and the report's failure paths.
 // The end-to-end report of the brake (figures, and its data against the
 // individual commands) is the CTest pair report_fast / report_* (check_report.py).
 
@@ -30,7 +30,7 @@ constexpr double k1 = 1.0, k2 = 1.5, kc = 0.3, c = 0.05;
 /// a 4x4 state matrix carry round-off only.
 constexpr double kHopfTolerance = 1e-9;
 constexpr double kEigenTolerance = 1e-9;
-/// model.md: "half peak-to-peak of x1 about ... 0.51 at 1.1 mu0, by time integration" (two digits).
+/// docs/model.md: "half peak-to-peak of x1 about ... 0.51 at 1.1 mu0, by time integration" (two digits).
 constexpr double kModelMdAmplitude = 0.51, kModelMdDigits = 0.01;
 /// The settled RK4 run (relative settling 1e-4 per period, step T/800) and the full HB
 /// (H = 7) are independent approximations of the same cycle.
@@ -101,7 +101,7 @@ TEST(Report, TwoDofDataMatchClosedForm) {
   // The model has no P, alpha, K2: no maps, no pressure study, and no stage claims otherwise.
   EXPECT_TRUE(s["maps"].empty());
   EXPECT_FALSE(s.contains("study"));
-  // The cycle at 1.1 mu0: model.md gives the half peak-to-peak of x1 as about 0.51
+  // The cycle at 1.1 mu0: docs/model.md gives the half peak-to-peak of x1 as about 0.51
   // (two digits) by time integration; the report's RK4 run and its full HB, two
   // independent methods, must agree with it and with each other.
   const auto& sim = s["simulation"];

@@ -1,0 +1,43 @@
+// The reduced chain's validity check (check_manifold_validity): a cycle whose invariance
+// residual exceeds kManifoldValidityLimit is no answer (`--order 12` on the brake printed
+// "converged" with amplitudes of metres); within the limit, or from another method, the
+// result is untouched.
+
+#include <gtest/gtest.h>
+
+#include "whirl/limit_cycle.hpp"
+
+namespace {
+
+whirl::LimitCycleResult cycle(whirl::LimitCycleMethod method, double residual) {
+  whirl::LimitCycleResult r;
+  r.status = whirl::Status::Converged;
+  r.message = "converged";
+  r.method = method;
+  r.diagnostics.invariance_residual = residual;
+  return r;
+}
+
+TEST(ManifoldValidity, BeyondTheLimitTheReducedCycleIsNotConverged) {
+  const auto bad = whirl::check_manifold_validity(cycle(whirl::LimitCycleMethod::Reduced, 2.3e4));
+  EXPECT_EQ(bad.status, whirl::Status::Diverged);
+  EXPECT_NE(bad.message.find("validity"), std::string::npos) << bad.message;
+  // the README's paper-chain case (residual 0.6, flagged "out of its depth") stays an answer
+  EXPECT_TRUE(whirl::check_manifold_validity(cycle(whirl::LimitCycleMethod::Reduced, 0.6)).ok());
+  // harmonic balance of the full system has no manifold to leave
+  EXPECT_TRUE(whirl::check_manifold_validity(cycle(whirl::LimitCycleMethod::HarmonicBalance, 2.3e4)).ok());
+  auto failed = cycle(whirl::LimitCycleMethod::Reduced, 2.3e4);
+  failed.status = whirl::Status::Singular;
+  failed.message = "singular Pade system";
+  EXPECT_EQ(whirl::check_manifold_validity(failed).message, "singular Pade system");  // the first failure is kept
+}
+
+TEST(ManifoldValidity, OrderCapIsCheckedBeforeTheManifoldIsBuilt) {
+  whirl::CentreManifoldOptions o;
+  o.order = whirl::kMaxManifoldOrder + 1;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.order = whirl::kMaxManifoldOrder;
+  EXPECT_NO_THROW(o.validate());
+}
+
+}  // namespace

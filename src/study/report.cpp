@@ -668,19 +668,28 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
           pj["reduced_vs_hb"] = amplitude_errors(dofs, p.reduced->half_peak_to_peak, p.cycle->half_peak_to_peak);
         pts.push_back(pj);
       }
-      // A missing cycle is a result (e.g. a subcritical Hopf point: no small stable
-      // cycle), shown on the page; the stage fails only if a Hopf point was not found.
+      // A missing cycle above a subcritical Hopf point is a result (no small stable cycle),
+      // shown on the page; any other missing Hopf point or cycle fails the stage, so that
+      // the index and the summary list it instead of "every stage converged".
       Status status = Status::Converged;
       std::string message = r.message;
-      int cycles_missing = 0;
+      int cycles_missing = 0, cycles_failed = 0;
       for (const auto& p : r.points) {
         if (!p.hopf.ok() && status == Status::Converged) status = p.hopf.status;
-        if (p.cycle && !p.cycle->ok()) ++cycles_missing;
+        if (!p.cycle || p.cycle->ok()) continue;
+        ++cycles_missing;
+        if (p.cycle->criticality == "subcritical") continue;
+        ++cycles_failed;
+        if (status == Status::Converged) status = p.cycle->status;
       }
       if (status == Status::Converged)
         message = "Hopf point at every value of P" +
-                  (cycles_missing ? "; no full-HB cycle at " + std::to_string(cycles_missing) + " of them (see each point)"
+                  (cycles_missing ? "; no full-HB cycle at " + std::to_string(cycles_missing) +
+                                        " of them, a subcritical Hopf point (see each point)"
                                   : std::string());
+      else if (cycles_failed)
+        message = "no full-HB cycle at " + std::to_string(cycles_failed) + " of " + std::to_string(r.points.size()) +
+                  " values of P (see each point); " + r.message;
       summary["study"] = {{"status", std::string(to_string(r.status))}, {"message", r.message}, {"points", pts},
                           {"table2_file", "table2.csv"}, {"amplitudes_file", "fig21_22_amplitudes.csv"},
                           {"cycles_file", "fig21_22_cycles.csv"},

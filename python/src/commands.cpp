@@ -352,7 +352,9 @@ py::object simulate(py::handle m, py::kwargs kw) {
 py::object limit_cycle(py::handle m, py::kwargs kw) {
   return run_command<LimitCycleOptions>(
       "limit_cycle", m, kw, limit_cycle_keywords(), nullptr,
-      [](const Model& model, const LimitCycleOptions& o) { return LimitCycleRun(compute_limit_cycle(model, o), model); },
+      [](const Model& model, const LimitCycleOptions& o) {
+        return LimitCycleRun(check_manifold_validity(compute_limit_cycle(model, o)), model);
+      },
       &warn_cycle);
 }
 

@@ -48,6 +48,10 @@ INVALID = [
     (["limit-cycle", "--method", "magic"], lambda b, f: whirl.limit_cycle(b, method="magic")),
     (["sweep", "--from", "0.3", "--to", "0.3"], lambda b, f: whirl.sweep(b, from_=0.3, to=0.3)),
     (["map", "--x", "mu", "--y", "mu"], lambda b, f: whirl.map(b, x="mu", y="mu")),
+    # invalid input found before any solver (these were "not found" or hung)
+    (["hopf", "--set", "K_pss=1e308"], lambda b, f: whirl.hopf(b.with_parameters(K_pss=1e308))),
+    (["eigen", "--set", "P=-1e6"], lambda b, f: whirl.eigen(b.with_parameters(P=-1e6))),
+    (["hopf", "--parameter", "F_hyd"], lambda b, f: whirl.hopf(b, parameter="F_hyd")),
 ]
 
 
@@ -91,6 +95,13 @@ def test_not_converged(brake):
     assert e.value.result.status == expected["status"] == "diverged"
     assert str(e.value) == expected["message"]
     assert first_difference(without_timings(e.value.result.to_dict()), without_timings(expected)) is None
+
+
+def test_reduced_cycle_outside_its_validity_is_not_converged(brake):
+    # Order 12 gives metres of amplitude with an invariance residual of 2e4: not an answer.
+    with pytest.raises(whirl.NotConvergedError, match="validity") as e, pytest.warns(whirl.AccuracyWarning):
+        whirl.limit_cycle(brake, method="reduced", order=12)
+    assert e.value.result.status == "diverged"
 
 
 def test_accuracy_warnings(brake):

@@ -92,6 +92,24 @@ SimulationResult simulate(Model model, const SimulationOptions& options) {
       out.mean_offset[i] = r.components[static_cast<std::size_t>(i)].mean - op.equilibrium.q[i];
     }
   }
+  // A motion that decays to round-off (a stable equilibrium) has no cycle: the "period"
+  // measured on the last samples would be noise (6 kHz on the brake at mu = 0.3).
+  constexpr double kDecayed = 1e-6;  // of the initial displacement from the equilibrium
+  const double initial = (y0.head(n) - op.equilibrium.q).cwiseAbs().maxCoeff();
+  const double last = r.cycle_measured ? out.half_peak_to_peak.maxCoeff()
+                                       : (r.final_state.head(n) - op.equilibrium.q).cwiseAbs().maxCoeff();
+  if (r.status != Status::Diverged && initial > 0.0 && last < kDecayed * initial) {
+    std::ostringstream os;
+    os << "the motion decays to the equilibrium (displacement " << initial << " at the start, " << last << " at t = "
+       << r.t_final_s << " s; linear growth rate " << mode.real_part << " 1/s): no limit cycle at " << options.parameter
+       << " = " << out.value;
+    out.status = Status::NotFound;
+    out.message = os.str();
+    out.settled = false;
+    out.frequency_hz = 0.0;
+    out.half_peak_to_peak.resize(0);
+    out.mean_offset.resize(0);
+  }
   // Contact check over one more period, finely sampled.
   out.static_contact_stress_pa = op.system.mean_contact_stress(op.equilibrium.q);
   out.min_contact_stress_pa = op.system.min_contact_stress(r.final_state.head(n));

@@ -270,7 +270,7 @@ Json to_json(const SimulationResult& r, const Model& model) {
             {r.parameter, r.value}};
   if (r.parameter != "mu") j["value"] = r.value;
   if (r.critical_value) j["critical_value"] = *r.critical_value;
-  j["frequency_hz"] = r.frequency_hz;
+  j["frequency_hz"] = r.half_peak_to_peak.size() ? Json(r.frequency_hz) : Json();  // no cycle measured: no number
   if (r.half_peak_to_peak.size()) {
     j["half_peak_to_peak"] = by_dof(r.dof_names, r.half_peak_to_peak);
     j["mean_offset"] = by_dof(r.dof_names, r.mean_offset);

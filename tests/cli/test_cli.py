@@ -195,6 +195,7 @@ def trust():
             (["report", "--fast", "--out", os.path.join(d, "r"), "--script", "/nonexistent/make_report.py"], 5,
              "no plotting script"),
             (["limit-cycle", "--method", "reduced", "--order", "12"], 4, "validity"),
+            (["simulate"], 3, "decays to the equilibrium"),  # mu = 0.3 < mu0: measured a 6 kHz "cycle", exit 4
         ]
         for args, code, word in cases:
             p = subprocess.run([WHIRL, *args, "-q"], capture_output=True, text=True, timeout=600)

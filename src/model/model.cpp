@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -588,9 +589,13 @@ double finite(const Model::Definition& d, const Expression& e, const std::vector
 
 /// Every stiffness, damping and load divided by the DOF's inertia (the entries of the state
 /// matrix and of the accelerations) is representable: K_pss = 1e308 or I_phis = 1e-320 overflow
-/// there and would reach the solvers as inf.
+/// there and would reach the solvers as inf. And the squared natural frequencies K_ii / m_i
+/// span less than 1 / machine epsilon: beyond that the eigenvalues of the smaller ones are
+/// round-off of the larger ones (K_rod = 1e300), whatever the solver.
 void check_scales(const Model::Definition& d, const MechanicalSystem& s) {
   const Eigen::MatrixXd tangent = s.tangent_stiffness(Eigen::VectorXd::Zero(s.size()));  // contacts included
+  auto name = [&](Eigen::Index i) { return "DOF '" + d.dofs[static_cast<std::size_t>(i)].name + "'"; };
+  Eigen::Index soft = -1, hard = -1;  // the smallest and largest positive K_ii / m_i
   for (Eigen::Index i = 0; i < s.size(); ++i) {
     const double largest = std::max({tangent.row(i).cwiseAbs().maxCoeff(), s.damping.row(i).cwiseAbs().maxCoeff(),
                                      std::abs(s.load[i])});
@@ -598,10 +603,22 @@ void check_scales(const Model::Definition& d, const MechanicalSystem& s) {
                                std::isfinite(largest / s.mass[i]) && std::isfinite(1.0 / s.mass[i]);
     if (!representable) {
       std::ostringstream os;
-      os << "DOF '" << d.dofs[static_cast<std::size_t>(i)].name << "': the stiffness, damping or load (up to " << largest
-         << ") over the inertia (" << s.mass[i] << ") overflows the double range";
+      os << name(i) << ": the stiffness, damping or load (up to " << largest << ") over the inertia (" << s.mass[i]
+         << ") overflows the double range";
       physical_error(d, d.dof_lines[static_cast<std::size_t>(i)], os.str());
     }
+    const double w2 = std::abs(tangent(i, i)) / s.mass[i];
+    if (w2 == 0.0) continue;
+    if (soft < 0 || w2 < std::abs(tangent(soft, soft)) / s.mass[soft]) soft = i;
+    if (hard < 0 || w2 > std::abs(tangent(hard, hard)) / s.mass[hard]) hard = i;
+  }
+  if (soft < 0) return;
+  const double span = (std::abs(tangent(hard, hard)) / s.mass[hard]) / (std::abs(tangent(soft, soft)) / s.mass[soft]);
+  if (span * std::numeric_limits<double>::epsilon() > 1.0) {
+    std::ostringstream os;
+    os << "stiffness over inertia spans " << span << " from " << name(soft) << " to " << name(hard)
+       << ", more than 1 / machine epsilon: the eigenvalue problem cannot be solved in double precision";
+    physical_error(d, d.dof_lines[static_cast<std::size_t>(hard)], os.str());
   }
 }
 

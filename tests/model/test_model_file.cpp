@@ -341,10 +341,8 @@ TEST(ModelErrors, NonFiniteEvaluatedValuesAreInvalidInput) {
                                                  "small.toml");
   expect_error<whirl::ModelError>([&] { (void)small.assemble(); }, {"small.toml:12", "load '1 / (k - 8)' = inf is not finite"});
   whirl::Model model = brake();
-  model.set("K1", 1e300);
-  model.set("K3", 1e300);
-  model.set("K2", 1e300);
-  (void)model.assemble();  // large but representable
+  model.set("K1", 1e300);  // representable, but no longer solvable beside the other DOFs
+  expect_error<whirl::ModelError>([&] { (void)model.assemble(); }, {"more than 1 / machine epsilon", "DOF 'xs'"});
   struct Case {
     const char* name;
     double value;
@@ -356,6 +354,11 @@ TEST(ModelErrors, NonFiniteEvaluatedValuesAreInvalidInput) {
     m.set(c.name, c.value);
     expect_error<whirl::ModelError>([&] { (void)m.assemble(); }, {"brake-sinou2004.toml:", c.fragment, "overflows"});
   }
+  whirl::Model stiff = brake();
+  stiff.set("K_rod", 1e300);  // representable, but the stator torsion's K/m is 1e300 times the shafts'
+  expect_error<whirl::ModelError>([&] { (void)stiff.assemble(); }, {"more than 1 / machine epsilon", "DOF 'phis'"});
+  stiff.set("K_rod", 1e12);  // stiff (the rod 1e4 times the default) but solvable
+  (void)stiff.assemble();
   whirl::Model radius = brake();
   radius.set("R_o", 1e200);  // R_o^2 in no expression, but the contact's r^2 overflows the tangent
   EXPECT_THROW((void)radius.assemble(), whirl::ModelError);

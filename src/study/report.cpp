@@ -800,7 +800,10 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
   // ---------------------------------------------------------------- Figs 11-15, 17-20: join the simulation
   if (sim_future.valid()) {
     ctx.run("simulate (RK4, Figs 11-12)", [&]() -> std::pair<Status, std::string> {
-      auto [sim, fine] = sim_future.get();
+      // Named members, not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+      const auto joined = sim_future.get();
+      const SimulationResult& sim = joined.first;
+      const FinePeriod& fine = joined.second;
       json j = {{"status", std::string(to_string(sim.status))}, {"message", sim.message}, {"command", sim_command},
                 {"method", "rk4"}, {"settled", sim.settled}, {"value", sim.value},
                 {"critical_value", sim.critical_value ? json(*sim.critical_value) : json()},

@@ -6,7 +6,6 @@ add_executable(fuzz_model_reader model_reader_fuzzer.cpp)
 target_link_libraries(fuzz_model_reader PRIVATE whirl::whirl whirl_warnings)
 target_compile_options(fuzz_model_reader PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_model_reader PRIVATE -fsanitize=fuzzer)
-enable_testing()
 add_test(NAME fuzz_model_reader
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:fuzz_model_reader>
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${WHIRL_FUZZ_SECONDS})

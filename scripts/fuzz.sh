@@ -11,4 +11,4 @@ CXX=clang++ CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo 
   -DWHIRL_FUZZ_SECONDS="$seconds" -DWHIRL_BUILD_TESTS=OFF -DWHIRL_BUILD_BENCH=OFF -DWHIRL_BUILD_EXAMPLES=OFF \
   -DWHIRL_BUILD_PYTHON=OFF >/dev/null
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_model_reader
-ctest --test-dir build-fuzz -L fuzz --output-on-failure
+ctest --test-dir build-fuzz -L fuzz --output-on-failure --no-tests=error

@@ -1,6 +1,6 @@
 #pragma once
 /// \file limit_cycle.hpp
-/// Limit cycles near the Hopf point (issue 4; method.md sections 5-13):
+/// Limit cycles near the Hopf point (issue 4; docs/method.md sections 5-13):
 ///
 ///  - `Reduced`: the paper's chain. Polynomial form about the equilibrium branch
 ///    (eqs. 41-45) -> centre manifold h of order m (eqs. 46-50, simplified or with
@@ -137,7 +137,7 @@ struct LimitCycleResult {
   int harmonics = 0;
   std::vector<std::string> dof_names;
   Eigen::VectorXd equilibrium;         ///< x0(p)
-  Eigen::VectorXd half_peak_to_peak;   ///< per DOF (method.md 10)
+  Eigen::VectorXd half_peak_to_peak;   ///< per DOF (docs/method.md 10)
   Eigen::VectorXd mean_offset;         ///< per DOF, time mean minus x0(p) (pitfall 4)
   Eigen::MatrixXd harmonic_amplitudes; ///< DOFs x (H + 1): |a_0 - x0|, sqrt(a_k^2 + b_k^2)
   Eigen::VectorXd times_s;             ///< one period, output_samples points
@@ -157,5 +157,15 @@ struct LimitCycleResult {
 
 /// Compute the limit cycle of `model` at factor * p0.
 [[nodiscard]] LimitCycleResult compute_limit_cycle(Model model, const LimitCycleOptions& options = {});
+
+/// Relative invariance residual of a reduced-chain cycle above which the centre manifold
+/// does not describe the cycle at all: its error is as large as the dynamics it stands for.
+inline constexpr double kManifoldValidityLimit = 1.0;
+
+/// `r` judged against the validity of its centre manifold: a converged reduced-chain cycle
+/// whose invariance residual exceeds kManifoldValidityLimit (order 12 on the brake: 2e4 and
+/// amplitudes of metres) becomes Status::Diverged, "outside the centre manifold's validity";
+/// every other result is returned unchanged.
+[[nodiscard]] LimitCycleResult check_manifold_validity(LimitCycleResult r);
 
 }  // namespace whirl

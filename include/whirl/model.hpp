@@ -1,11 +1,11 @@
 #pragma once
 /// \file model.hpp
-/// Models as data (issue 2, model.md): a TOML file declares named parameters,
+/// Models as data (issue 2, docs/model.md): a TOML file declares named parameters,
 /// degrees of freedom, linear elements, polynomial contacts and springs, and
 /// static loads. `Model` holds that definition with the current parameter values;
 /// `Model::assemble()` turns it into the numbers of
 ///
-///     M q'' + C q' + K q = F + f_nl(q)          (method.md eq. of section 1, paper eq. 13)
+///     M q'' + C q' + K q = F + f_nl(q)          (docs/method.md eq. of section 1, paper eq. 13)
 ///
 /// as a `MechanicalSystem`. All quantities are SI.
 
@@ -29,6 +29,11 @@ class ModelError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// True for the exceptions that mean the caller's input is unusable (ModelError,
+/// std::invalid_argument): loops that turn a failed point into a status rethrow these,
+/// so that invalid input is reported as such (the CLI's exit code 2), not as "not found".
+[[nodiscard]] bool is_input_error(const std::exception& e) noexcept;
 
 /// A named model parameter (SI units).
 struct Parameter {
@@ -64,7 +69,7 @@ inline constexpr int kUnilateralRadii = 6;
 inline constexpr int kUnilateralAngles = 128;
 
 /// A polynomial force element: N(g) = sum_{k >= 1} law[k-1] g^k, applied at
-/// quadrature points that make the annulus integrals exact (model.md "Contact").
+/// quadrature points that make the annulus integrals exact (docs/model.md "Contact").
 struct PolynomialElement {
   std::string name;
   std::vector<double> law;  ///< coefficients of g, g^2, ..., g^D
@@ -108,9 +113,9 @@ class MechanicalSystem {
   [[nodiscard]] Eigen::VectorXd nonlinear_force(const Eigen::VectorXd& q) const;
   /// d f_nl / dq, analytic.
   [[nodiscard]] Eigen::MatrixXd nonlinear_jacobian(const Eigen::VectorXd& q) const;
-  /// R(q) = K q - F - f_nl(q): zero at a static equilibrium (method.md section 2).
+  /// R(q) = K q - F - f_nl(q): zero at a static equilibrium (docs/method.md section 2).
   [[nodiscard]] Eigen::VectorXd static_residual(const Eigen::VectorXd& q) const;
-  /// K_t(q) = K - d f_nl/dq, the tangent stiffness (method.md section 3).
+  /// K_t(q) = K - d f_nl/dq, the tangent stiffness (docs/method.md section 3).
   [[nodiscard]] Eigen::MatrixXd tangent_stiffness(const Eigen::VectorXd& q) const;
   /// A = [[0, I], [-M^-1 K_t, -M^-1 C]], the state matrix at q (eq. 43).
   [[nodiscard]] Eigen::MatrixXd state_matrix(const Eigen::VectorXd& q) const;
@@ -190,9 +195,17 @@ class Model {
   void update_derived();
 };
 
-/// Directories searched for bundled models: $WHIRL_MODEL_PATH (colon-separated),
-/// the source tree's models/ (build tree) and the installed share/whirl/models.
+/// Folders of whirl's bundled data of one `kind` ("models", "report": the report's plotting
+/// script), found from the binary that holds this library (the whirl executable, a test, the
+/// Python module): the source tree's (models/, scripts/report/) when that binary lies in the
+/// build tree, else <prefix>/share/whirl/<kind> for the nearest ancestor folder that has one
+/// (an install moved anywhere), then the configured install prefix's.
+[[nodiscard]] std::vector<std::filesystem::path> data_directories(const std::string& kind);
+/// Directories searched for bundled models: $WHIRL_MODEL_PATH (colon-separated), then
+/// data_directories("models").
 [[nodiscard]] std::vector<std::filesystem::path> model_search_path();
+/// Every bundled model: the first file of each name (stem) along model_search_path().
+[[nodiscard]] std::vector<std::filesystem::path> bundled_models();
 /// Resolve a bundled model name ("brake-sinou2004") or a file path.
 [[nodiscard]] std::filesystem::path find_model(const std::string& name_or_path);
 /// `Model::from_file(find_model(name_or_path))`.

@@ -16,23 +16,29 @@ OperatingPoint linearise(const Model& model, const std::optional<Eigen::VectorXd
   EquilibriumOptions eo;
   eo.initial_guess = initial_guess;
   p.equilibrium = solve_equilibrium(p.system, eo);
+  if (p.equilibrium.status == Status::InvalidInput) throw std::invalid_argument(p.equilibrium.message);
   if (!p.equilibrium.ok()) throw std::runtime_error(p.equilibrium.message);
   p.state_matrix = p.system.state_matrix(p.equilibrium.q);
   return p;
 }
 
 EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
+  if (!A.allFinite()) throw std::invalid_argument("eigen_decompose: the matrix has an infinite or NaN entry");
   // Parlett-Reinsch balancing: scale row/column pairs by powers of two until the
   // off-diagonal row and column norms match (as LAPACK's dgebal, without permutation).
+  // Balancing only conditions the QR iteration: a capped number of sweeps is always safe,
+  // and norms that overflow (entries near 1e308) are left unscaled.
+  constexpr int kMaxBalancingSweeps = 100;
   const Eigen::Index n = A.rows();
   Eigen::MatrixXd B = A;
   Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
-  for (bool converged = false; !converged;) {
+  bool converged = false;
+  for (int sweep = 0; sweep < kMaxBalancingSweeps && !converged; ++sweep) {
     converged = true;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double c = B.col(i).cwiseAbs().sum() - std::abs(B(i, i));
       const double r = B.row(i).cwiseAbs().sum() - std::abs(B(i, i));
-      if (c == 0.0 || r == 0.0) continue;
+      if (c == 0.0 || r == 0.0 || !std::isfinite(c + r)) continue;
       double f = 1.0;
       const double s = c + r;
       double cc = c, rr = r;
@@ -230,6 +236,7 @@ SweepResult sweep(Model model, const SweepOptions& options) {
     try {
       op = linearise(model, guess);
     } catch (const std::exception& e) {
+      if (is_input_error(e)) throw;
       out.status = Status::NotFound;
       out.message = options.parameter + " = " + std::to_string(p) + ": " + e.what();
       return out;

@@ -266,7 +266,7 @@ void evaluate_h(const CentreManifoldData& d, std::complex<double> vc1, std::comp
   }
 }
 
-/// Rotate x so that its largest-modulus component is real and positive (method.md
+/// Rotate x so that its largest-modulus component is real and positive (docs/method.md
 /// section 13, pitfall 1), after normalising to unit 2-norm.
 Eigen::VectorXcd normalise(Eigen::VectorXcd x) {
   x /= x.norm();
@@ -316,6 +316,9 @@ void CentreManifoldOptions::validate() const {
   if (order < 2)
     throw std::invalid_argument("CentreManifoldOptions::order = " + std::to_string(order) +
                                 ": the manifold has no constant or linear terms, need order >= 2");
+  if (order > kMaxManifoldOrder)
+    throw std::invalid_argument("CentreManifoldOptions::order = " + std::to_string(order) + ": at most " +
+                                std::to_string(kMaxManifoldOrder) + " (the series' terms grow without bound)");
   if (!std::isfinite(resonance_threshold) || resonance_threshold < 0.0)
     throw std::invalid_argument("CentreManifoldOptions::resonance_threshold = " + std::to_string(resonance_threshold) +
                                 ": need a finite value >= 0");

@@ -1,4 +1,4 @@
-// Linearised stability (method.md section 3) against independent references: the
+// Linearised stability (docs/method.md section 3) against independent references: the
 // damped oscillator's closed-form eigenvalues, the two-DOF model's characteristic
 // equation lambda^2 + c lambda + s = 0 (s the eigenvalues of K_eff), similarity
 // transforms with known spectra for the balanced eigen-solver, and eigen-residuals
@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -104,7 +105,7 @@ TEST(Eigen, OverdampedOscillatorHasTwoRealEigenvalues) {
   EXPECT_NEAR(r.max_real_part, (-c + d) / (2 * m), kEigenTolerance);
 }
 
-/// Roots of lambda^2 + c lambda + s = 0 for s in eig([[k1, -mu kc], [kc, k2]]) (model.md).
+/// Roots of lambda^2 + c lambda + s = 0 for s in eig([[k1, -mu kc], [kc, k2]]) (docs/model.md).
 std::vector<cd> two_dof_closed_form(double mu, double k1 = 1.0, double k2 = 1.5, double kc = 0.3, double c = 0.05) {
   const cd disc = std::sqrt(cd(0.25 * (k1 - k2) * (k1 - k2) - mu * kc * kc));
   std::vector<cd> out;
@@ -118,7 +119,7 @@ std::vector<cd> two_dof_closed_form(double mu, double k1 = 1.0, double k2 = 1.5,
 
 TEST(Eigen, TwoDofEigenvaluesEqualTheCharacteristicEquation) {
   whirl::Model model = two_dof();
-  const double mu0 = (0.0625 + 0.0025 * 1.25) / 0.09;  // model.md's Hopf point
+  const double mu0 = (0.0625 + 0.0025 * 1.25) / 0.09;  // docs/model.md's Hopf point
   for (double mu : {0.0, 0.3, 0.6, 0.69, 0.7, mu0, 0.9, 1.2, 2.0}) {
     model.set("mu", mu);
     const whirl::OperatingPoint op = whirl::linearise(model);
@@ -195,6 +196,24 @@ TEST(Eigen, BalancedSolverRecoversKnownSpectraOfBadlyScaledMatrices) {
   EXPECT_EQ(whirl::eigen_decompose(A, false).vectors.size(), 0);
 }
 
+TEST(Eigen, BalancingEndsOnExtremeButFiniteEntries) {
+  // The balancing loop ran for ever once a row or column norm overflowed to inf
+  // (`--set K_pss=1e308`: inf >= 2 inf stays true); it now has a sweep cap and skips
+  // such norms. The spectrum of the diagonal part is still found exactly.
+  Eigen::MatrixXd A(3, 3);
+  A << -1.0, 1e308, 1e308, 1e-300, -2.0, 0.0, 0.0, 1e-320, -3.0;
+  const whirl::EigenDecomposition es = whirl::eigen_decompose(A, true);
+  EXPECT_EQ(es.values.size(), 3);
+  Eigen::MatrixXd B = Eigen::MatrixXd::Identity(2, 2);
+  B(0, 1) = std::numeric_limits<double>::max();
+  B(1, 0) = std::numeric_limits<double>::denorm_min();
+  EXPECT_EQ(whirl::eigen_decompose(B, false).values.size(), 2);
+  A(1, 1) = std::numeric_limits<double>::infinity();
+  EXPECT_THROW((void)whirl::eigen_decompose(A, false), std::invalid_argument);
+  A(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW((void)whirl::eigen_decompose(A, false), std::invalid_argument);
+}
+
 TEST(Eigen, BrakeModesSatisfyTheEigenEquation) {
   whirl::Model model = brake();
   model.set("mu", 0.3);
@@ -235,7 +254,7 @@ TEST(Eigen, BrakeModesSatisfyTheEigenEquation) {
 }
 
 TEST(Eigen, BrakeIsStableBelowAndUnstableAboveTheHopfPoint) {
-  // model.md: mu0 = 0.4146 at 10 bar, stable below, unstable above.
+  // docs/model.md: mu0 = 0.4146 at 10 bar, stable below, unstable above.
   whirl::Model model = brake();
   model.set("mu", 0.35);
   const whirl::StabilityResult below = whirl::analyse_stability(model);
@@ -245,7 +264,7 @@ TEST(Eigen, BrakeIsStableBelowAndUnstableAboveTheHopfPoint) {
   const whirl::StabilityResult above = whirl::analyse_stability(model);
   EXPECT_FALSE(above.stable);
   EXPECT_EQ(above.unstable_modes, 1);
-  // the unstable mode is the ~170 Hz torsion/axial coalescence (model.md)
+  // the unstable mode is the ~170 Hz torsion/axial coalescence (docs/model.md)
   EXPECT_NEAR(above.modes[above.least_stable].frequency_hz, 171.0, 10.0);
 }
 

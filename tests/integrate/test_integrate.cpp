@@ -1,4 +1,4 @@
-// Tests of whirl::integrate (method.md section 11) against independent references:
+// Tests of whirl::integrate (docs/method.md section 11) against independent references:
 // closed-form solutions (y' = y^2, the harmonic oscillator, a stiff linear system via
 // its eigen-decomposition, the Hopf normal form's radius equation) and the published
 // Van der Pol limit cycle. Convergence order in the style of Boost.Odeint.
@@ -601,6 +601,22 @@ TEST(IntegrateFailure, StepBudgetIsMaxIterations) {
   EXPECT_EQ(r.steps, 100);
   EXPECT_NEAR(r.t_final_s, 1.0, 1e-12);
   EXPECT_NEAR(r.final_state[0], std::cos(1.0), 1e-8);
+}
+
+TEST(IntegrateFailure, CollapsedStepSizeStopsOnceTheBudgetIsProjectedToRunOut) {
+  // 1e-4 s steps to t_end = 1000 s need 1e7 steps, ten times the budget: the run stops after
+  // the 10,000 steps that fix the pace, not after the whole budget (the hang of
+  // `simulate --perturbation 1e6` with the adaptive and implicit methods).
+  IntegrationOptions o = quiet(IntegrationMethod::Rk4, 1000.0, 0.01);
+  o.step_s = 1e-4;
+  o.max_steps = 1'000'000;
+  const auto r = whirl::integrate(oscillator(), Eigen::Vector2d(1.0, 0.0), o);
+  EXPECT_EQ(r.status, Status::MaxIterations) << r.message;
+  EXPECT_EQ(r.steps, 10'000);
+  EXPECT_NE(r.message.find("step size collapsed"), std::string::npos) << r.message;
+  o.max_steps = 20'000'000;  // a budget that suffices: the same pace is left alone
+  o.t_end_s = 5.0;
+  EXPECT_EQ(whirl::integrate(oscillator(), Eigen::Vector2d(1.0, 0.0), o).steps, 50'000);
 }
 
 TEST(IntegrateFailure, ExceptionsFromTheSystemPropagate) {

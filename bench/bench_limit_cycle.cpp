@@ -12,23 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "best_of.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/simulate.hpp"
 
-namespace {
-
-double best_of(int repeats, const std::function<void()>& f) {
-  double best = 1e300;
-  for (int r = 0; r < repeats; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  return best;
-}
-
-}  // namespace
+using whirl::bench::best_of;
 
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;

@@ -1,6 +1,6 @@
 !----------------------------------------------------------------------
 ! AUTO-07p user file: the 15-DOF rotor/stator brake "brake-sinou2004"
-! exactly as defined by /work/shared/spec/model.md (+ errata.md) and
+! exactly as defined by docs/model.md (+ docs/errata.md) of the repository and
 ! models/brake-sinou2004.toml.  Independent implementation (written from
 ! the spec, not from whirl's sources).
 !

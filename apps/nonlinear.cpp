@@ -141,8 +141,6 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     LimitCycleOptions options = *o;
     options.method = parse_limit_cycle_method(*method);
     options.pade = parse_pade(*pade);
-    if (pade_text(options.pade) != *pade)  // "3/2x" or "3 / 2": only the canonical spelling is taken
-      throw std::invalid_argument("--pade expects M/N (two integers, e.g. 3/2) or none, got '" + *pade + "'");
     const LimitCycleResult r = check_manifold_validity(compute_limit_cycle(model, options));
     if (!out->empty() && r.ok()) {
       OutputFile f(*out);

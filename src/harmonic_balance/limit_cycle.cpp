@@ -3,6 +3,8 @@
 
 #include "whirl/limit_cycle.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -137,14 +139,15 @@ std::string pade_text(const std::optional<PadeOptions>& pade) {
 std::optional<PadeOptions> parse_pade(const std::string& text) {
   if (text == "none") return std::nullopt;
   const auto slash = text.find('/');
+  const auto digits = [](const std::string& t) {
+    return !t.empty() && t.size() <= 4 && std::all_of(t.begin(), t.end(), [](unsigned char ch) { return std::isdigit(ch); });
+  };
+  // Only the canonical spelling: "3/2x", " 3/2" or "3 / 2" are errors, not 3/2.
+  if (slash == std::string::npos || !digits(text.substr(0, slash)) || !digits(text.substr(slash + 1)))
+    throw std::invalid_argument("--pade expects M/N (two integers, e.g. 3/2) or none, got '" + text + "'");
   PadeOptions po;
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(text);
-    po.numerator_degree = std::stoi(text.substr(0, slash));
-    po.denominator_degree = std::stoi(text.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw std::invalid_argument("--pade expects M/N or none, got '" + text + "'");
-  }
+  po.numerator_degree = std::stoi(text.substr(0, slash));
+  po.denominator_degree = std::stoi(text.substr(slash + 1));
   return po;
 }
 

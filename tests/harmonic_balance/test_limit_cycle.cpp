@@ -105,6 +105,16 @@ TEST(LimitCycle, AKnownHopfPointGivesTheSameCycle) {
   EXPECT_THROW((void)compute_limit_cycle(model, o), std::invalid_argument);
 }
 
+TEST(LimitCycle, PadeDegreesTakeOnlyTheCanonicalSpelling) {
+  const auto pade = whirl::parse_pade("3/2");
+  ASSERT_TRUE(pade.has_value());
+  EXPECT_EQ(pade->numerator_degree, 3);
+  EXPECT_EQ(pade->denominator_degree, 2);
+  EXPECT_FALSE(whirl::parse_pade("none").has_value());
+  for (const char* bad : {"3/2x", " 3/2", "3 / 2", "3/", "/2", "-3/2", "3", "99999/2", ""})
+    EXPECT_THROW((void)whirl::parse_pade(bad), std::invalid_argument) << "'" << bad << "'";
+}
+
 TEST(LimitCycle, BelowTheHopfPointThereIsNoCycle) {
   const LimitCycleResult r = compute_limit_cycle(two_dof(), reduced(2, false, 0.95));
   EXPECT_EQ(r.status, Status::NotFound);

@@ -25,6 +25,7 @@ enum Exit : int {
   kNotFound = 3,       ///< no crossing / no cycle in the range asked for
   kNotConverged = 4,   ///< a solver stopped without meeting its tolerances
   kEnvironment = 5,    ///< an output cannot be written, a plotting script or Python package is missing
+  kTimeLimit = 7,      ///< --time-limit reached: the run was stopped, nothing was written
 };
 
 [[nodiscard]] int exit_code(Status s);

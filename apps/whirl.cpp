@@ -5,6 +5,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <cstdlib>
+#include <mutex>
+#include <thread>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -118,6 +122,39 @@ void Progress::finish() {
   if (enabled_ && tty_) std::fprintf(stderr, "\n");
 }
 
+/// --time-limit: a watchdog that ends the process (exit kTimeLimit, nothing renamed
+/// into place, so no partial output) unless the run finishes first.
+class Watchdog {
+ public:
+  Watchdog(double seconds, std::string command) {
+    if (!(seconds > 0.0)) return;
+    thread_ = std::thread([this, seconds, command = std::move(command)] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (done_cv_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return done_; })) return;
+      std::fprintf(stderr, "whirl %s: time limit of %g s reached: stopped, no result written\n", command.c_str(), seconds);
+      std::fflush(stderr);
+      std::_Exit(kTimeLimit);
+    });
+  }
+  ~Watchdog() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    done_cv_.notify_one();
+    thread_.join();
+  }
+  Watchdog(const Watchdog&) = delete;
+  Watchdog& operator=(const Watchdog&) = delete;
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable done_cv_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
 }  // namespace whirl::cli
 
 int main(int argc, char** argv) {
@@ -131,6 +168,10 @@ int main(int argc, char** argv) {
   register_nonlinear_commands(app, commands);
   register_report_command(app, commands);
   register_models_command(app, commands);
+  double time_limit = 0.0;
+  for (auto& [sub, run] : commands)
+    sub->add_option("--time-limit", time_limit, "stop after this many seconds of wall time (exit 7, nothing written)")
+        ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {  // --help, --help-all, --version
@@ -151,6 +192,7 @@ int main(int argc, char** argv) {
       for (const CLI::Option* opt : sub->get_options())
         if (opt->count() && (opt->check_lname("out") || opt->check_lname("boundary-out")))
           check_writable(opt->as<std::string>(), name == "report");
+      const Watchdog watchdog(time_limit, name);
       return run();
     } catch (const whirl::ModelError& e) {  // exceptions by meaning: README "exit codes"
       return fail(e, kInvalidInput);

@@ -196,6 +196,9 @@ def trust():
              "no plotting script"),
             (["limit-cycle", "--method", "reduced", "--order", "12"], 4, "validity"),
             (["simulate"], 3, "decays to the equilibrium"),  # mu = 0.3 < mu0: measured a 6 kHz "cycle", exit 4
+            (["branch", "--set", "P=2e6", "--no-checks", "--time-limit", "0.3", "--out", os.path.join(d, "b.csv")], 7,
+             "time limit"),
+            (["branch", "--time-limit", "-1"], 2, "time-limit"),
         ]
         for args, code, word in cases:
             p = subprocess.run([WHIRL, *args, "-q"], capture_output=True, text=True, timeout=600)

@@ -132,6 +132,7 @@ SimulationResult simulate(Model model, const SimulationOptions& options) {
 std::string SimulationResult::report() const {
   std::ostringstream os;
   os << "time integration (" << to_string(integration.method) << "): " << message << '\n';
+  if (integration.steps == 0) return os.str();  // nothing was integrated (e.g. no Hopf point to scale)
   os << std::setprecision(8) << "  " << parameter << " = " << value;
   if (critical_value) os << "  (" << value / *critical_value << " x " << parameter << "0 = " << *critical_value << ")";
   os << "\n  settled: " << (settled ? "yes" : "no") << ", t = " << integration.t_final_s << " s, "

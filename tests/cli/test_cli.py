@@ -207,6 +207,9 @@ def trust():
                   f"exit {p.returncode}, stderr {p.stderr[-400:]!r}")
         check("an unwritable --out is found before the computation (no file left behind)",
               sorted(os.listdir(d)) == ["a-file", "frition.toml"], f"{os.listdir(d)}")
+        p = run("simulate", "-p", "P", "--mu-factor", "1.1", "-q", expect=3)
+        check("simulate without a Hopf point prints no numbers for the run that did not happen",
+              "P = 0" not in p.stdout and "nan" not in p.stdout, p.stdout)
         p = subprocess.run([WHIRL, "eigen", "--json"], stdout=open("/dev/full", "w"), stderr=subprocess.PIPE, text=True)
         check("--json onto a full disk -> exit 5", p.returncode == 5, p.stderr)
         # A huge perturbation on the adaptive and implicit methods ends (the step size collapses).

@@ -80,9 +80,11 @@ def test_report(tmp_path):
     assert difference is None, difference
 
 
-# Options that only shape the CLI's own output (the results hold the arrays), or
-# that the Model argument stands for; every other option is a keyword.
-OUTPUT_ONLY = {"help", "model", "set", "json", "quiet", "out", "boundary_out", "dofs", "modes"}
+# Options that only shape the CLI's own output (the results hold the arrays), that
+# the Model argument stands for, or that act on the CLI's process (--time-limit; in
+# Python a progress callback that raises, or Ctrl-C, stops a run); every other
+# option is a keyword.
+OUTPUT_ONLY = {"help", "model", "set", "json", "quiet", "out", "boundary_out", "dofs", "modes", "time_limit"}
 # CLI11's `  -p,--parameter TEXT=mu      help` -> ("parameter", "mu")
 HELP_DEFAULT = re.compile(r"^\s+(?:-\w+,)?--([\w-]+)\s+[A-Z]+=(\S+)")
 

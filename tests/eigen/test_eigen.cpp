@@ -316,6 +316,33 @@ TEST(Sweep, TwoDofBranchesFollowTheClosedFormContinuously) {
   }
 }
 
+// The brake's coalescing pair (stator torsion and axial mode) across the Hopf point:
+// every branch's real part moves smoothly, by at most 3 times its median step (a
+// swap of two branches shows as a jump by the gap between their real parts, tens of
+// 1/s; the two-DOF test above is the one where a frequency-only tracking swaps).
+TEST(Sweep, BrakeBranchesAreContinuousInTheRealPart) {
+  whirl::SweepOptions o;
+  o.parameter = "mu";
+  o.from = 0.0;
+  o.to = 0.8;
+  o.steps = 161;
+  const whirl::SweepResult r = whirl::sweep(whirl::load_model(WHIRL_TEST_MODELS_DIR "/brake-sinou2004.toml"), o);
+  ASSERT_EQ(r.status, whirl::Status::Converged) << r.message;
+  for (std::size_t b = 0; b < r.branches(); ++b) {
+    std::vector<double> steps;
+    for (std::size_t k = 1; k < r.values.size(); ++k)
+      steps.push_back(std::abs(r.eigenvalues[k][b].real() - r.eigenvalues[k - 1][b].real()));
+    std::vector<double> sorted = steps;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    const double median = std::max(sorted[sorted.size() / 2], 1e-3);
+    for (std::size_t k = 0; k < steps.size(); ++k)
+      EXPECT_LE(steps[k], 3.0 * median) << "branch " << b << " jumps in Re at mu = " << r.values[k + 1];
+  }
+  // The critical pair does cross: one real part changes sign.
+  const auto& last = r.eigenvalues.back();
+  EXPECT_TRUE(std::any_of(last.begin(), last.end(), [](const auto& l) { return l.real() > 0.0; }));
+}
+
 TEST(Sweep, InvalidOptionsThrow) {
   whirl::SweepOptions o;
   o.steps = 1;

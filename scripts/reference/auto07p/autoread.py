@@ -58,15 +58,12 @@ def read_s(path):
 def floquet(dfile):
     """Last block of Floquet multipliers written for each point number."""
     blocks = {}
-    order = []
     cur = None
     for line in open(dfile):
         if 'Multipliers:' in line and 'Stable' in line:
             p = line.split()
             pt = abs(int(p[1]))
             cur = []
-            if pt not in blocks:
-                order.append(pt)
             blocks[pt] = cur
         elif 'Multiplier' in line and 'Abs' in line and cur is not None:
             p = line.split()

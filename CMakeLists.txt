@@ -23,6 +23,11 @@ find_package(SUNDIALS REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(Threads REQUIRED)
+# Finite-element models (docs/fe-models.md): shift-invert Arnoldi (Spectra, header-only) and
+# sparse LU (UMFPACK of SuiteSparse 5, which has no CMake config: found by path).
+find_package(Spectra CONFIG REQUIRED)
+find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 
 # Warnings and sanitizers live on an interface target, never as global flags.
 add_library(whirl_warnings INTERFACE)

@@ -40,5 +40,7 @@ struct EquilibriumResult {
 /// Solve the static equilibrium of `system`.
 [[nodiscard]] EquilibriumResult solve_equilibrium(const MechanicalSystem& system,
                                                   const EquilibriumOptions& options = {});
+/// The same Newton on the sparse form, each step a sparse LU (UMFPACK) of K_t(q).
+[[nodiscard]] EquilibriumResult solve_equilibrium(const SparseSystem& system, const EquilibriumOptions& options = {});
 
 }  // namespace whirl

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "whirl/model.hpp"
+#include "whirl/sparse_eigen.hpp"
 #include "whirl/status.hpp"
 
 namespace whirl {
@@ -24,6 +25,8 @@ struct HopfOptions {
   double parameter_tolerance = 1e-14;  ///< relative tolerance of the refined p0
   int max_iterations = 200;            ///< Brent iterations
   void validate() const;
+  /// The search range [from, to] with the defaults above resolved for `model`.
+  [[nodiscard]] std::pair<double, double> range(const Model& model) const;
 };
 
 /// The Hopf point and what characterises it.
@@ -61,6 +64,13 @@ struct HopfResult {
 /// then characterise it. A crossing by a real eigenvalue (static divergence) is
 /// reported as NotFound with a message, not as a Hopf point.
 [[nodiscard]] HopfResult find_hopf(Model model, const HopfOptions& options = {});
+
+/// The same search on the sparse form (docs/fe-models.md "Sparse path"): the scan takes the
+/// modes of `band` (analyse_stability on the SparseSystem), Brent follows the critical pair by
+/// Newton on the quadratic eigenproblem with sparse LUs, and the transversality is the
+/// central difference of its real part. The result has no left eigenvector; its margin is
+/// over the band's modes.
+[[nodiscard]] HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band);
 
 /// Largest real part of the state matrix eigenvalues at the model's current
 /// parameters (the equilibrium warm-started from `guess`, updated on return).

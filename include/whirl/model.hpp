@@ -36,6 +36,8 @@ class ModelError : public std::runtime_error {
 [[nodiscard]] bool is_input_error(const std::exception& e) noexcept;
 
 /// A named model parameter (SI units).
+struct SparseSystem;
+
 struct Parameter {
   std::string name;
   double value = 0.0;
@@ -76,6 +78,8 @@ struct PolynomialElement {
   std::vector<ForcePoint> points;
   /// For an annular contact: radii (m) and the gap functional as a function of
   /// (r, theta), used to check contact (N >= 0) over the annulus; empty otherwise.
+  /// A contact: an annulus (x_stator >= 0, the paper's) or the node pairs of a meshed
+  /// interface ([[contact_pairs]], x_stator < 0: one point per pair, weight its area).
   bool is_contact = false;
   double inner_radius = 0.0, outer_radius = 0.0;
   Eigen::Index x_stator = -1, theta_stator = -1, psi_stator = -1, x_rotor = -1, theta_rotor = -1, psi_rotor = -1;
@@ -93,6 +97,12 @@ struct PolynomialElement {
   /// Its derivative (N_u'(g) = 0 for g < 0).
   [[nodiscard]] double force_slope(double g) const;
 };
+
+/// Contact stresses over the contact elements of `elements` at q (the MechanicalSystem and
+/// SparseSystem members): the smallest (exact over an annulus; over the pairs of a meshed
+/// interface, the smallest pair's; +infinity without contacts) and the mean (0 without).
+[[nodiscard]] double min_contact_stress(const std::vector<PolynomialElement>& elements, const Eigen::VectorXd& q);
+[[nodiscard]] double mean_contact_stress(const std::vector<PolynomialElement>& elements, const Eigen::VectorXd& q);
 
 /// The numbers of one model at one set of parameter values.
 class MechanicalSystem {
@@ -185,6 +195,20 @@ class Model {
   /// The numbers at the current parameter values; throws ModelError for a
   /// non-physical result (non-positive inertia, inner radius >= outer, NaN).
   [[nodiscard]] MechanicalSystem assemble() const;
+  /// The numbers with sparse matrices (any model; the only form of a model whose mass
+  /// matrix is not diagonal, docs/fe-models.md).
+  [[nodiscard]] SparseSystem assemble_sparse() const;
+  /// Number of DOFs (without assembling).
+  [[nodiscard]] Eigen::Index dof_count() const;
+  /// True when the linear part comes from matrix files ([matrices], docs/fe-models.md).
+  [[nodiscard]] bool has_matrices() const;
+  /// The model with the coordinates q = T z (a reduction basis T, n x r, docs/fe-models.md
+  /// "Reduction"): every matrix becomes T^T X T, the load T^T F, the pair contacts' gap and
+  /// force vectors T^T a, T^T b; parameters stay. `names` name the r coordinates. Throws
+  /// std::invalid_argument for a model with typed elements (only [matrices] and
+  /// [[contact_pairs]] project).
+  [[nodiscard]] Model project(const Eigen::MatrixXd& basis, const std::vector<std::string>& names,
+                              const std::string& description) const;
 
   struct Definition;  ///< the parsed file (internal)
 

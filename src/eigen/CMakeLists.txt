@@ -1,1 +1,1 @@
-target_sources(whirl PRIVATE eigen.cpp)
+target_sources(whirl PRIVATE eigen.cpp sparse_eigen.cpp)

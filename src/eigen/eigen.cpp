@@ -1,11 +1,14 @@
 #include "whirl/eigen.hpp"
 
+#include "modes.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <numbers>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -145,9 +148,8 @@ Eigenpair refine_eigenpair(const Eigen::MatrixXd& A, std::complex<double> guess,
   return out;
 }
 
-namespace {
-
-Mode make_mode(std::complex<double> lambda, const Eigen::VectorXcd& vector, const std::vector<Dof>& dofs) {
+Mode make_mode(std::complex<double> lambda, const Eigen::VectorXcd& vector, const std::vector<Dof>& dofs,
+               std::size_t keep) {
   Mode m;
   m.eigenvalue = lambda;
   m.real_part = lambda.real();
@@ -157,28 +159,22 @@ Mode make_mode(std::complex<double> lambda, const Eigen::VectorXcd& vector, cons
   const auto n = static_cast<Eigen::Index>(dofs.size());
   const Eigen::VectorXd share = m.state_vector.head(n).cwiseAbs2();
   const double total = share.sum();
-  for (Eigen::Index i = 0; i < n; ++i)
-    m.dominant_dofs.emplace_back(dofs[static_cast<std::size_t>(i)].name, total > 0 ? share[i] / total : 0.0);
-  std::sort(m.dominant_dofs.begin(), m.dominant_dofs.end(), [](auto& a, auto& b) { return a.second > b.second; });
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  keep = std::min(keep, order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(keep), order.end(),
+                    [&](Eigen::Index a, Eigen::Index b) { return share[a] > share[b]; });
+  for (std::size_t k = 0; k < keep; ++k)
+    m.dominant_dofs.emplace_back(dofs[static_cast<std::size_t>(order[k])].name, total > 0 ? share[order[k]] / total : 0.0);
   return m;
 }
 
-}  // namespace
-
-StabilityResult analyse_stability(const OperatingPoint& point) {
-  StabilityResult r;
-  r.equilibrium = point.equilibrium;
-  const EigenDecomposition es = eigen_decompose(point.state_matrix, true);
-  const auto& dofs = *point.system.dofs;
-  for (Eigen::Index k = 0; k < es.values.size(); ++k) {
-    const auto lambda = es.values[k];
-    if (lambda.imag() < 0) continue;
-    r.modes.push_back(make_mode(lambda, es.vectors.col(k), dofs));
-  }
+void summarise(StabilityResult& r) {
   std::sort(r.modes.begin(), r.modes.end(), [](const Mode& a, const Mode& b) {
     return a.frequency_hz != b.frequency_hz ? a.frequency_hz < b.frequency_hz : a.real_part < b.real_part;
   });
   r.max_real_part = -std::numeric_limits<double>::infinity();
+  r.unstable_modes = 0;
   for (std::size_t i = 0; i < r.modes.size(); ++i) {
     if (r.modes[i].real_part > r.max_real_part) {
       r.max_real_part = r.modes[i].real_part;
@@ -189,6 +185,19 @@ StabilityResult analyse_stability(const OperatingPoint& point) {
   r.stable = r.unstable_modes == 0;
   r.status = Status::Converged;
   r.message = r.stable ? "stable" : std::to_string(r.unstable_modes) + " unstable mode(s)";
+}
+
+StabilityResult analyse_stability(const OperatingPoint& point) {
+  StabilityResult r;
+  r.equilibrium = point.equilibrium;
+  const EigenDecomposition es = eigen_decompose(point.state_matrix, true);
+  const auto& dofs = *point.system.dofs;
+  for (Eigen::Index k = 0; k < es.values.size(); ++k) {
+    const auto lambda = es.values[k];
+    if (lambda.imag() < 0) continue;
+    r.modes.push_back(make_mode(lambda, es.vectors.col(k), dofs, dofs.size()));
+  }
+  summarise(r);
   return r;
 }
 
@@ -257,7 +266,7 @@ SweepResult sweep(Model model, const SweepOptions& options) {
       for (std::size_t b = 0; b < order.size(); ++b) {
         row.push_back(values[order[b]]);
         row_vectors.col(static_cast<Eigen::Index>(b)) = vectors.col(order[b]);
-        const Mode m = make_mode(values[order[b]], vectors.col(order[b]), *op.system.dofs);
+        const Mode m = make_mode(values[order[b]], vectors.col(order[b]), *op.system.dofs, op.system.dofs->size());
         std::vector<std::string> names;
         for (std::size_t t = 0; t < 2 && t < m.dominant_dofs.size(); ++t) names.push_back(m.dominant_dofs[t].first);
         out.branch_dofs.push_back(names);

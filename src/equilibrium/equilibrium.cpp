@@ -1,10 +1,15 @@
 #include "whirl/equilibrium.hpp"
 
 #include <Eigen/LU>
+#include <Eigen/UmfPackSupport>
 #include <cmath>
+#include <functional>
+#include <memory>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
+
+#include "whirl/sparse_system.hpp"
 
 namespace whirl {
 
@@ -20,9 +25,14 @@ void EquilibriumOptions::validate() const {
 
 namespace {
 
+/// Newton with backtracking and load stepping on either form of the system: `solve_step`
+/// solves K_t(q) dq = r (a dense LU, or UMFPACK's sparse LU).
+template <class System>
 struct Newton {
-  const MechanicalSystem& s;
+  using StepSolver = std::function<Eigen::VectorXd(const System&, const Eigen::VectorXd& q, const Eigen::VectorXd& r)>;
+  const System& s;
   const EquilibriumOptions& o;
+  StepSolver solve_step;
   int iterations = 0;
 
   Eigen::VectorXd residual(const Eigen::VectorXd& q, double load_factor) const {
@@ -41,8 +51,7 @@ struct Newton {
       if (!std::isfinite(norm)) return false;
       if (norm <= o.residual_tolerance * scale(q, load_factor)) return true;
       ++iterations;
-      Eigen::PartialPivLU<Eigen::MatrixXd> lu(s.tangent_stiffness(q));
-      const Eigen::VectorXd dq = lu.solve(-R);
+      const Eigen::VectorXd dq = solve_step(s, q, -R);
       if (!dq.allFinite()) return false;
       // Backtracking line search (Armijo on ||R||^2 / 2).
       double t = 1.0;
@@ -65,9 +74,9 @@ struct Newton {
   }
 };
 
-}  // namespace
-
-EquilibriumResult solve_equilibrium(const MechanicalSystem& system, const EquilibriumOptions& options) {
+template <class System>
+EquilibriumResult solve(const System& system, const EquilibriumOptions& options,
+                        typename Newton<System>::StepSolver solve_step) {
   options.validate();
   EquilibriumResult out;
   const Eigen::Index n = system.size();
@@ -75,7 +84,7 @@ EquilibriumResult solve_equilibrium(const MechanicalSystem& system, const Equili
   if (q.size() != n)
     throw std::invalid_argument("solve_equilibrium: initial guess has " + std::to_string(q.size()) +
                                 " entries, the model has " + std::to_string(n) + " DOFs");
-  Newton newton{system, options};
+  Newton<System> newton{system, options, std::move(solve_step)};
   const Eigen::VectorXd start = q;
   bool ok = newton.solve(q, 1.0);
   if (!ok) {
@@ -127,6 +136,34 @@ EquilibriumResult solve_equilibrium(const MechanicalSystem& system, const Equili
     out.message = os.str();
   }
   return out;
+}
+
+}  // namespace
+
+EquilibriumResult solve_equilibrium(const MechanicalSystem& system, const EquilibriumOptions& options) {
+  return solve(system, options, [](const MechanicalSystem& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r) {
+    return Eigen::VectorXd(Eigen::PartialPivLU<Eigen::MatrixXd>(s.tangent_stiffness(q)).solve(r));
+  });
+}
+
+EquilibriumResult solve_equilibrium(const SparseSystem& system, const EquilibriumOptions& options) {
+  // The tangent's pattern is the same at every q: UMFPACK's symbolic analysis is done once.
+  // The matrix outlives the factorisation: Eigen's UmfPackLU solves with a reference to it.
+  struct Factor {
+    SparseMatrix K;
+    Eigen::UmfPackLU<SparseMatrix> lu;
+    bool analysed = false;
+  };
+  auto f = std::make_shared<Factor>();
+  return solve(system, options, [f](const SparseSystem& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r) {
+    f->K = s.tangent_stiffness(q);
+    if (!f->analysed) f->lu.analyzePattern(f->K);
+    f->analysed = true;
+    auto* lu = &f->lu;
+    lu->factorize(f->K);
+    if (lu->info() != Eigen::Success) return Eigen::VectorXd(Eigen::VectorXd::Constant(r.size(), std::nan("")));
+    return Eigen::VectorXd(lu->solve(r));
+  });
 }
 
 std::string EquilibriumResult::report(const MechanicalSystem& system) const {

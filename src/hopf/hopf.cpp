@@ -40,24 +40,29 @@ double max_real_part(const Model& model, std::optional<Eigen::VectorXd>& guess) 
   return spectrum_at(model, guess).real().maxCoeff();
 }
 
+std::pair<double, double> HopfOptions::range(const Model& model) const {
+  const double current = model.parameter(parameter);  // throws for unknown names
+  double lo, hi;
+  if (from && to) {
+    lo = *from;
+    hi = *to;
+  } else if (parameter == "mu") {
+    lo = from.value_or(0.05);
+    hi = to.value_or(1.5);
+  } else {
+    lo = from.value_or(current / 2);
+    hi = to.value_or(current * 2);
+    if (lo > hi) std::swap(lo, hi);
+  }
+  if (!(lo < hi)) throw std::invalid_argument("find_hopf: empty search range for '" + parameter + "'");
+  return {lo, hi};
+}
+
 HopfResult find_hopf(Model model, const HopfOptions& options) {
   options.validate();
   HopfResult out;
   out.parameter = options.parameter;
-  const double current = model.parameter(options.parameter);  // throws for unknown names
-  double lo, hi;
-  if (options.from && options.to) {
-    lo = *options.from;
-    hi = *options.to;
-  } else if (options.parameter == "mu") {
-    lo = options.from.value_or(0.05);
-    hi = options.to.value_or(1.5);
-  } else {
-    lo = options.from.value_or(current / 2);
-    hi = options.to.value_or(current * 2);
-    if (lo > hi) std::swap(lo, hi);
-  }
-  if (!(lo < hi)) throw std::invalid_argument("find_hopf: empty search range for '" + options.parameter + "'");
+  const auto [lo, hi] = options.range(model);
   out.range_from = lo;
   out.range_to = hi;
 

@@ -1,1 +1,1 @@
-target_sources(whirl PRIVATE expression.cpp model.cpp mechanical_system.cpp)
+target_sources(whirl PRIVATE expression.cpp matrix_files.cpp model.cpp mechanical_system.cpp)

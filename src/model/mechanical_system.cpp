@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "whirl/model.hpp"
+#include "whirl/sparse_system.hpp"
 
 namespace whirl {
 namespace {
@@ -149,13 +150,18 @@ bool MechanicalSystem::has_contact() const {
   return false;
 }
 
-double MechanicalSystem::min_contact_stress(const Eigen::VectorXd& q) const {
+double min_contact_stress(const std::vector<PolynomialElement>& elements, const Eigen::VectorXd& q) {
   // The gap u - r (sin(theta) a + cos(theta) b) takes every value of [u - R rho, u + R rho]
   // over the annulus (R the outer radius, rho = |(a, b)|), so the smallest stress is
-  // the law's minimum on that interval: at an end or at a stationary point inside.
+  // the law's minimum on that interval: at an end or at a stationary point inside. A
+  // meshed interface has one gap per pair: the smallest pair's stress.
   double m = std::numeric_limits<double>::infinity();
   for (const auto& el : elements) {
     if (!el.is_contact) continue;
+    if (el.x_stator < 0) {
+      for (const auto& p : el.points) m = std::min(m, law_value(el.law, sparse_dot(p.a, q)));
+      continue;
+    }
     const double u = q[el.x_stator] - q[el.x_rotor];
     const double spread = el.outer_radius * std::hypot(q[el.theta_stator] - q[el.theta_rotor], q[el.psi_stator] - q[el.psi_rotor]);
     m = std::min({m, law_value(el.law, u - spread), law_value(el.law, u + spread)});
@@ -165,8 +171,9 @@ double MechanicalSystem::min_contact_stress(const Eigen::VectorXd& q) const {
   return m;
 }
 
-double MechanicalSystem::mean_contact_stress(const Eigen::VectorXd& q) const {
-  // The contact quadrature integrates N exactly over the annulus (its weights hold r dr dtheta).
+double mean_contact_stress(const std::vector<PolynomialElement>& elements, const Eigen::VectorXd& q) {
+  // The contact quadrature integrates N exactly over the annulus (its weights hold r dr
+  // dtheta); a pair's weight is its area.
   double sum = 0.0, area = 0.0;
   for (const auto& el : elements) {
     if (!el.is_contact) continue;
@@ -177,6 +184,10 @@ double MechanicalSystem::mean_contact_stress(const Eigen::VectorXd& q) const {
   }
   return area > 0.0 ? sum / area : 0.0;
 }
+
+double MechanicalSystem::min_contact_stress(const Eigen::VectorXd& q) const { return whirl::min_contact_stress(elements, q); }
+
+double MechanicalSystem::mean_contact_stress(const Eigen::VectorXd& q) const { return whirl::mean_contact_stress(elements, q); }
 
 // ---------------------------------------------------------------- state space
 
@@ -220,6 +231,62 @@ std::optional<LinearSplit> StateSpaceSystem::linear_split() const {
   for (Eigen::Index j = 0; j < n; ++j)
     if (used[static_cast<std::size_t>(j)]) split.nonlinear_inputs.push_back(j);
   return split;
+}
+
+// ---------------------------------------------------------------- SparseSystem
+
+std::vector<std::string> SparseSystem::dof_names() const {
+  std::vector<std::string> out;
+  for (const auto& d : *dofs) out.push_back(d.name);
+  return out;
+}
+
+Eigen::VectorXd SparseSystem::nonlinear_force(const Eigen::VectorXd& q) const {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(size());
+  add_nonlinear_force(elements, q, f);
+  return f;
+}
+
+SparseMatrix SparseSystem::nonlinear_jacobian(const Eigen::VectorXd& q) const {
+  std::vector<Eigen::Triplet<double>> t;
+  for (const auto& el : elements)
+    for (const auto& p : el.points) {
+      const double k = p.weight * el.force_slope(sparse_dot(p.a, q));
+      for (const auto& [i, bv] : p.b)
+        for (const auto& [j, av] : p.a) t.emplace_back(i, j, k * bv * av);
+    }
+  SparseMatrix J(size(), size());
+  J.setFromTriplets(t.begin(), t.end());
+  return J;
+}
+
+Eigen::VectorXd SparseSystem::static_residual(const Eigen::VectorXd& q) const {
+  return stiffness * q - load - nonlinear_force(q);
+}
+
+SparseMatrix SparseSystem::tangent_stiffness(const Eigen::VectorXd& q) const {
+  SparseMatrix K = stiffness - nonlinear_jacobian(q);
+  K.makeCompressed();
+  return K;
+}
+
+bool SparseSystem::has_contact() const {
+  return std::any_of(elements.begin(), elements.end(), [](const PolynomialElement& e) { return e.is_contact; });
+}
+
+double SparseSystem::min_contact_stress(const Eigen::VectorXd& q) const { return whirl::min_contact_stress(elements, q); }
+
+double SparseSystem::mean_contact_stress(const Eigen::VectorXd& q) const { return whirl::mean_contact_stress(elements, q); }
+
+SparseSystem SparseSystem::from_dense(const MechanicalSystem& system) {
+  SparseSystem s;
+  s.dofs = system.dofs;
+  s.mass = Eigen::MatrixXd(system.mass.asDiagonal()).sparseView(0.0, 0.0);
+  s.damping = system.damping.sparseView(0.0, 0.0);
+  s.stiffness = system.stiffness.sparseView(0.0, 0.0);
+  s.load = system.load;
+  s.elements = system.elements;
+  return s;
 }
 
 }  // namespace whirl

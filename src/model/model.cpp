@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <map>
@@ -16,7 +17,9 @@
 #include <sstream>
 
 #include "expression.hpp"
+#include "matrix_files.hpp"
 #include "whirl/model.hpp"
+#include "whirl/sparse_system.hpp"
 
 namespace whirl {
 
@@ -52,6 +55,32 @@ struct ContactDef {
   Expression inner_radius, outer_radius, friction, unilateral;
   std::vector<Expression> law;
   Eigen::Index xs = -1, ths = -1, pss = -1, phis = -1, xr = -1, thr = -1, psr = -1;
+};
+
+/// [matrices]: the linear part from files (docs/fe-models.md); its DOFs are the model's
+/// first `dofs` (the typed [[dofs]] follow).
+struct MatrixDef {
+  bool present = false;
+  int line = 0;
+  SparseMatrix mass, stiffness, damping, friction_stiffness;  // damping, friction_stiffness: empty if not given
+  Eigen::VectorXd load;                                       // per unit load_scale; empty if not given
+  std::vector<detail::DofLabel> labels;                       // node.direction per row
+  bool rayleigh = false;
+  Expression alpha, beta, friction, load_scale;
+};
+
+/// [[contact_pairs]]: node-to-node contact on a meshed interface; per pair the gap
+/// g = a . q (a = n on node_a, -n on node_b) and the force area N(g) (normal + mu friction).
+struct PairContactDef {
+  std::string name;
+  int line = 0;
+  std::vector<Expression> law;
+  Expression friction, unilateral;
+  struct Pair {
+    double area = 0.0;
+    SparseVector gap, normal, friction;  // a; -a; t on node_a and -t on node_b
+  };
+  std::vector<Pair> pairs;
 };
 
 struct SpringLawDef {
@@ -94,6 +123,8 @@ struct Model::Definition {
   std::vector<LoadDef> loads;
   std::vector<ContactDef> contacts;
   std::vector<SpringLawDef> springs;
+  MatrixDef matrices;
+  std::vector<PairContactDef> pair_contacts;
 
   [[nodiscard]] int symbol(std::string_view n) const {
     for (std::size_t i = 0; i < parameters.size(); ++i)
@@ -206,14 +237,118 @@ class Reader {
   Model::Definition& def_;
 };
 
+/// A file named by the model: relative paths are relative to the model file's folder.
+std::filesystem::path beside(const Model::Definition& def, const std::string& file) {
+  const std::filesystem::path p(file);
+  return p.is_absolute() ? p : std::filesystem::path(def.origin).parent_path() / p;
+}
+
+/// [matrices]: M, K (and C or Rayleigh coefficients, a friction stiffness, a load vector) from
+/// CalculiX or Matrix Market files; their rows become the model's first DOFs, named node.direction.
+void parse_matrices(const Reader& rd, const toml::table& t, Model::Definition& def) {
+  rd.check_keys(t, "[matrices]",
+                {"format", "dofs", "mass", "stiffness", "damping", "rayleigh", "friction_stiffness", "friction", "load",
+                 "load_scale"});
+  MatrixDef& m = def.matrices;
+  m.present = true;
+  m.line = line_of(t);
+  const std::string format = rd.string_field(t, "format", "[matrices]");
+  if (format != "calculix" && format != "matrix-market")
+    rd.fail(t.get("format"), "[matrices]: unknown format '" + format + "' (supported: calculix, matrix-market)");
+  m.labels = detail::read_calculix_dofs(beside(def, rd.string_field(t, "dofs", "[matrices]")));
+  const auto n = static_cast<Eigen::Index>(m.labels.size());
+  auto matrix = [&](std::string_view key) {
+    const auto file = beside(def, rd.string_field(t, key, "[matrices]"));
+    SparseMatrix a = format == "calculix" ? detail::read_calculix_matrix(file, n) : detail::read_matrix_market(file);
+    if (a.rows() != n || a.cols() != n)
+      rd.fail(t.get(key), "[matrices] " + std::string(key) + ": " + std::to_string(a.rows()) + " x " +
+                              std::to_string(a.cols()) + ", the DOF file has " + std::to_string(n) + " rows");
+    return a;
+  };
+  m.mass = matrix("mass");
+  m.stiffness = matrix("stiffness");
+  if (t.get("damping") && t.get("rayleigh")) rd.fail(t.get("rayleigh"), "[matrices]: give 'damping' or 'rayleigh', not both");
+  if (t.get("damping")) m.damping = matrix("damping");
+  if (const toml::node* r = t.get("rayleigh")) {
+    const toml::array* a = r->as_array();
+    if (!a || a->size() != 2) rd.fail(r, "[matrices]: 'rayleigh' must be [alpha, beta] (C = alpha M + beta K)");
+    m.rayleigh = true;
+    m.alpha = rd.expression(a->get(0), "[matrices] rayleigh alpha");
+    m.beta = rd.expression(a->get(1), "[matrices] rayleigh beta");
+  }
+  if (t.get("friction_stiffness") && !t.get("friction"))
+    rd.fail(&t, "[matrices]: 'friction_stiffness' needs 'friction', the coefficient it is multiplied by (K = K0 + mu Kf)");
+  if (t.get("friction_stiffness")) {
+    m.friction_stiffness = matrix("friction_stiffness");
+    m.friction = rd.expression_field(t, "friction", "[matrices]");
+  }
+  if (t.get("load")) {
+    const auto file = beside(def, rd.string_field(t, "load", "[matrices]"));
+    const SparseMatrix v = detail::read_matrix_market(file);
+    if (v.rows() != n || v.cols() != 1)
+      rd.fail(t.get("load"), "[matrices] load: " + std::to_string(v.rows()) + " x " + std::to_string(v.cols()) +
+                                 ", expected a vector of the " + std::to_string(n) + " DOFs");
+    m.load = Eigen::VectorXd(v.col(0));
+  }
+  m.load_scale = t.get("load_scale") ? rd.expression_field(t, "load_scale", "[matrices]") : Expression::constant(1.0);
+  for (const auto& l : m.labels) {
+    Dof d;
+    d.name = std::to_string(l.node) + "." + std::to_string(l.direction);
+    d.unit = l.direction <= 3 ? "m" : "rad";
+    def.dofs.push_back(d);
+    def.inertia.push_back(Expression::constant(0.0));  // in the mass matrix
+    def.dof_lines.push_back(m.line);
+  }
+}
+
+/// [[contact_pairs]]: the pairs of a CSV file, on the DOFs node.1-3 of [matrices] (a fixed
+/// direction, absent from the DOF file, does not move).
+void parse_contact_pairs(const Reader& rd, const toml::table& t, Model::Definition& def) {
+  rd.check_keys(t, "[[contact_pairs]]", {"name", "file", "law", "friction", "unilateral"});
+  if (!def.matrices.present) rd.fail(&t, "[[contact_pairs]] needs [matrices] (the pairs name its nodes)");
+  PairContactDef c;
+  c.name = rd.string_field(t, "name", "[[contact_pairs]]", false, "contact pairs");
+  c.line = line_of(t);
+  const std::string where = "contact_pairs '" + c.name + "'";
+  c.law = rd.law(t, where);
+  c.friction = t.get("friction") ? rd.expression_field(t, "friction", where) : Expression::constant(0.0);
+  c.unilateral = t.get("unilateral") ? rd.expression_field(t, "unilateral", where) : Expression::constant(0.0);
+  std::map<std::pair<long, int>, Eigen::Index> row;
+  for (std::size_t i = 0; i < def.matrices.labels.size(); ++i)
+    row[{def.matrices.labels[i].node, def.matrices.labels[i].direction}] = static_cast<Eigen::Index>(i);
+  const auto file = beside(def, rd.string_field(t, "file", where));
+  for (const auto& r : detail::read_contact_pairs(file)) {
+    PairContactDef::Pair p;
+    p.area = r.area;
+    bool any = false;
+    for (int d = 0; d < 3; ++d)
+      for (const auto& [node, sign] : {std::pair{r.node_a, 1.0}, std::pair{r.node_b, -1.0}}) {
+        const auto it = row.find({node, d + 1});
+        if (it == row.end()) continue;
+        any = true;
+        if (r.normal[d] != 0.0) {
+          p.gap.emplace_back(it->second, sign * r.normal[d]);
+          p.normal.emplace_back(it->second, -sign * r.normal[d]);
+        }
+        if (r.sliding[d] != 0.0) p.friction.emplace_back(it->second, sign * r.sliding[d]);
+      }
+    if (!any)
+      throw ModelError(file.string() + ":" + std::to_string(r.line) + ": nodes " + std::to_string(r.node_a) + " and " +
+                       std::to_string(r.node_b) + " have no DOF in the [matrices] DOF file");
+    c.pairs.push_back(std::move(p));
+  }
+  def.pair_contacts.push_back(std::move(c));
+}
+
 void parse_definition(const toml::table& root, Model::Definition& def) {
   Reader rd(def);
   rd.check_keys(root, "the model file",
-                {"model", "parameters", "derived", "dofs", "spring", "block", "rod", "load", "contact", "polynomial_spring"},
+                {"model", "parameters", "derived", "matrices", "dofs", "spring", "block", "rod", "load", "contact",
+                 "contact_pairs", "polynomial_spring"},
                 "section");
 
   if (const toml::table* m = root["model"].as_table()) {
-    rd.check_keys(*m, "[model]", {"name", "description"});
+    rd.check_keys(*m, "[model]", {"name", "description", "dofs"});
     def.name = rd.string_field(*m, "name", "[model]", false, def.name);
     def.description = rd.string_field(*m, "description", "[model]", false);
   }
@@ -288,10 +423,16 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     for (std::size_t k = 0; k < nd; ++k) visit(k);
   }
 
-  // Degrees of freedom.
+  // Degrees of freedom: those of the matrices first, then the typed ones.
+  if (const toml::node* m = root.get("matrices")) {
+    if (!m->as_table()) rd.fail(m, "'matrices' must be a table ([matrices])");
+    parse_matrices(rd, *m->as_table(), def);
+  }
   const toml::array* dofs = root["dofs"].as_array();
-  if (!dofs || dofs->empty()) rd.fail(&root, "missing 'dofs' array");
-  for (const toml::node& node : *dofs) {
+  if (root.get("dofs") && !dofs) rd.fail(root.get("dofs"), "'dofs' must be an array of tables");
+  if ((!dofs || dofs->empty()) && !def.matrices.present) rd.fail(&root, "missing 'dofs' array");
+  static const toml::array no_dofs;
+  for (const toml::node& node : dofs ? *dofs : no_dofs) {
     const toml::table* t = node.as_table();
     if (!t) rd.fail(&node, "each entry of 'dofs' must be a table { name = ..., inertia = ... }");
     rd.check_keys(*t, "dofs", {"name", "inertia", "unit", "description"});
@@ -430,6 +571,7 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     def.springs.push_back(std::move(s));
   }
 
+  for (const toml::table* t : tables("contact_pairs")) parse_contact_pairs(rd, *t, def);
 }
 
 /// Gauss-Legendre nodes and weights on [-1, 1] (Golub-Welsch).
@@ -628,15 +770,43 @@ void check_scales(const Model::Definition& d, const MechanicalSystem& s) {
 
 }  // namespace
 
-MechanicalSystem Model::assemble() const {
-  const Definition& d = *definition_;
-  const auto n = static_cast<Eigen::Index>(d.dofs.size());
-  auto value = [&](const Expression& e, int line, const std::string& what) { return finite(d, e, values_, line, what); };
-  MechanicalSystem s;
-  s.dofs = std::shared_ptr<const std::vector<Dof>>(definition_, &definition_->dofs);
-  s.mass.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto k = static_cast<std::size_t>(i);
+namespace {
+
+/// A model's numbers at the current parameter values, the linear terms as triplets (summed
+/// in order by setFromTriplets, so that the dense and sparse forms hold the same numbers).
+struct Pieces {
+  std::vector<Eigen::Triplet<double>> mass, stiffness, damping;
+  Eigen::VectorXd load;
+  std::vector<PolynomialElement> elements;
+};
+
+using Value = std::function<double(const Expression&, int, const std::string&)>;
+
+void add_matrix(std::vector<Eigen::Triplet<double>>& out, const SparseMatrix& a, double scale) {
+  if (scale == 0.0) return;
+  for (Eigen::Index k = 0; k < a.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(a, k); it; ++it) out.emplace_back(it.row(), it.col(), scale * it.value());
+}
+
+/// [matrices] at the current parameters: M, K0 + mu Kf, C (given, or alpha M + beta K0), F.
+void add_matrices(const Model::Definition& d, const Value& value, Pieces& p) {
+  const MatrixDef& m = d.matrices;
+  add_matrix(p.mass, m.mass, 1.0);
+  add_matrix(p.stiffness, m.stiffness, 1.0);
+  if (m.friction_stiffness.size() > 0)
+    add_matrix(p.stiffness, m.friction_stiffness, value(m.friction, m.line, "[matrices] friction"));
+  add_matrix(p.damping, m.damping, 1.0);
+  if (m.rayleigh) {
+    add_matrix(p.damping, m.mass, value(m.alpha, m.line, "[matrices] rayleigh alpha"));
+    add_matrix(p.damping, m.stiffness, value(m.beta, m.line, "[matrices] rayleigh beta"));
+  }
+  if (m.load.size() > 0) p.load.head(m.load.size()) += value(m.load_scale, m.line, "[matrices] load_scale") * m.load;
+}
+
+/// The typed [[dofs]] inertias, [[spring]], [[block]], [[rod]] and [[load]] entries.
+void add_typed(const Model::Definition& d, const Value& value, Pieces& p) {
+  const auto first = static_cast<std::size_t>(d.matrices.labels.size());  // the typed DOFs follow the matrices'
+  for (std::size_t k = first; k < d.dofs.size(); ++k) {
     const std::string dof = "DOF '" + d.dofs[k].name + "': inertia";
     const double m = value(d.inertia[k], d.dof_lines[k], dof);
     if (m <= 0.0) {
@@ -644,22 +814,51 @@ MechanicalSystem Model::assemble() const {
       os << dof << ' ' << d.inertia[k].text() << " = " << m << " must be positive";
       physical_error(d, d.dof_lines[k], os.str());
     }
-    s.mass[i] = m;
+    p.mass.emplace_back(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k), m);
   }
-  s.stiffness = Eigen::MatrixXd::Zero(n, n);
-  s.damping = Eigen::MatrixXd::Zero(n, n);
-  s.load = Eigen::VectorXd::Zero(n);
   for (const auto& e : d.entries) {
     const bool stiffness = e.matrix == Matrix::Stiffness;
-    (stiffness ? s.stiffness : s.damping)(e.row, e.col) += e.sign * value(e.value, e.line, stiffness ? "stiffness" : "damping");
+    (stiffness ? p.stiffness : p.damping)
+        .emplace_back(e.row, e.col, e.sign * value(e.value, e.line, stiffness ? "stiffness" : "damping"));
   }
   for (const auto& rod : d.rods) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+    std::map<Eigen::Index, double> g;
     for (const auto& [k, e] : rod.elongation) g[k] += value(e, rod.line, "rod elongation");
-    s.stiffness += value(rod.stiffness, rod.line, "rod stiffness") * (g * g.transpose()).eval();  // exactly symmetric
+    const double k = value(rod.stiffness, rod.line, "rod stiffness");
+    for (const auto& [i, gi] : g)
+      for (const auto& [j, gj] : g) p.stiffness.emplace_back(i, j, k * (gi * gj));  // exactly symmetric
   }
-  for (const auto& l : d.loads) s.load[l.dof] += value(l.value, l.line, "load");
+  for (const auto& l : d.loads) p.load[l.dof] += value(l.value, l.line, "load");
+}
 
+/// [[contact_pairs]]: one point per pair, weight its area, force N(g) (normal + mu friction).
+void add_pair_contacts(const Model::Definition& d, const Value& value, Pieces& p) {
+  for (const auto& c : d.pair_contacts) {
+    const std::string where = "contact_pairs '" + c.name + "'";
+    PolynomialElement el;
+    el.name = c.name;
+    el.is_contact = true;
+    for (const auto& e : c.law) el.law.push_back(value(e, c.line, where + " law coefficient"));
+    el.stationary_gaps = stationary_points(el.law);
+    el.unilateral = value(c.unilateral, c.line, where + " unilateral") != 0.0;
+    const double mu = value(c.friction, c.line, where + " friction");
+    for (const auto& pair : c.pairs) {
+      ForcePoint fp;
+      fp.weight = pair.area;
+      fp.a = pair.gap;
+      std::map<Eigen::Index, double> b;
+      for (const auto& [i, v] : pair.normal) b[i] += v;
+      for (const auto& [i, v] : pair.friction) b[i] += mu * v;
+      fp.b.assign(b.begin(), b.end());
+      el.points.push_back(std::move(fp));
+    }
+    p.elements.push_back(std::move(el));
+  }
+}
+
+/// The annular [[contact]] and [[polynomial_spring]] elements.
+void add_elements(const Model::Definition& d, const Value& value, Pieces& p) {
+  auto& out = p.elements;
   for (const auto& c : d.contacts) {
     const std::string where = "contact '" + c.name + "'";
     PolynomialElement el;
@@ -703,7 +902,7 @@ MechanicalSystem Model::assemble() const {
         el.points.push_back(std::move(p));
       }
     }
-    s.elements.push_back(std::move(el));
+    out.push_back(std::move(el));
   }
   for (const auto& sp : d.springs) {
     PolynomialElement el;
@@ -716,12 +915,134 @@ MechanicalSystem Model::assemble() const {
     if (sp.j >= 0) p.a.emplace_back(sp.j, -1.0);
     for (const auto& [k, v] : p.a) p.b.emplace_back(k, -v);
     el.points.push_back(std::move(p));
-    s.elements.push_back(std::move(el));
+    out.push_back(std::move(el));
   }
-  if (!s.stiffness.allFinite() || !s.damping.allFinite() || !s.load.allFinite())
+}
+
+Pieces pieces(const Model::Definition& d, const std::vector<double>& values) {
+  const Value value = [&](const Expression& e, int line, const std::string& what) { return finite(d, e, values, line, what); };
+  Pieces p;
+  p.load = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(d.dofs.size()));
+  if (d.matrices.present) add_matrices(d, value, p);
+  add_typed(d, value, p);
+  add_elements(d, value, p);
+  add_pair_contacts(d, value, p);
+  if (!p.load.allFinite()) physical_error(d, 0, "the load overflows the double range when its terms are summed");
+  return p;
+}
+
+SparseMatrix sparse(Eigen::Index n, const std::vector<Eigen::Triplet<double>>& t) {
+  SparseMatrix a(n, n);
+  a.setFromTriplets(t.begin(), t.end());
+  return a;
+}
+
+/// Models above this size have no dense form: their matrices would take n^2 doubles.
+constexpr Eigen::Index kDenseLimit = 4000;
+
+}  // namespace
+
+SparseSystem Model::assemble_sparse() const {
+  const Definition& d = *definition_;
+  if (!d.matrices.present) return SparseSystem::from_dense(assemble());
+  const Pieces p = pieces(d, values_);
+  const auto n = static_cast<Eigen::Index>(d.dofs.size());
+  SparseSystem s;
+  s.dofs = std::shared_ptr<const std::vector<Dof>>(definition_, &definition_->dofs);
+  s.mass = sparse(n, p.mass);
+  s.stiffness = sparse(n, p.stiffness);
+  s.damping = sparse(n, p.damping);
+  s.load = p.load;
+  s.elements = p.elements;
+  for (const SparseMatrix* a : {&s.mass, &s.stiffness, &s.damping})
+    if (!Eigen::Map<const Eigen::VectorXd>(a->valuePtr(), a->nonZeros()).allFinite())
+      physical_error(d, d.matrices.line, "the mass, stiffness or damping overflows the double range when its terms are summed");
+  return s;
+}
+
+MechanicalSystem Model::assemble() const {
+  const Definition& d = *definition_;
+  const auto n = static_cast<Eigen::Index>(d.dofs.size());
+  if (d.matrices.present && n > kDenseLimit) {
+    std::ostringstream os;
+    os << n << " DOFs: too large for the dense path (at most " << kDenseLimit << "); use the sparse one";
+    physical_error(d, d.matrices.line, os.str());
+  }
+  const Pieces p = pieces(d, values_);
+  MechanicalSystem s;
+  s.dofs = std::shared_ptr<const std::vector<Dof>>(definition_, &definition_->dofs);
+  const SparseMatrix mass = sparse(n, p.mass);
+  s.mass = mass.diagonal();
+  for (Eigen::Index k = 0; k < mass.outerSize(); ++k)
+    for (SparseMatrix::InnerIterator it(mass, k); it; ++it)
+      if (it.row() != it.col() && it.value() != 0.0)
+        physical_error(d, d.matrices.line, "the mass matrix is not diagonal: the model has only the sparse form (docs/fe-models.md)");
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!(s.mass[i] > 0.0))
+      physical_error(d, d.dof_lines[static_cast<std::size_t>(i)], "DOF '" + d.dofs[static_cast<std::size_t>(i)].name +
+                                                                       "': the mass must be positive");
+  s.stiffness = Eigen::MatrixXd(sparse(n, p.stiffness));
+  s.damping = Eigen::MatrixXd(sparse(n, p.damping));
+  s.load = p.load;
+  s.elements = p.elements;
+  if (!s.stiffness.allFinite() || !s.damping.allFinite())
     physical_error(d, 0, "the stiffness, damping or load overflows the double range when its terms are summed");
   check_scales(d, s);
   return s;
+}
+
+Eigen::Index Model::dof_count() const { return static_cast<Eigen::Index>(definition_->dofs.size()); }
+
+bool Model::has_matrices() const { return definition_->matrices.present; }
+
+Model Model::project(const Eigen::MatrixXd& T, const std::vector<std::string>& names, const std::string& description) const {
+  const Definition& d = *definition_;
+  if (!d.matrices.present || d.dofs.size() != d.matrices.labels.size() || !d.entries.empty() || !d.rods.empty() ||
+      !d.loads.empty() || !d.contacts.empty() || !d.springs.empty())
+    throw std::invalid_argument("a reduction needs a model whose linear part is [matrices] and whose contacts are "
+                                "[[contact_pairs]], without typed DOFs or elements");
+  const auto n = static_cast<Eigen::Index>(d.dofs.size());
+  if (T.rows() != n || static_cast<std::size_t>(T.cols()) != names.size() || T.cols() < 1 || !T.allFinite())
+    throw std::invalid_argument("project: the basis must be finite, " + std::to_string(n) + " x (number of names)");
+  auto def = std::make_shared<Definition>(d);
+  def->description = description;
+  MatrixDef& m = def->matrices;
+  const Eigen::MatrixXd MT = m.mass * T;
+  const Eigen::MatrixXd mass = T.transpose() * MT;
+  const double off = (mass - Eigen::MatrixXd::Identity(T.cols(), T.cols())).cwiseAbs().maxCoeff();
+  if (!(off <= 1e-9))
+    throw std::invalid_argument("project: the basis is not mass-orthonormal (|T^T M T - I| = " + std::to_string(off) + ")");
+  const auto project_matrix = [&](const SparseMatrix& a) -> SparseMatrix {
+    if (a.size() == 0) return a;
+    return Eigen::MatrixXd(T.transpose() * (a * T)).sparseView(0.0, 0.0);
+  };
+  m.mass = Eigen::MatrixXd::Identity(T.cols(), T.cols()).sparseView();  // T^T M T = I to the tolerance above
+  m.stiffness = project_matrix(m.stiffness);
+  m.damping = project_matrix(m.damping);
+  m.friction_stiffness = project_matrix(m.friction_stiffness);
+  if (m.load.size() > 0) m.load = T.transpose() * m.load;
+  const auto project_vector = [&](const SparseVector& v) {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(T.cols());
+    for (const auto& [i, x] : v) r += x * T.row(i).transpose();
+    SparseVector out;
+    for (Eigen::Index k = 0; k < r.size(); ++k)
+      if (r[k] != 0.0) out.emplace_back(k, r[k]);
+    return out;
+  };
+  for (auto& c : def->pair_contacts)
+    for (auto& p : c.pairs) {
+      p.gap = project_vector(p.gap);
+      p.normal = project_vector(p.normal);
+      p.friction = project_vector(p.friction);
+    }
+  m.labels.assign(names.size(), {});
+  def->dofs.clear();
+  for (const auto& name : names) def->dofs.push_back({name, "m kg^0.5", "modal coordinate of the reduction basis"});
+  def->inertia.assign(names.size(), Expression::constant(0.0));
+  def->dof_lines.assign(names.size(), m.line);
+  Model out = *this;
+  out.definition_ = std::move(def);
+  return out;
 }
 
 // ---------------------------------------------------------------- finding models

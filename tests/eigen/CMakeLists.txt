@@ -1,2 +1,3 @@
 # Tests of this stage.
 whirl_add_test(test_eigen test_eigen.cpp)
+whirl_add_test(test_sparse_path test_sparse_path.cpp)

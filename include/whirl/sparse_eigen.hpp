@@ -1,0 +1,53 @@
+#pragma once
+/// \file sparse_eigen.hpp
+/// Linear stability of a sparse model (issue 10, docs/fe-models.md "Sparse path"): the
+/// eigenvalues of the quadratic problem (lambda^2 M + lambda C + K_t(q0)) u = 0 near the
+/// imaginary axis in a frequency band, by shift-invert Arnoldi (Spectra) on the
+/// first-order form, never formed: (A - sigma I)^-1 is one sparse complex LU (UMFPACK) of
+/// Q(sigma) = sigma^2 M + sigma C + K_t per shift. Each eigenvalue found is then refined
+/// by Newton's method on the quadratic problem (to round-off).
+
+#include <Eigen/Core>
+#include <complex>
+#include <optional>
+
+#include "whirl/eigen.hpp"
+#include "whirl/sparse_system.hpp"
+
+namespace whirl {
+
+/// The band searched: eigenvalues with 0 <= Im(lambda) / (2 pi) <= max_hz, by shifts at
+/// i 2 pi (k + 1/2) max_hz / shifts, each asked for the modes_per_shift nearest (doubled,
+/// up to 8 times as many, until the shift's share of the band is covered).
+struct BandOptions {
+  double max_hz = 10000.0;
+  int shifts = 4;
+  int modes_per_shift = 8;
+  void validate() const;
+};
+
+/// One eigenpair of the quadratic problem.
+struct QuadraticEigenpair {
+  bool converged = false;
+  int iterations = 0;
+  std::complex<double> value;
+  Eigen::VectorXcd u;      ///< displacement eigenvector, c^H u = 1 for the start c
+  double residual = 0.0;   ///< |Q(lambda) u| / (|K_t| |u|), |.| the 1-norms of the entries
+};
+
+/// Newton on Q(lambda) u = 0, c^H u = 1 (c = start): u <- Q(lambda)^-1 Q'(lambda) u scaled,
+/// lambda <- lambda - 1 / (c^H Q^-1 Q' u); one sparse complex LU per iteration. Converged
+/// when the step in lambda is below 1e-13 |lambda|.
+[[nodiscard]] QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent,
+                                                            std::complex<double> guess, const Eigen::VectorXcd& start);
+
+/// The modes in the band at the equilibrium `equilibrium` (converged) of `system`; the
+/// message says how many shifts ran and whether every shift covered its share of the band.
+[[nodiscard]] StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumResult& equilibrium,
+                                                const BandOptions& band);
+/// The model's sparse form at its current parameters: equilibrium (from `guess`, updated on
+/// return), then the modes in the band.
+[[nodiscard]] StabilityResult analyse_stability_sparse(const Model& model, const BandOptions& band,
+                                                       std::optional<Eigen::VectorXd>* guess = nullptr);
+
+}  // namespace whirl

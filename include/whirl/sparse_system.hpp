@@ -1,0 +1,48 @@
+#pragma once
+/// \file sparse_system.hpp
+/// A model's numbers with sparse matrices (issue 10, docs/fe-models.md): the form of
+/// finite-element models, whose mass is not diagonal and whose dense matrices would not
+/// fit (10^5 DOFs). The same equations as MechanicalSystem,
+///
+///     M q'' + C q' + K q = F + f_nl(q),
+///
+/// with M, C, K sparse. Every model has this form (`Model::assemble_sparse()`); the
+/// dense MechanicalSystem stays the form of small lumped models.
+
+#include <Eigen/SparseCore>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "whirl/model.hpp"
+
+namespace whirl {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;  ///< column-major, the form the factorisations take
+
+struct SparseSystem {
+  std::shared_ptr<const std::vector<Dof>> dofs;
+  SparseMatrix mass;       ///< M (kg, kg m^2), symmetric positive definite
+  SparseMatrix damping;    ///< C (N s/m)
+  SparseMatrix stiffness;  ///< K, with the friction stiffness mu Kf when the model has one (N/m)
+  Eigen::VectorXd load;    ///< F (N)
+  std::vector<PolynomialElement> elements;
+
+  [[nodiscard]] Eigen::Index size() const { return load.size(); }
+  [[nodiscard]] std::vector<std::string> dof_names() const;
+  [[nodiscard]] Eigen::VectorXd nonlinear_force(const Eigen::VectorXd& q) const;
+  /// d f_nl / dq, analytic, sparse.
+  [[nodiscard]] SparseMatrix nonlinear_jacobian(const Eigen::VectorXd& q) const;
+  /// R(q) = K q - F - f_nl(q).
+  [[nodiscard]] Eigen::VectorXd static_residual(const Eigen::VectorXd& q) const;
+  /// K_t(q) = K - d f_nl/dq.
+  [[nodiscard]] SparseMatrix tangent_stiffness(const Eigen::VectorXd& q) const;
+  [[nodiscard]] bool has_contact() const;
+  [[nodiscard]] double min_contact_stress(const Eigen::VectorXd& q) const;
+  [[nodiscard]] double mean_contact_stress(const Eigen::VectorXd& q) const;
+
+  /// The same system with sparse matrices (exact: the nonzeros of the dense ones).
+  [[nodiscard]] static SparseSystem from_dense(const MechanicalSystem& system);
+};
+
+}  // namespace whirl

@@ -1,0 +1,231 @@
+// Eigenvalues of a sparse model near the imaginary axis (docs/fe-models.md "Sparse path"):
+// shift-invert Arnoldi (Spectra) on the first-order form, one UMFPACK complex LU of
+// Q(sigma) = sigma^2 M + sigma C + K_t per shift, then Newton on each eigenpair.
+
+#include "whirl/sparse_eigen.hpp"
+
+#include <Eigen/UmfPackSupport>
+#include <Spectra/GenEigsComplexShiftSolver.h>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "modes.hpp"
+
+namespace whirl {
+
+void BandOptions::validate() const {
+  if (!(max_hz > 0.0) || !std::isfinite(max_hz))
+    throw std::invalid_argument("the band's upper frequency must be a positive number of Hz, got " + std::to_string(max_hz));
+  if (shifts < 1 || shifts > 1000) throw std::invalid_argument("the band needs 1 to 1000 shifts, got " + std::to_string(shifts));
+  if (modes_per_shift < 1 || modes_per_shift > 500)
+    throw std::invalid_argument("modes per shift must be 1 to 500, got " + std::to_string(modes_per_shift));
+}
+
+namespace {
+
+using Complex = std::complex<double>;
+using ComplexSparse = Eigen::SparseMatrix<Complex>;
+
+/// Q(s) = s^2 M + s C + K_t and its LU, the symbolic analysis done once (the pattern is
+/// the union of those of M, C and K_t for every s).
+class QuadraticPencil {
+ public:
+  QuadraticPencil(const SparseSystem& s, const SparseMatrix& tangent)
+      : M_(s.mass.cast<Complex>()), C_(s.damping.cast<Complex>()), K_(tangent.cast<Complex>()) {}
+
+  /// Factorise Q(s); false if singular.
+  bool factorise(Complex s) {
+    Q_ = (s * s) * M_ + s * C_ + K_;  // a member: Eigen's UmfPackLU solves with a reference to it
+    Q_.makeCompressed();
+    if (!analysed_) lu_.analyzePattern(Q_);
+    analysed_ = true;
+    lu_.factorize(Q_);
+    return lu_.info() == Eigen::Success;
+  }
+  [[nodiscard]] Eigen::VectorXcd solve(const Eigen::VectorXcd& b) const { return lu_.solve(b); }
+  /// Q(s) u and Q'(s) u = (2 s M + C) u.
+  [[nodiscard]] Eigen::VectorXcd apply(Complex s, const Eigen::VectorXcd& u) const {
+    return (s * s) * (M_ * u) + s * (C_ * u) + K_ * u;
+  }
+  [[nodiscard]] Eigen::VectorXcd slope(Complex s, const Eigen::VectorXcd& u) const { return 2.0 * s * (M_ * u) + C_ * u; }
+  [[nodiscard]] const ComplexSparse& mass() const { return M_; }
+  [[nodiscard]] const ComplexSparse& damping() const { return C_; }
+  [[nodiscard]] double scale() const {  // |K_t|, |M| and |C| in the entry-wise 1-norm
+    return K_.cwiseAbs().sum() + M_.cwiseAbs().sum() + C_.cwiseAbs().sum();
+  }
+
+ private:
+  ComplexSparse M_, C_, K_, Q_;
+  Eigen::UmfPackLU<ComplexSparse> lu_;
+  bool analysed_ = false;
+};
+
+/// Spectra's operator Re{(A - sigma I)^-1 x} for the first-order form A = [[0, I], [-M^-1 K_t,
+/// -M^-1 C]], never formed: with x = (u, v), (A - sigma I)^-1 x = (w, u + sigma w) where
+/// Q(sigma) w = -(M v + C u + sigma M u).
+class ShiftInvert {
+ public:
+  using Scalar = double;
+  explicit ShiftInvert(QuadraticPencil& pencil, Eigen::Index n) : pencil_(pencil), n_(n) {}
+  [[nodiscard]] Eigen::Index rows() const { return 2 * n_; }
+  [[nodiscard]] Eigen::Index cols() const { return 2 * n_; }
+  void set_shift(double sr, double si) {
+    sigma_ = {sr, si};
+    if (!pencil_.factorise(sigma_)) throw std::runtime_error("the shift is an eigenvalue (singular Q(sigma))");
+  }
+  void perform_op(const double* x_in, double* y_out) const {
+    const Eigen::VectorXcd u = Eigen::Map<const Eigen::VectorXd>(x_in, n_).cast<Complex>();
+    const Eigen::VectorXcd v = Eigen::Map<const Eigen::VectorXd>(x_in + n_, n_).cast<Complex>();
+    const Eigen::VectorXcd w = pencil_.solve(-(pencil_.mass() * v + pencil_.damping() * u + sigma_ * (pencil_.mass() * u)));
+    Eigen::Map<Eigen::VectorXd>(y_out, n_) = w.real();
+    Eigen::Map<Eigen::VectorXd>(y_out + n_, n_) = (u + sigma_ * w).real();
+  }
+
+ private:
+  QuadraticPencil& pencil_;
+  Eigen::Index n_;
+  Complex sigma_;
+};
+
+QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::VectorXcd& start) {
+  QuadraticEigenpair out;
+  const Eigen::VectorXcd c = start / start.squaredNorm();  // c^H start = 1
+  Eigen::VectorXcd u = start;
+  for (int it = 0; it < 30; ++it) {
+    out.iterations = it + 1;
+    if (!pencil.factorise(lambda)) {  // lambda is an eigenvalue to round-off
+      out.converged = true;
+      break;
+    }
+    const Eigen::VectorXcd x = pencil.solve(pencil.slope(lambda, u));
+    const Complex cx = c.dot(x);
+    if (!x.allFinite() || std::abs(cx) == 0.0) break;
+    const Complex step = -1.0 / cx;
+    u = x / cx;
+    lambda += step;
+    if (std::abs(step) <= 1e-13 * std::abs(lambda)) {
+      out.converged = true;
+      break;
+    }
+  }
+  out.value = lambda;
+  out.u = u;
+  out.residual = pencil.apply(lambda, u).cwiseAbs().sum() / (pencil.scale() * u.cwiseAbs().sum());
+  return out;
+}
+
+/// |nu| of Spectra's operator for an eigenvalue lambda: nu = (1/(lambda - sigma) + 1/(lambda - conj sigma)) / 2.
+double magnitude(Complex lambda, Complex sigma) {
+  return std::abs(0.5 * (1.0 / (lambda - sigma) + 1.0 / (lambda - std::conj(sigma))));
+}
+
+/// The eigenvalues nearest one shift (and its conjugate): Ritz pairs of Spectra, refined.
+/// `complete` tells whether every eigenvalue in the box |Re| <= w/2, |Im - Im sigma| <= w/2
+/// was among them: Arnoldi returns the `count` largest |nu|, so it was if the smallest |nu|
+/// returned is below the smallest |nu| over the box's edge (its corners and midpoints).
+std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index n, Complex sigma, int count, double w,
+                                           bool& complete) {
+  ShiftInvert op(pencil, n);
+  const Eigen::Index nev = std::min<Eigen::Index>(count, 2 * n - 3);
+  const Eigen::Index ncv = std::min<Eigen::Index>(std::max<Eigen::Index>(2 * nev + 1, 20), 2 * n);
+  Spectra::GenEigsComplexShiftSolver<ShiftInvert> eigs(op, nev, ncv, sigma.real(), sigma.imag());
+  eigs.init();
+  eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
+  std::vector<QuadraticEigenpair> out;
+  complete = false;
+  if (eigs.info() != Spectra::CompInfo::Successful) return out;
+  const Eigen::VectorXcd values = eigs.eigenvalues();
+  const Eigen::MatrixXcd vectors = eigs.eigenvectors();
+  double smallest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index k = 0; k < values.size(); ++k) {
+    const Complex lambda = values[k].imag() >= 0 ? values[k] : std::conj(values[k]);
+    Eigen::VectorXcd u = vectors.col(k).head(n);
+    if (values[k].imag() < 0) u = u.conjugate().eval();
+    smallest = std::min(smallest, magnitude(lambda, sigma));
+    if (u.norm() == 0.0) continue;
+    out.push_back(refine(pencil, lambda, u));
+  }
+  double edge = std::numeric_limits<double>::infinity();
+  for (const double x : {-0.5, 0.0, 0.5})
+    for (const double y : {-0.5, 0.0, 0.5})
+      if (x != 0.0 || y != 0.0) edge = std::min(edge, magnitude(sigma + Complex(x * w, y * w), sigma));
+  complete = nev >= 2 * n - 3 || smallest < edge;
+  return out;
+}
+
+}  // namespace
+
+QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent, Complex guess,
+                                              const Eigen::VectorXcd& start) {
+  QuadraticPencil pencil(system, tangent);
+  return refine(pencil, guess, start);
+}
+
+StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumResult& equilibrium, const BandOptions& band) {
+  band.validate();
+  StabilityResult r;
+  r.equilibrium = equilibrium;
+  if (!equilibrium.ok()) {
+    r.status = equilibrium.status;
+    r.message = equilibrium.message;
+    return r;
+  }
+  const Eigen::Index n = system.size();
+  QuadraticPencil pencil(system, system.tangent_stiffness(equilibrium.q));
+  const double width = 2.0 * std::numbers::pi * band.max_hz / band.shifts;  // rad/s per shift
+  std::vector<QuadraticEigenpair> found;
+  int incomplete = 0, failed = 0;
+  for (int k = 0; k < band.shifts; ++k) {
+    const Complex sigma(0.0, (k + 0.5) * width);
+    bool complete = false;
+    std::vector<QuadraticEigenpair> near;
+    // The shift's share of the band: |Im - sigma| <= width / 2 within the same distance of the axis.
+    for (int count = band.modes_per_shift; count <= 8 * band.modes_per_shift; count *= 2) {
+      near = near_shift(pencil, n, sigma, count, width, complete);
+      if (complete || count >= 2 * n - 3) break;
+    }
+    if (near.empty()) ++failed;
+    else if (!complete) ++incomplete;
+    for (auto& e : near) {
+      if (!e.converged) continue;
+      const bool seen = std::any_of(found.begin(), found.end(), [&](const QuadraticEigenpair& f) {
+        return std::abs(f.value - e.value) <= 1e-8 * std::abs(e.value);
+      });
+      if (!seen) found.push_back(std::move(e));
+    }
+  }
+  const auto& dofs = *system.dofs;
+  for (const auto& e : found) {
+    if (e.value.imag() / (2.0 * std::numbers::pi) > band.max_hz) continue;
+    Eigen::VectorXcd state(2 * n);
+    state << e.u, e.value * e.u;
+    r.modes.push_back(make_mode(e.value, state, dofs, 10));
+  }
+  summarise(r);
+  std::ostringstream os;
+  os << r.message << " (" << r.modes.size() << " modes in 0-" << band.max_hz << " Hz, " << band.shifts
+     << " shift(s) of shift-invert Arnoldi";
+  if (incomplete + failed) os << "; warning: " << incomplete + failed << " shift(s) did not cover their share of the band";
+  os << ")";
+  r.message = os.str();
+  if (r.modes.empty()) {
+    r.status = Status::NotFound;
+    r.message = "no eigenvalue found in 0-" + std::to_string(band.max_hz) + " Hz";
+  }
+  return r;
+}
+
+StabilityResult analyse_stability_sparse(const Model& model, const BandOptions& band, std::optional<Eigen::VectorXd>* guess) {
+  const SparseSystem system = model.assemble_sparse();
+  EquilibriumOptions eo;
+  if (guess && *guess && (*guess)->size() == system.size()) eo.initial_guess = **guess;
+  const EquilibriumResult eq = solve_equilibrium(system, eo);
+  if (guess && eq.ok()) *guess = eq.q;
+  return analyse_stability(system, eq, band);
+}
+
+}  // namespace whirl

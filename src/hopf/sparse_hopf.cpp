@@ -1,0 +1,159 @@
+// The Hopf point of a sparse model (docs/fe-models.md "Sparse path"): a scan of the band's
+// largest real part, then Brent on the real part of the critical pair, followed by Newton
+// on the quadratic eigenproblem with sparse LUs.
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+
+#include "brent.hpp"
+#include "whirl/hopf.hpp"
+
+namespace whirl {
+namespace {
+
+/// The critical pair followed along the parameter: equilibrium and eigenpair warm-started.
+struct Tracker {
+  Model& model;
+  const std::string& parameter;
+  std::optional<Eigen::VectorXd> guess;
+  QuadraticEigenpair pair;
+  SparseSystem system;
+  EquilibriumResult equilibrium;
+  int evaluations = 0;
+
+  double operator()(double p) {
+    model.set(parameter, p);
+    ++evaluations;
+    system = model.assemble_sparse();
+    EquilibriumOptions eo;
+    eo.initial_guess = guess;
+    equilibrium = solve_equilibrium(system, eo);
+    if (!equilibrium.ok()) throw std::runtime_error("equilibrium at " + parameter + " = " + std::to_string(p) + ": " + equilibrium.message);
+    guess = equilibrium.q;
+    QuadraticEigenpair next =
+        refine_quadratic_eigenpair(system, system.tangent_stiffness(equilibrium.q), pair.value, pair.u);
+    if (!next.converged) throw std::runtime_error("the critical eigenvalue could not be followed");
+    pair = std::move(next);
+    return pair.value.real();
+  }
+};
+
+}  // namespace
+
+HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band) {
+  options.validate();
+  band.validate();
+  HopfResult out;
+  out.parameter = options.parameter;
+  const auto [lo, hi] = options.range(model);
+  out.range_from = lo;
+  out.range_to = hi;
+
+  // Scan: the band's modes at each point, for the first sign change of the largest real part.
+  std::optional<Eigen::VectorXd> guess;
+  double a = lo, b = lo, fb = 0.0;
+  Mode mode_a, mode_b;  // the least stable modes at the bracket's ends
+  bool bracketed = false;
+  for (int k = 0; k < options.scan_steps && !bracketed; ++k) {
+    const double p = lo + (hi - lo) * k / (options.scan_steps - 1);
+    model.set(options.parameter, p);
+    const StabilityResult st = analyse_stability_sparse(model, band, &guess);
+    ++out.evaluations;
+    ++out.full_eigen_problems;
+    if (st.status != Status::Converged) {
+      out.status = Status::NotFound;
+      out.message = "while scanning " + options.parameter + " at " + std::to_string(p) + ": " + st.message;
+      return out;
+    }
+    const double s = st.max_real_part;
+    bracketed = k > 0 && (s > 0) != (fb > 0);
+    if (bracketed) a = b, mode_a = std::move(mode_b);
+    b = p, fb = s;
+    mode_b = st.modes[st.least_stable];
+  }
+  if (!bracketed) {
+    std::ostringstream os;
+    os << "no crossing of the imaginary axis in 0-" << band.max_hz << " Hz for " << options.parameter << " in [" << lo
+       << ", " << hi << "]";
+    out.status = Status::NotFound;
+    out.message = os.str();
+    return out;
+  }
+
+  // Brent on the real part of the unstable end's least stable mode, followed by Newton.
+  Tracker track{model, options.parameter, guess, {}, {}, {}, 0};
+  const Mode& unstable = fb > 0 ? mode_b : mode_a;
+  const Eigen::Index n = model.dof_count();
+  track.pair.value = unstable.eigenvalue;
+  track.pair.u = unstable.state_vector.head(n);
+  double p0 = 0.0;
+  try {
+    const double first = track(fb > 0 ? b : a);
+    const double second = track(fb > 0 ? a : b);
+    const double ta = fb > 0 ? second : first, tb = fb > 0 ? first : second;
+    if ((ta > 0) == (tb > 0)) throw std::runtime_error("the followed mode does not cross in the bracket");
+    p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
+    const double h = 1e-6 * std::max(std::abs(p0), 1e-3);
+    out.transversality = (track(p0 + h) - track(p0 - h)) / (2.0 * h);
+    (void)track(p0);
+  } catch (const std::exception& e) {
+    if (is_input_error(e)) throw;
+    out.status = Status::NotFound;
+    out.message = std::string("refining the crossing in [") + std::to_string(a) + ", " + std::to_string(b) + "]: " + e.what();
+    return out;
+  }
+  out.evaluations += track.evaluations;
+  // The followed mode must be the least stable one of the band at p0.
+  const StabilityResult at_p0 = analyse_stability(track.system, track.equilibrium, band);
+  ++out.full_eigen_problems;
+  const std::complex<double> lambda = track.pair.value;
+  const double tol = 1e-8 * std::abs(lambda);
+  const bool seen = std::any_of(at_p0.modes.begin(), at_p0.modes.end(),
+                                [&](const Mode& m) { return std::abs(m.eigenvalue - lambda) <= 1e-6 * std::abs(lambda); });
+  if (!seen || at_p0.max_real_part > lambda.real() + tol) {
+    out.status = Status::NotFound;
+    out.message = "the mode followed from the scan is not the least stable one at " + options.parameter + " = " +
+                  std::to_string(p0) + " (another mode crossed inside the bracket; refine the scan with more steps)";
+    return out;
+  }
+  if (std::abs(lambda.imag()) <= 1e-9 * std::max(1.0, std::abs(lambda))) {
+    out.status = Status::NotFound;
+    out.message = "the crossing at " + options.parameter + " = " + std::to_string(p0) +
+                  " is by a real eigenvalue (static divergence), not a Hopf bifurcation";
+    out.critical_value = p0;
+    return out;
+  }
+  Eigen::VectorXcd state(2 * n);
+  state << track.pair.u, lambda * track.pair.u;
+  const Mode critical = [&] {
+    for (const Mode& m : at_p0.modes)
+      if (std::abs(m.eigenvalue - lambda) <= 1e-6 * std::abs(lambda)) return m;
+    return Mode{};
+  }();
+  out.critical_value = p0;
+  out.omega_rad_s = lambda.imag();
+  out.frequency_hz = lambda.imag() / (2.0 * std::numbers::pi);
+  out.direction = out.transversality > 0 ? "stable-to-unstable" : "unstable-to-stable";
+  out.right_eigenvector = normalise_eigenvector(state);
+  out.equilibrium = track.equilibrium.q;
+  out.dof_names = track.system.dof_names();
+  out.dominant_dofs = critical.dominant_dofs;
+  out.margin = std::numeric_limits<double>::infinity();
+  for (const Mode& m : at_p0.modes) {
+    if (std::abs(m.eigenvalue - lambda) < 1e-6 * std::abs(lambda)) continue;
+    if (std::abs(m.real_part) < out.margin) {
+      out.margin = std::abs(m.real_part);
+      out.nearest_other_eigenvalue = m.eigenvalue;
+    }
+  }
+  out.status = Status::Converged;
+  std::ostringstream os;
+  os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
+  out.message = os.str();
+  return out;
+}
+
+}  // namespace whirl

@@ -1,0 +1,204 @@
+// Strict readers of matrix, DOF-label and contact-pair files (docs/fe-models.md "Files").
+
+#include "matrix_files.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "whirl/model.hpp"
+
+namespace whirl::detail {
+namespace {
+
+[[noreturn]] void fail(const std::filesystem::path& file, int line, const std::string& what) {
+  std::ostringstream os;
+  os << file.string();
+  if (line > 0) os << ':' << line;
+  os << ": " << what;
+  throw ModelError(os.str());
+}
+
+std::ifstream open(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) fail(file, 0, "cannot open the file");
+  return in;
+}
+
+/// True for a line with nothing to read (blank, or a comment starting with `comment`).
+bool skip(const std::string& line, char comment) {
+  const auto first = line.find_first_not_of(" \t\r");
+  return first == std::string::npos || line[first] == comment;
+}
+
+/// Reads `row col value` lines into triplets (0-based), checking each against `rows`.
+std::vector<Eigen::Triplet<double>> read_triplets(std::ifstream& in, const std::filesystem::path& file, int& line_no,
+                                                  Eigen::Index rows, Eigen::Index cols, bool mirror, char comment,
+                                                  long* lines_read = nullptr) {
+  std::vector<Eigen::Triplet<double>> out;
+  long count = 0;
+  std::string line;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skip(line, comment)) continue;
+    std::istringstream is(line);
+    long i = 0, j = 0;
+    double v = 0.0;
+    std::string rest;
+    if (!(is >> i >> j >> v) || (is >> rest)) fail(file, line_no, "expected 'row column value', got '" + line + "'");
+    if (i < 1 || j < 1 || (rows >= 0 && i > rows) || (cols >= 0 && j > cols))
+      fail(file, line_no, "index (" + std::to_string(i) + ", " + std::to_string(j) + ") outside the matrix");
+    if (!std::isfinite(v)) fail(file, line_no, "the value is not finite");
+    out.emplace_back(i - 1, j - 1, v);
+    if (mirror && i != j) out.emplace_back(j - 1, i - 1, v);
+    ++count;
+  }
+  if (lines_read) *lines_read = count;
+  return out;
+}
+
+Eigen::SparseMatrix<double> from_triplets(Eigen::Index rows, Eigen::Index cols, const std::vector<Eigen::Triplet<double>>& t) {
+  Eigen::SparseMatrix<double> m(rows, cols);
+  m.setFromTriplets(t.begin(), t.end());
+  return m;
+}
+
+}  // namespace
+
+Eigen::SparseMatrix<double> read_calculix_matrix(const std::filesystem::path& file, Eigen::Index rows) {
+  std::ifstream in = open(file);
+  int line_no = 0;
+  const auto t = read_triplets(in, file, line_no, rows, rows, true, '#');
+  Eigen::Index n = rows;
+  if (n < 0)
+    for (const auto& e : t) n = std::max<Eigen::Index>(n, e.row() + 1);
+  if (t.empty()) fail(file, 0, "no matrix entries");
+  return from_triplets(n, n, t);
+}
+
+Eigen::SparseMatrix<double> read_matrix_market(const std::filesystem::path& file) {
+  std::ifstream in = open(file);
+  std::string line;
+  int line_no = 1;
+  if (!std::getline(in, line) || line.rfind("%%MatrixMarket", 0) != 0)
+    fail(file, 1, "not a Matrix Market file (the first line must start with %%MatrixMarket)");
+  std::istringstream header(line.substr(14));
+  std::string object, format, field, symmetry;
+  header >> object >> format >> field >> symmetry;
+  if (object != "matrix" || (format != "coordinate" && format != "array") || field != "real" ||
+      (symmetry != "general" && symmetry != "symmetric"))
+    fail(file, 1, "supported: 'matrix coordinate real general|symmetric' and 'matrix array real general', got '" +
+                      line + "'");
+  long rows = 0, cols = 0, entries = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skip(line, '%')) continue;
+    std::istringstream is(line);
+    if (!(is >> rows >> cols) || rows < 1 || cols < 1) fail(file, line_no, "expected the sizes 'rows columns [entries]'");
+    if (format == "coordinate" && !(is >> entries)) fail(file, line_no, "expected 'rows columns entries'");
+    break;
+  }
+  if (rows < 1) fail(file, line_no, "no size line");
+  if (format == "coordinate") {
+    long stored = 0;
+    const auto t = read_triplets(in, file, line_no, rows, cols, symmetry == "symmetric", '%', &stored);
+    if (stored != entries)
+      fail(file, line_no, std::to_string(stored) + " entries, the size line says " + std::to_string(entries));
+    return from_triplets(rows, cols, t);
+  }
+  if (cols != 1 || symmetry != "general") fail(file, line_no, "an array must be one general column (a vector)");
+  std::vector<Eigen::Triplet<double>> t;
+  long i = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skip(line, '%')) continue;
+    std::istringstream is(line);
+    double v = 0.0;
+    std::string rest;
+    if (!(is >> v) || (is >> rest) || !std::isfinite(v)) fail(file, line_no, "expected one finite value, got '" + line + "'");
+    if (i >= rows) fail(file, line_no, "more values than the " + std::to_string(rows) + " rows");
+    if (v != 0.0) t.emplace_back(i, 0, v);
+    ++i;
+  }
+  if (i != rows) fail(file, line_no, std::to_string(i) + " values, the size line says " + std::to_string(rows));
+  return from_triplets(rows, 1, t);
+}
+
+std::vector<DofLabel> read_calculix_dofs(const std::filesystem::path& file) {
+  std::ifstream in = open(file);
+  std::vector<DofLabel> out;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skip(line, '#')) continue;
+    std::istringstream is(line);
+    std::string label, rest;
+    is >> label;
+    const auto dot = label.find('.');
+    DofLabel d;
+    try {
+      std::size_t used = 0;
+      if (dot == std::string::npos) throw std::invalid_argument("no dot");
+      d.node = std::stol(label.substr(0, dot), &used);
+      if (used != dot) throw std::invalid_argument("node");
+      d.direction = std::stoi(label.substr(dot + 1), &used);
+      if (used != label.size() - dot - 1) throw std::invalid_argument("direction");
+    } catch (const std::exception&) {
+      fail(file, line_no, "expected 'node.direction', got '" + line + "'");
+    }
+    if ((is >> rest) || d.node < 1 || d.direction < 1 || d.direction > 6)
+      fail(file, line_no, "expected 'node.direction' (direction 1 to 6), got '" + line + "'");
+    out.push_back(d);
+  }
+  if (out.empty()) fail(file, 0, "no DOF labels");
+  return out;
+}
+
+std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file) {
+  std::ifstream in = open(file);
+  std::string line;
+  int line_no = 1;
+  const std::string header = "node_a,node_b,area,nx,ny,nz,tx,ty,tz";
+  if (!std::getline(in, line) || line.substr(0, line.find_last_not_of(" \r") + 1) != header)
+    fail(file, 1, "the first line must be the header '" + header + "'");
+  std::vector<ContactPairRow> out;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skip(line, '#')) continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (cells.size() != 9) fail(file, line_no, "expected 9 comma-separated values, got " + std::to_string(cells.size()));
+    double v[9];
+    for (int k = 0; k < 9; ++k) {
+      std::size_t used = 0;
+      try {
+        v[k] = std::stod(cells[static_cast<std::size_t>(k)], &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || cells[static_cast<std::size_t>(k)].find_first_not_of(" \r", used) != std::string::npos ||
+          !std::isfinite(v[k]))
+        fail(file, line_no, "value " + std::to_string(k + 1) + " ('" + cells[static_cast<std::size_t>(k)] + "') is not a finite number");
+    }
+    ContactPairRow r;
+    r.node_a = static_cast<long>(v[0]);
+    r.node_b = static_cast<long>(v[1]);
+    if (static_cast<double>(r.node_a) != v[0] || static_cast<double>(r.node_b) != v[1] || r.node_a < 1 || r.node_b < 1 || r.node_a == r.node_b)
+      fail(file, line_no, "node ids must be two different positive integers");
+    r.area = v[2];
+    if (!(r.area > 0.0)) fail(file, line_no, "the area must be positive");
+    r.normal = {v[3], v[4], v[5]};
+    r.sliding = {v[6], v[7], v[8]};
+    if (std::abs(r.normal.norm() - 1.0) > 1e-6) fail(file, line_no, "the normal must be a unit vector");
+    if (r.sliding.norm() > 1e-12 && std::abs(r.sliding.norm() - 1.0) > 1e-6)
+      fail(file, line_no, "the sliding direction must be a unit vector (or zero)");
+    r.line = line_no;
+    out.push_back(r);
+  }
+  if (out.empty()) fail(file, line_no, "no contact pairs");
+  return out;
+}
+
+}  // namespace whirl::detail

@@ -1,0 +1,67 @@
+// The sparse path (docs/fe-models.md "Sparse path") against the dense one on the bundled
+// 15-DOF brake: the same equilibrium (UMFPACK against a dense LU), the same eigenvalues
+// (shift-invert Arnoldi against the balanced QR of the state matrix) and the same Hopf
+// point (followed pair against the dense search), to the tolerances.
+
+#include <gtest/gtest.h>
+
+#include <complex>
+#include <string>
+
+#include "whirl/eigen.hpp"
+#include "whirl/equilibrium.hpp"
+#include "whirl/hopf.hpp"
+#include "whirl/sparse_eigen.hpp"
+#include "whirl/sparse_system.hpp"
+
+namespace {
+
+whirl::Model brake() {
+  return whirl::Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/brake-sinou2004.toml");
+}
+
+TEST(SparsePath, EquilibriumEqualsDense) {
+  const whirl::Model model = brake();
+  const auto dense = whirl::solve_equilibrium(model.assemble());
+  const auto sparse = whirl::solve_equilibrium(model.assemble_sparse());
+  ASSERT_TRUE(dense.ok() && sparse.ok()) << sparse.message;
+  EXPECT_LE((sparse.q - dense.q).norm(), 1e-12 * dense.q.norm());
+}
+
+TEST(SparsePath, BandEigenvaluesEqualDense) {
+  whirl::Model model = brake();
+  model.set("mu", 0.45);  // above the Hopf point: one unstable pair
+  const whirl::StabilityResult dense = whirl::analyse_stability(model);
+  double top = 0.0;
+  for (const auto& m : dense.modes) top = std::max(top, m.frequency_hz);
+  whirl::BandOptions band;
+  band.max_hz = 1.01 * top;
+  const whirl::StabilityResult sparse = whirl::analyse_stability_sparse(model, band);
+  ASSERT_EQ(sparse.status, whirl::Status::Converged) << sparse.message;
+  EXPECT_EQ(sparse.unstable_modes, dense.unstable_modes);
+  for (const auto& d : dense.modes) {
+    if (d.eigenvalue.imag() <= 0.0) continue;  // the band holds the oscillating modes
+    double best = 1e300;
+    for (const auto& s : sparse.modes) best = std::min(best, std::abs(s.eigenvalue - d.eigenvalue));
+    // 1e-8: the balanced QR's own error on the stiff 6 kHz modes is ~6e-9 relative (the
+    // Newton-refined sparse value has a residual at round-off).
+    EXPECT_LE(best, 1e-8 * std::abs(d.eigenvalue)) << "mode at " << d.frequency_hz << " Hz not found";
+  }
+  EXPECT_NEAR(sparse.max_real_part, dense.max_real_part, 1e-9 * std::abs(dense.modes[dense.least_stable].eigenvalue));
+}
+
+TEST(SparsePath, HopfPointEqualsDense) {
+  const whirl::Model model = brake();
+  const whirl::HopfResult dense = whirl::find_hopf(model);
+  whirl::BandOptions band;
+  band.max_hz = 2000.0;
+  const whirl::HopfResult sparse = whirl::find_hopf(model, whirl::HopfOptions{}, band);
+  ASSERT_TRUE(dense.ok() && sparse.ok()) << sparse.message;
+  EXPECT_NEAR(sparse.critical_value, dense.critical_value, 1e-10);
+  EXPECT_NEAR(sparse.frequency_hz, dense.frequency_hz, 1e-8 * dense.frequency_hz);
+  EXPECT_NEAR(sparse.transversality, dense.transversality, 1e-4 * std::abs(dense.transversality));
+  EXPECT_EQ(sparse.direction, dense.direction);
+  EXPECT_LE((sparse.equilibrium - dense.equilibrium).norm(), 1e-10 * dense.equilibrium.norm());
+}
+
+}  // namespace

@@ -14,6 +14,7 @@
 
 #include "whirl/json.hpp"
 #include "whirl/model.hpp"
+#include "whirl/sparse_eigen.hpp"
 #include "whirl/status.hpp"
 
 namespace whirl::cli {
@@ -39,6 +40,19 @@ struct Common {
   void add_to(CLI::App& app);
   /// The model with every --set applied (throws ModelError / std::invalid_argument).
   [[nodiscard]] Model load() const;
+};
+
+/// --linear-solver and the band of the sparse eigen-solver (docs/fe-models.md "Sparse path").
+struct LinearPath {
+  std::string solver = "auto";
+  BandOptions band;
+  void add_to(CLI::App& app);
+  /// "sparse" or "dense"; auto: sparse for a model with [matrices], dense for a lumped one.
+  [[nodiscard]] bool sparse(const Model& model) const;
+  /// Adds "dofs" and "linear_solver" to a command's JSON object.
+  void annotate(Json& j, const Model& model) const;
+  /// "path: sparse (1086 DOFs, UMFPACK + Spectra, band 0-10000 Hz)" for the text reports.
+  [[nodiscard]] std::string describe(const Model& model) const;
 };
 
 /// Print a JSON document (one object on stdout); EnvironmentError when stdout cannot take it.

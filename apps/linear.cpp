@@ -13,6 +13,7 @@
 #include "whirl/hopf_curve.hpp"
 #include "whirl/fold_of_cycles.hpp"
 #include "whirl/map.hpp"
+#include "whirl/sparse_system.hpp"
 
 namespace whirl::cli {
 namespace {
@@ -21,12 +22,26 @@ void add_equilibrium(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
   auto* sub = app.add_subcommand("equilibrium", "static equilibrium under the static loads (docs/method.md section 2)");
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
-  commands.emplace_back(sub, [c] {
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
+  commands.emplace_back(sub, [c, path] {
     const Model model = c->load();
+    if (path->sparse(model)) {
+      const SparseSystem s = model.assemble_sparse();
+      const EquilibriumResult eq = solve_equilibrium(s);
+      Json j = to_json(eq, s, model);
+      path->annotate(j, model);
+      if (c->json) print_json(j);
+      else std::cout << "model " << model.name() << '\n' << path->describe(model) << '\n' << j.dump(2) << '\n';
+      if (!eq.ok()) std::cerr << "whirl equilibrium: " << eq.message << '\n';
+      return exit_code(eq.status);
+    }
     const MechanicalSystem s = model.assemble();
     const EquilibriumResult eq = solve_equilibrium(s);
     if (c->json) {
-      print_json(to_json(eq, s, model));
+      Json j = to_json(eq, s, model);
+      path->annotate(j, model);
+      print_json(j);
     } else {
       std::cout << "model " << model.name() << '\n' << eq.report(s);
       if (s.has_contact())
@@ -44,12 +59,26 @@ void add_eigen(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   c->add_to(*sub);
   auto count = std::make_shared<std::size_t>(0);
   sub->add_option("--modes", *count, "print only the N lowest modes (0: all)");
-  commands.emplace_back(sub, [c, count] {
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
+  commands.emplace_back(sub, [c, count, path] {
     const Model model = c->load();
+    if (path->sparse(model)) {
+      const SparseSystem s = model.assemble_sparse();
+      const StabilityResult r = analyse_stability(s, solve_equilibrium(s), path->band);
+      Json j = to_json(r, s, model);
+      path->annotate(j, model);
+      if (c->json) print_json(j);
+      else std::cout << "model " << model.name() << '\n' << path->describe(model) << '\n' << r.report(*count);
+      if (r.status != Status::Converged) std::cerr << "whirl eigen: " << r.message << '\n';
+      return exit_code(r.status);
+    }
     const OperatingPoint op = linearise(model);
     const StabilityResult r = analyse_stability(op);
     if (c->json) {
-      print_json(to_json(r, op, model));
+      Json j = to_json(r, op, model);
+      path->annotate(j, model);
+      print_json(j);
     } else {
       std::cout << "model " << model.name() << '\n' << r.report(*count);
     }
@@ -127,16 +156,20 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
   auto* f = sub->add_option("--from", *from, "start of the search range (default: 0.05 for mu, value/2 otherwise)");
   auto* t = sub->add_option("--to", *to, "end of the search range (default: 1.5 for mu, 2 value otherwise)");
   sub->add_option("--scan-steps", o->scan_steps, "bracketing scan points")->capture_default_str();
-  commands.emplace_back(sub, [c, o, from, to, f, t] {
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
+  commands.emplace_back(sub, [c, o, from, to, f, t, path] {
     const Model model = c->load();
     HopfOptions options = *o;
     if (f->count()) options.from = *from;
     if (t->count()) options.to = *to;
-    const HopfResult h = find_hopf(model, options);
+    const HopfResult h = path->sparse(model) ? find_hopf(model, options, path->band) : find_hopf(model, options);
     if (c->json) {
-      print_json(to_json(h, model));
+      Json j = to_json(h, model);
+      path->annotate(j, model);
+      print_json(j);
     } else {
-      if (h.ok()) std::cout << "model " << model.name() << '\n' << h.report();
+      if (h.ok()) std::cout << "model " << model.name() << '\n' << path->describe(model) << '\n' << h.report();
     }
     if (!h.ok()) std::cerr << "whirl hopf: " << h.message << '\n';
     return exit_code(h.status);

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "cli.hpp"
 #include "whirl/version.hpp"
@@ -39,6 +40,35 @@ Model Common::load() const {
   Model m = load_model(model);
   for (const auto& s : set) m.set_from_string(s);
   return m;
+}
+
+void LinearPath::add_to(CLI::App& app) {
+  app.add_option("--linear-solver", solver,
+                 "dense (Eigen, small lumped models) or sparse (UMFPACK LU + Spectra shift-invert Arnoldi); auto: sparse "
+                 "for a model with [matrices] (docs/fe-models.md)")
+      ->check(CLI::IsMember({"auto", "dense", "sparse"}))
+      ->capture_default_str();
+  app.add_option("--band-max-hz", band.max_hz, "sparse path: eigenvalues searched in 0 to this frequency (Hz)")
+      ->capture_default_str();
+  app.add_option("--band-shifts", band.shifts, "sparse path: shifts of the Arnoldi search across the band")
+      ->capture_default_str();
+}
+
+bool LinearPath::sparse(const Model& model) const {
+  return solver == "sparse" || (solver == "auto" && model.has_matrices());
+}
+
+void LinearPath::annotate(Json& j, const Model& model) const {
+  j["dofs"] = model.dof_count();
+  j["linear_solver"] = sparse(model) ? "sparse" : "dense";
+}
+
+std::string LinearPath::describe(const Model& model) const {
+  std::ostringstream os;
+  os << "linear solver: " << (sparse(model) ? "sparse" : "dense") << " (" << model.dof_count() << " DOFs";
+  if (sparse(model)) os << ", UMFPACK LU + Spectra shift-invert Arnoldi, band 0-" << band.max_hz << " Hz";
+  os << ")";
+  return os.str();
 }
 
 void print_json(const Json& j) {

@@ -45,15 +45,23 @@ using Json = nlohmann::ordered_json;
 [[nodiscard]] std::string hash_text(std::uint64_t hash);
 /// {names[i]: values[i]} for a vector over the DOFs (the first min(size) entries).
 [[nodiscard]] Json by_dof(const std::vector<std::string>& names, const Eigen::VectorXd& values);
+/// A displacement vector: by_dof up to kFullVectorDofs DOFs; above, {"largest": by_dof of the
+/// 20 largest |values|, "max_abs": their maximum} (an FE model's 10^5 entries are not printed).
+inline constexpr std::size_t kFullVectorDofs = 1000;
+[[nodiscard]] Json dof_vector(const std::vector<std::string>& names, const Eigen::VectorXd& values);
 
 /// `whirl equilibrium --json`: status, residual, Newton iterations, load steps, q0
 /// by DOF (m, rad), the smallest contact stress (Pa; null without contact).
 [[nodiscard]] Json to_json(const EquilibriumResult& r, const MechanicalSystem& system, const Model& model);
+/// The same on the sparse path (docs/fe-models.md).
+[[nodiscard]] Json to_json(const EquilibriumResult& r, const SparseSystem& system, const Model& model);
 /// One complex mode: frequency (Hz), real part (1/s), imaginary part (rad/s),
 /// damping ratio, unstable flag and the three dominant DOFs with their energy shares.
 [[nodiscard]] Json to_json(const Mode& m);
 /// `whirl eigen --json`: stability at the operating point, q0 by DOF, every mode.
 [[nodiscard]] Json to_json(const StabilityResult& r, const OperatingPoint& op, const Model& model);
+/// The same on the sparse path: the band's modes.
+[[nodiscard]] Json to_json(const StabilityResult& r, const SparseSystem& system, const Model& model);
 /// `whirl sweep --json`: the parameter values and, per tracked branch, its dominant
 /// DOFs, real parts (1/s) and frequencies |Im| / 2 pi (Hz).
 [[nodiscard]] Json to_json(const SweepResult& r, const Model& model);

@@ -4,8 +4,9 @@
 /// eigenvalues of the quadratic problem (lambda^2 M + lambda C + K_t(q0)) u = 0 near the
 /// imaginary axis in a frequency band, by shift-invert Arnoldi (Spectra) on the
 /// first-order form, never formed: (A - sigma I)^-1 is one sparse complex LU (UMFPACK) of
-/// Q(sigma) = sigma^2 M + sigma C + K_t per shift. Each eigenvalue found is then refined
-/// by Newton's method on the quadratic problem (to round-off).
+/// Q(sigma) = sigma^2 M + sigma C + K_t per shift. The eigenvalues are Spectra's Ritz values
+/// (relative tolerance 1e-10); the Hopf search refines its critical pair by Newton's method
+/// on the quadratic problem (to round-off).
 
 #include <Eigen/Core>
 #include <complex>

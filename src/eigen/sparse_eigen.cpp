@@ -35,7 +35,11 @@ using ComplexSparse = Eigen::SparseMatrix<Complex>;
 class QuadraticPencil {
  public:
   QuadraticPencil(const SparseSystem& s, const SparseMatrix& tangent)
-      : M_(s.mass.cast<Complex>()), C_(s.damping.cast<Complex>()), K_(tangent.cast<Complex>()) {}
+      : M_(s.mass.cast<Complex>()), C_(s.damping.cast<Complex>()), K_(tangent.cast<Complex>()) {
+    // No iterative refinement in the solves: Arnoldi needs no more than the LU's accuracy, and
+    // the eigenpair Newton corrects its own errors (refinement tripled the cost of a solve).
+    lu_.umfpackControl()(UMFPACK_IRSTEP) = 0;
+  }
 
   /// Factorise Q(s); false if singular.
   bool factorise(Complex s) {
@@ -54,8 +58,11 @@ class QuadraticPencil {
   [[nodiscard]] Eigen::VectorXcd slope(Complex s, const Eigen::VectorXcd& u) const { return 2.0 * s * (M_ * u) + C_ * u; }
   [[nodiscard]] const ComplexSparse& mass() const { return M_; }
   [[nodiscard]] const ComplexSparse& damping() const { return C_; }
-  [[nodiscard]] double scale() const {  // |K_t|, |M| and |C| in the entry-wise 1-norm
-    return K_.cwiseAbs().sum() + M_.cwiseAbs().sum() + C_.cwiseAbs().sum();
+  /// |Q(s) u| / ((|K_t| + |s| |C| + |s|^2 |M|) |u|), entry-wise 1-norms.
+  [[nodiscard]] double residual(Complex s, const Eigen::VectorXcd& u) const {
+    const double a = std::abs(s);
+    return apply(s, u).cwiseAbs().sum() /
+           ((K_.cwiseAbs().sum() + a * C_.cwiseAbs().sum() + a * a * M_.cwiseAbs().sum()) * u.cwiseAbs().sum());
   }
 
  private:
@@ -95,6 +102,7 @@ QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::
   QuadraticEigenpair out;
   const Eigen::VectorXcd c = start / start.squaredNorm();  // c^H start = 1
   Eigen::VectorXcd u = start;
+  double previous = std::numeric_limits<double>::infinity();
   for (int it = 0; it < 30; ++it) {
     out.iterations = it + 1;
     if (!pencil.factorise(lambda)) {  // lambda is an eigenvalue to round-off
@@ -107,14 +115,18 @@ QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::
     const Complex step = -1.0 / cx;
     u = x / cx;
     lambda += step;
-    if (std::abs(step) <= 1e-13 * std::abs(lambda)) {
+    // Converged at round-off: a step below 1e-13 |lambda|, or below 1e-10 |lambda| and no
+    // longer shrinking quadratically (the round-off floor of the LU).
+    const double size = std::abs(step) / std::abs(lambda);
+    if (size <= 1e-13 || (size <= 1e-10 && size > 0.1 * previous)) {
       out.converged = true;
       break;
     }
+    previous = size;
   }
   out.value = lambda;
   out.u = u;
-  out.residual = pencil.apply(lambda, u).cwiseAbs().sum() / (pencil.scale() * u.cwiseAbs().sum());
+  out.residual = pencil.residual(lambda, u);
   return out;
 }
 
@@ -123,10 +135,11 @@ double magnitude(Complex lambda, Complex sigma) {
   return std::abs(0.5 * (1.0 / (lambda - sigma) + 1.0 / (lambda - std::conj(sigma))));
 }
 
-/// The eigenvalues nearest one shift (and its conjugate): Ritz pairs of Spectra, refined.
-/// `complete` tells whether every eigenvalue in the box |Re| <= w/2, |Im - Im sigma| <= w/2
-/// was among them: Arnoldi returns the `count` largest |nu|, so it was if the smallest |nu|
-/// returned is below the smallest |nu| over the box's edge (its corners and midpoints).
+/// The eigenvalues nearest one shift (and its conjugate): Ritz pairs of Spectra (Im >= 0).
+/// `complete` tells whether every eigenvalue in the box |Re| <= w/10, |Im - Im sigma| <= w/2
+/// (the shift's share of the band, near the axis) was among them: Arnoldi returns the
+/// `count` largest |nu|, so it was if the smallest |nu| returned is below the smallest |nu|
+/// over the box's edge (its corners and midpoints).
 std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index n, Complex sigma, int count, double w,
                                            bool& complete) {
   ShiftInvert op(pencil, n);
@@ -147,10 +160,15 @@ std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index
     if (values[k].imag() < 0) u = u.conjugate().eval();
     smallest = std::min(smallest, magnitude(lambda, sigma));
     if (u.norm() == 0.0) continue;
-    out.push_back(refine(pencil, lambda, u));
+    QuadraticEigenpair ritz;
+    ritz.value = lambda;
+    ritz.u = std::move(u);
+    ritz.converged = true;
+    ritz.residual = pencil.residual(lambda, ritz.u);
+    out.push_back(std::move(ritz));
   }
   double edge = std::numeric_limits<double>::infinity();
-  for (const double x : {-0.5, 0.0, 0.5})
+  for (const double x : {-0.1, 0.0, 0.1})
     for (const double y : {-0.5, 0.0, 0.5})
       if (x != 0.0 || y != 0.0) edge = std::min(edge, magnitude(sigma + Complex(x * w, y * w), sigma));
   complete = nev >= 2 * n - 3 || smallest < edge;
@@ -191,7 +209,6 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
     if (near.empty()) ++failed;
     else if (!complete) ++incomplete;
     for (auto& e : near) {
-      if (!e.converged) continue;
       const bool seen = std::any_of(found.begin(), found.end(), [&](const QuadraticEigenpair& f) {
         return std::abs(f.value - e.value) <= 1e-8 * std::abs(e.value);
       });

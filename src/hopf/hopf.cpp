@@ -246,6 +246,13 @@ std::string HopfResult::report() const {
   for (std::size_t k = 0; k < 4 && k < dominant_dofs.size(); ++k)
     os << ' ' << dominant_dofs[k].first << ' ' << std::setprecision(3) << 100 * dominant_dofs[k].second << '%';
   os << "\n  equilibrium at " << parameter << "0:\n" << std::scientific << std::setprecision(6);
+  if (dof_names.size() > 30) {  // an FE model: the largest displacement only
+    Eigen::Index i = 0;
+    const double largest = equilibrium.cwiseAbs().maxCoeff(&i);
+    os << "    largest |q| = " << largest << " at DOF " << dof_names[static_cast<std::size_t>(i)] << " (of "
+       << dof_names.size() << " DOFs)\n";
+    return os.str();
+  }
   for (std::size_t i = 0; i < dof_names.size(); ++i)
     os << "    " << std::left << std::setw(6) << dof_names[i] << std::right << std::setw(14)
        << equilibrium[static_cast<Eigen::Index>(i)] << '\n';

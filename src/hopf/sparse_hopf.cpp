@@ -52,73 +52,83 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   out.range_from = lo;
   out.range_to = hi;
 
-  // Scan: the band's modes at each point, for the first sign change of the largest real part.
+  // Scan the range for the first sign change of the band's largest real part, follow the
+  // unstable end's least stable mode to its crossing; when another mode turns out to cross
+  // first (two crossings in one scan interval), scan again up to the crossing found.
   std::optional<Eigen::VectorXd> guess;
-  double a = lo, b = lo, fb = 0.0;
-  Mode mode_a, mode_b;  // the least stable modes at the bracket's ends
-  bool bracketed = false;
-  for (int k = 0; k < options.scan_steps && !bracketed; ++k) {
-    const double p = lo + (hi - lo) * k / (options.scan_steps - 1);
-    model.set(options.parameter, p);
-    const StabilityResult st = analyse_stability_sparse(model, band, &guess);
-    ++out.evaluations;
-    ++out.full_eigen_problems;
-    if (st.status != Status::Converged) {
+  const Eigen::Index n = model.dof_count();
+  double scan_lo = lo, scan_hi = hi, p0 = 0.0;
+  Tracker track{model, options.parameter, {}, {}, {}, {}, 0};
+  StabilityResult at_p0;
+  for (int attempt = 0;; ++attempt) {
+    double a = scan_lo, b = scan_lo, fb = 0.0;
+    Mode mode_a, mode_b;  // the least stable modes at the bracket's ends
+    bool bracketed = false;
+    for (int k = 0; k < options.scan_steps && !bracketed; ++k) {
+      const double p = scan_lo + (scan_hi - scan_lo) * k / (options.scan_steps - 1);
+      model.set(options.parameter, p);
+      const StabilityResult st = analyse_stability_sparse(model, band, &guess);
+      ++out.evaluations;
+      ++out.full_eigen_problems;
+      if (st.status != Status::Converged) {
+        out.status = Status::NotFound;
+        out.message = "while scanning " + options.parameter + " at " + std::to_string(p) + ": " + st.message;
+        return out;
+      }
+      const double s = st.max_real_part;
+      bracketed = k > 0 && (s > 0) != (fb > 0);
+      if (bracketed) a = b, mode_a = std::move(mode_b);
+      b = p, fb = s;
+      mode_b = st.modes[st.least_stable];
+    }
+    if (!bracketed) {
+      std::ostringstream os;
+      os << "no crossing of the imaginary axis in 0-" << band.max_hz << " Hz for " << options.parameter << " in ["
+         << scan_lo << ", " << scan_hi << "]";
       out.status = Status::NotFound;
-      out.message = "while scanning " + options.parameter + " at " + std::to_string(p) + ": " + st.message;
+      out.message = os.str();
       return out;
     }
-    const double s = st.max_real_part;
-    bracketed = k > 0 && (s > 0) != (fb > 0);
-    if (bracketed) a = b, mode_a = std::move(mode_b);
-    b = p, fb = s;
-    mode_b = st.modes[st.least_stable];
+    const Mode& unstable = fb > 0 ? mode_b : mode_a;
+    track.guess = guess;
+    track.pair.value = unstable.eigenvalue;
+    track.pair.u = unstable.state_vector.head(n);
+    std::string failure;
+    try {
+      const double first = track(fb > 0 ? b : a);
+      const double second = track(fb > 0 ? a : b);
+      const double ta = fb > 0 ? second : first, tb = fb > 0 ? first : second;
+      if ((ta > 0) == (tb > 0)) throw std::runtime_error("the followed mode does not cross in the bracket");
+      p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
+      (void)track(p0);
+      // The followed mode must be the least stable one of the band at p0.
+      at_p0 = analyse_stability(track.system, track.equilibrium, band);
+      ++out.full_eigen_problems;
+      const std::complex<double> l = track.pair.value;
+      const bool seen = std::any_of(at_p0.modes.begin(), at_p0.modes.end(),
+                                    [&](const Mode& m) { return std::abs(m.eigenvalue - l) <= 1e-6 * std::abs(l); });
+      if (!seen || at_p0.max_real_part > l.real() + 1e-8 * std::abs(l))
+        failure = "another mode crosses before " + options.parameter + " = " + std::to_string(p0);
+      else
+        break;
+    } catch (const std::exception& e) {
+      if (is_input_error(e)) throw;
+      failure = e.what();
+      p0 = b;
+    }
+    if (attempt == 5) {
+      out.status = Status::NotFound;
+      out.message = "refining the crossing in [" + std::to_string(a) + ", " + std::to_string(b) + "]: " + failure;
+      return out;
+    }
+    scan_lo = a;  // scan again, finer, up to where the failed refinement ended
+    scan_hi = p0;
   }
-  if (!bracketed) {
-    std::ostringstream os;
-    os << "no crossing of the imaginary axis in 0-" << band.max_hz << " Hz for " << options.parameter << " in [" << lo
-       << ", " << hi << "]";
-    out.status = Status::NotFound;
-    out.message = os.str();
-    return out;
-  }
-
-  // Brent on the real part of the unstable end's least stable mode, followed by Newton.
-  Tracker track{model, options.parameter, guess, {}, {}, {}, 0};
-  const Mode& unstable = fb > 0 ? mode_b : mode_a;
-  const Eigen::Index n = model.dof_count();
-  track.pair.value = unstable.eigenvalue;
-  track.pair.u = unstable.state_vector.head(n);
-  double p0 = 0.0;
-  try {
-    const double first = track(fb > 0 ? b : a);
-    const double second = track(fb > 0 ? a : b);
-    const double ta = fb > 0 ? second : first, tb = fb > 0 ? first : second;
-    if ((ta > 0) == (tb > 0)) throw std::runtime_error("the followed mode does not cross in the bracket");
-    p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
-    const double h = 1e-6 * std::max(std::abs(p0), 1e-3);
-    out.transversality = (track(p0 + h) - track(p0 - h)) / (2.0 * h);
-    (void)track(p0);
-  } catch (const std::exception& e) {
-    if (is_input_error(e)) throw;
-    out.status = Status::NotFound;
-    out.message = std::string("refining the crossing in [") + std::to_string(a) + ", " + std::to_string(b) + "]: " + e.what();
-    return out;
-  }
+  const double h = 1e-6 * std::max(std::abs(p0), 1e-3);
+  out.transversality = (track(p0 + h) - track(p0 - h)) / (2.0 * h);
+  (void)track(p0);
   out.evaluations += track.evaluations;
-  // The followed mode must be the least stable one of the band at p0.
-  const StabilityResult at_p0 = analyse_stability(track.system, track.equilibrium, band);
-  ++out.full_eigen_problems;
   const std::complex<double> lambda = track.pair.value;
-  const double tol = 1e-8 * std::abs(lambda);
-  const bool seen = std::any_of(at_p0.modes.begin(), at_p0.modes.end(),
-                                [&](const Mode& m) { return std::abs(m.eigenvalue - lambda) <= 1e-6 * std::abs(lambda); });
-  if (!seen || at_p0.max_real_part > lambda.real() + tol) {
-    out.status = Status::NotFound;
-    out.message = "the mode followed from the scan is not the least stable one at " + options.parameter + " = " +
-                  std::to_string(p0) + " (another mode crossed inside the bracket; refine the scan with more steps)";
-    return out;
-  }
   if (std::abs(lambda.imag()) <= 1e-9 * std::max(1.0, std::abs(lambda))) {
     out.status = Status::NotFound;
     out.message = "the crossing at " + options.parameter + " = " + std::to_string(p0) +

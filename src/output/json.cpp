@@ -2,11 +2,14 @@
 
 #include "whirl/json.hpp"
 
+#include "whirl/sparse_system.hpp"
+
 #include <cmath>
 #include <complex>
 #include <cstdio>
 #include <map>
 #include <numbers>
+#include <numeric>
 
 #include "whirl/version.hpp"
 
@@ -167,13 +170,35 @@ Json by_dof(const std::vector<std::string>& names, const Eigen::VectorXd& values
   return j;
 }
 
+Json dof_vector(const std::vector<std::string>& names, const Eigen::VectorXd& values) {
+  if (names.size() <= kFullVectorDofs) return by_dof(names, values);
+  std::vector<std::size_t> order(names.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  const std::size_t keep = 20;
+  std::partial_sort(order.begin(), order.begin() + keep, order.end(), [&](std::size_t a, std::size_t b) {
+    return std::abs(values[static_cast<Eigen::Index>(a)]) > std::abs(values[static_cast<Eigen::Index>(b)]);
+  });
+  Json largest = Json::object();
+  for (std::size_t k = 0; k < keep; ++k) largest[names[order[k]]] = values[static_cast<Eigen::Index>(order[k])];
+  return {{"largest", largest}, {"max_abs", values.cwiseAbs().maxCoeff()}};
+}
+
 // ------------------------------------------------------------------ linear results
 
 Json to_json(const EquilibriumResult& eq, const MechanicalSystem& s, const Model& model) {
   return with_provenance({{"status", to_string(eq.status)}, {"message", eq.message}, {"model", model.name()},
                           {"residual_norm", eq.residual_norm}, {"iterations", eq.iterations},
-                          {"load_steps", eq.load_steps}, {"equilibrium", by_dof(s.dof_names(), eq.q)},
+                          {"load_steps", eq.load_steps}, {"equilibrium", dof_vector(s.dof_names(), eq.q)},
                           {"min_contact_stress_pa", s.has_contact() ? Json(s.min_contact_stress(eq.q)) : Json()}},
+                         model);
+}
+
+Json to_json(const EquilibriumResult& eq, const SparseSystem& s, const Model& model) {
+  return with_provenance({{"status", to_string(eq.status)}, {"message", eq.message}, {"model", model.name()},
+                          {"residual_norm", eq.residual_norm}, {"iterations", eq.iterations},
+                          {"load_steps", eq.load_steps}, {"equilibrium", dof_vector(s.dof_names(), eq.q)},
+                          {"min_contact_stress_pa", s.has_contact() ? Json(s.min_contact_stress(eq.q)) : Json()},
+                          {"mean_contact_stress_pa", s.has_contact() ? Json(s.mean_contact_stress(eq.q)) : Json()}},
                          model);
 }
 
@@ -188,7 +213,17 @@ Json to_json(const StabilityResult& r, const OperatingPoint& op, const Model& mo
   return with_provenance({{"status", to_string(r.status)}, {"model", model.name()}, {"stable", r.stable},
                           {"unstable_modes", r.unstable_modes}, {"max_real_part", r.max_real_part},
                           {"least_stable_mode", r.least_stable + 1},
-                          {"equilibrium", by_dof(op.system.dof_names(), op.equilibrium.q)}, {"modes", modes}},
+                          {"equilibrium", dof_vector(op.system.dof_names(), op.equilibrium.q)}, {"modes", modes}},
+                         model);
+}
+
+Json to_json(const StabilityResult& r, const SparseSystem& system, const Model& model) {
+  Json modes = Json::array();
+  for (const auto& m : r.modes) modes.push_back(to_json(m));
+  return with_provenance({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
+                          {"stable", r.stable}, {"unstable_modes", r.unstable_modes}, {"max_real_part", r.max_real_part},
+                          {"least_stable_mode", r.least_stable + 1},
+                          {"equilibrium", dof_vector(system.dof_names(), r.equilibrium.q)}, {"modes", modes}},
                          model);
 }
 
@@ -215,7 +250,7 @@ Json to_json(const HopfResult& h, const Model& model) {
               {"omega_rad_s", h.omega_rad_s}, {"transversality", h.transversality},
               {"direction", h.direction}, {"margin", h.margin},
               {"nearest_other_eigenvalue", complex_json(h.nearest_other_eigenvalue)},
-              {"critical_mode_dofs", dof_shares(h.dominant_dofs, 4)}, {"equilibrium", by_dof(h.dof_names, h.equilibrium)},
+              {"critical_mode_dofs", dof_shares(h.dominant_dofs, 4)}, {"equilibrium", dof_vector(h.dof_names, h.equilibrium)},
               {"evaluations", h.evaluations}, {"full_eigen_problems", h.full_eigen_problems},
               {"iterations", h.iterations}});
   return with_provenance(j, model);

@@ -2,10 +2,12 @@
 
 #include <iomanip>
 #include <memory>
+#include <optional>
 
 #include "cli.hpp"
 #include "whirl/continuation.hpp"
 #include "whirl/limit_cycle.hpp"
+#include "whirl/modal_reduction.hpp"
 #include "whirl/simulate.hpp"
 #include "whirl/study.hpp"
 
@@ -108,6 +110,34 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
   });
 }
 
+/// The cycle of an FE model's reduction: the reduced report, then the full DOFs' amplitudes.
+int report_reduced_cycle(const Common& c, const Model& full, const Reduction& reduction, const LimitCycleResult& r) {
+  Json physical;
+  if (r.ok()) {
+    const Eigen::MatrixXd q = to_full(reduction, r.displacements);
+    const Eigen::VectorXd half = 0.5 * (q.colwise().maxCoeff() - q.colwise().minCoeff()).transpose();
+    physical = {{"half_peak_to_peak", dof_vector(reduction.full_dofs, half)}};
+  }
+  Json j = to_json(r, reduction.model);
+  j["reduction"] = {{"modes", reduction.modes}, {"static_modes", reduction.static_modes},
+                    {"coordinates", reduction.size()}, {"mode_frequencies_hz", reduction.mode_frequencies_hz}};
+  j["physical"] = physical;
+  j["dofs"] = full.dof_count();
+  j["linear_solver"] = "sparse";
+  if (c.json) {
+    print_json(j);
+  } else {
+    std::cout << "model " << full.name() << " (" << full.dof_count() << " DOFs), reduced to " << reduction.size()
+              << " coordinates (" << reduction.modes << " modes, the static shape, " << reduction.static_modes
+              << " contact residual modes; docs/fe-models.md)\n"
+              << r.report();
+    if (r.ok()) std::cout << "full DOFs, half peak-to-peak (m): " << physical["half_peak_to_peak"].dump() << '\n';
+  }
+  if (!r.ok()) std::cerr << "whirl limit-cycle: " << r.message << '\n';
+  for (const auto& w : r.diagnostics.warnings) std::cerr << "whirl limit-cycle: warning: " << w << '\n';
+  return exit_code(r.status);
+}
+
 void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
   auto* sub = app.add_subcommand("limit-cycle",
                                  "limit cycle near the Hopf point: full-system harmonic balance (hb) or the paper's "
@@ -136,12 +166,20 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
                   "reduced: relative invariance residual above which the result is flagged")
       ->capture_default_str();
   sub->add_option("--out,-o", *out, "CSV of one period of every DOF");
-  commands.emplace_back(sub, [c, o, method, pade, out] {
-    const Model model = c->load();
+  auto ro = std::make_shared<ReductionOptions>();
+  sub->add_option("--modes", ro->modes, "FE model: normal modes of the reduction (docs/fe-models.md)")->capture_default_str();
+  sub->add_flag("--static-modes", ro->static_modes, "FE model: add the contact pairs' static residual modes");
+  commands.emplace_back(sub, [c, o, method, pade, out, ro] {
+    const Model full = c->load();
     LimitCycleOptions options = *o;
     options.method = parse_limit_cycle_method(*method);
     options.pade = parse_pade(*pade);
+    // An FE model: the cycle of its reduction, mapped back to the full DOFs.
+    std::optional<Reduction> reduction;
+    if (full.has_matrices()) reduction = reduce(full, *ro);
+    const Model& model = reduction ? reduction->model : full;
     const LimitCycleResult r = check_manifold_validity(compute_limit_cycle(model, options));
+    if (reduction) return report_reduced_cycle(*c, full, *reduction, r);
     if (!out->empty() && r.ok()) {
       OutputFile f(*out);
       f << "t_s";

@@ -8,3 +8,11 @@ foreach(check errors hopf_reference simulate_vs_hb json trust)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_${check} PROPERTIES TIMEOUT 600)
 endforeach()
+# Finite-element models (docs/fe-models.md): Matrix Market files written by scipy, and the
+# generator's smallest FE brake (gmsh + CalculiX) against the scipy reference and CalculiX.
+foreach(check matrix_market fe_brake)
+  add_test(NAME fe_${check}
+           COMMAND ${WHIRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fe.py ${check} $<TARGET_FILE:whirl_cli>
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fe_${check} PROPERTIES TIMEOUT 900)
+endforeach()

@@ -1,0 +1,109 @@
+// Modal reduction of a sparse model (docs/fe-models.md "Reduction"): normal modes by
+// Spectra's shift-invert Lanczos on (K_s, M), the static shape, optional static residual
+// modes of the contact pairs, mass-orthonormalised by Gram-Schmidt.
+
+#include "whirl/modal_reduction.hpp"
+
+#include <Eigen/UmfPackSupport>
+#include <Spectra/MatOp/SparseSymMatProd.h>
+#include <Spectra/MatOp/SymShiftInvert.h>
+#include <Spectra/SymGEigsShiftSolver.h>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "whirl/equilibrium.hpp"
+#include "whirl/sparse_system.hpp"
+
+namespace whirl {
+
+void ReductionOptions::validate() const {
+  if (modes < 1 || modes > 2000) throw std::invalid_argument("the reduction keeps 1 to 2000 modes, got " + std::to_string(modes));
+}
+
+namespace {
+
+/// The lowest `count` eigenpairs of K phi = omega^2 M phi (K symmetric positive definite).
+std::pair<Eigen::VectorXd, Eigen::MatrixXd> lowest_modes(const SparseMatrix& K, const SparseMatrix& M, int count) {
+  using Op = Spectra::SymShiftInvert<double, Eigen::Sparse, Eigen::Sparse>;
+  using BOp = Spectra::SparseSymMatProd<double>;
+  Op op(K, M);
+  BOp bop(M);
+  const Eigen::Index n = K.rows();
+  const Eigen::Index nev = std::min<Eigen::Index>(count, n - 1);
+  const Eigen::Index ncv = std::min<Eigen::Index>(std::max<Eigen::Index>(2 * nev + 1, 20), n);
+  Spectra::SymGEigsShiftSolver<Op, BOp, Spectra::GEigsMode::ShiftInvert> eigs(op, bop, nev, ncv, 0.0);
+  eigs.init();
+  eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
+  if (eigs.info() != Spectra::CompInfo::Successful)
+    throw std::runtime_error("the normal modes of the reduction did not converge (Spectra)");
+  return {eigs.eigenvalues(), eigs.eigenvectors()};
+}
+
+/// Appends v to the M-orthonormal columns of T (two passes of Gram-Schmidt) unless it lies
+/// in their span to 1e-8 of its M-norm.
+bool append_orthonormal(Eigen::MatrixXd& T, Eigen::Index& used, const SparseMatrix& M, Eigen::VectorXd v) {
+  const double norm0 = std::sqrt(v.dot(M * v));
+  if (!(norm0 > 0.0)) return false;
+  for (int pass = 0; pass < 2; ++pass) {
+    const Eigen::VectorXd Mv = M * v;
+    v -= T.leftCols(used) * (T.leftCols(used).transpose() * Mv);
+  }
+  const double norm = std::sqrt(v.dot(M * v));
+  if (!(norm > 1e-8 * norm0)) return false;
+  T.col(used++) = v / norm;
+  return true;
+}
+
+}  // namespace
+
+Reduction reduce(const Model& model, const ReductionOptions& options) {
+  options.validate();
+  const SparseSystem s = model.assemble_sparse();
+  const EquilibriumResult eq = solve_equilibrium(s);
+  if (!eq.ok()) throw std::runtime_error("reduction: static equilibrium: " + eq.message);
+  const SparseMatrix Kt = s.tangent_stiffness(eq.q);
+  const SparseMatrix Ks = 0.5 * (Kt + SparseMatrix(Kt.transpose()));
+  Reduction out;
+  const auto [values, vectors] = lowest_modes(Ks, s.mass, options.modes);
+  std::vector<Eigen::VectorXd> candidates;
+  for (Eigen::Index k = values.size() - 1; k >= 0; --k) {  // Spectra lists the largest 1/(lambda - 0) first
+    candidates.push_back(vectors.col(k));
+    out.mode_frequencies_hz.push_back(std::sqrt(std::max(values[k], 0.0)) / (2.0 * std::numbers::pi));
+  }
+  out.modes = static_cast<int>(values.size());
+  candidates.push_back(eq.q);  // the static shape: the reduced equilibrium is then the full one
+  if (options.static_modes) {
+    Eigen::UmfPackLU<SparseMatrix> lu(Ks);
+    if (lu.info() != Eigen::Success) throw std::runtime_error("reduction: the symmetric tangent stiffness is singular");
+    for (const auto& el : s.elements)
+      for (const auto& p : el.points) {
+        Eigen::VectorXd f = Eigen::VectorXd::Zero(s.size());
+        for (const auto& [i, v] : p.b) f[i] += v;
+        candidates.push_back(lu.solve(f));
+      }
+  }
+  Eigen::MatrixXd T(s.size(), static_cast<Eigen::Index>(candidates.size()));
+  Eigen::Index used = 0;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const bool kept = append_orthonormal(T, used, s.mass, candidates[k]);
+    if (kept && static_cast<int>(k) > out.modes) ++out.static_modes;
+  }
+  T.conservativeResize(Eigen::NoChange, used);
+  std::vector<std::string> names;
+  for (Eigen::Index k = 0; k < used; ++k) names.push_back("z" + std::to_string(k + 1));
+  out.model = model.project(T, names,
+                            model.description() + " (reduced: " + std::to_string(out.modes) + " modes, static shape" +
+                                (options.static_modes ? ", " + std::to_string(out.static_modes) + " contact residual modes" : "") +
+                                ")");
+  out.basis = std::move(T);
+  out.full_dofs = s.dof_names();
+  out.equilibrium = eq.q;
+  return out;
+}
+
+Eigen::MatrixXd to_full(const Reduction& reduction, const Eigen::MatrixXd& reduced) {
+  return reduced * reduction.basis.transpose();
+}
+
+}  // namespace whirl

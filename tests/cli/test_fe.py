@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""Finite-element models end to end (docs/fe-models.md), against independent references.
+
+usage: test_fe.py CHECK WHIRL_BINARY SOURCE_DIR
+
+  matrix_market  the two-DOF mode-coupling model written as Matrix Market files by scipy
+                 (M, C, K0 and the friction stiffness Kf, K = K0 + mu Kf) with its typed
+                 cubic springs on the matrix DOFs: its Hopf point and eigenvalues equal
+                 those of the typed model, on the sparse and the dense path.
+  fe_brake       the generator's smallest FE brake (gmsh + CalculiX): the sparse Hopf point
+                 agrees with the scipy transcription scripts/reference/fe_brake_reference.py,
+                 and the free disc's frequencies from whirl's matrices agree with CalculiX's
+                 own *FREQUENCY step.
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+import scipy.io
+import scipy.sparse as sp
+
+CHECK, WHIRL, SOURCE = sys.argv[1], sys.argv[2], sys.argv[3]
+PYTHON = "/usr/bin/python3"
+failures = []
+
+
+def run(*args, expect=0):
+    p = subprocess.run([WHIRL, *args], capture_output=True, text=True, timeout=900)
+    if p.returncode != expect:
+        print(p.stdout[-3000:], p.stderr[-3000:])
+        raise SystemExit(f"whirl {' '.join(args)}: exit {p.returncode}, expected {expect}")
+    return p
+
+
+def check(name, ok, detail=""):
+    print(("ok   " if ok else "FAIL ") + name + (f"  ({detail})" if detail else ""))
+    if not ok:
+        failures.append(name)
+
+
+def matrix_market():
+    mu, k1, k2, kc, c, m = 0.5, 1.0, 1.5, 0.3, 0.05, 1.0  # models/two-dof-mode-coupling.toml
+    with tempfile.TemporaryDirectory() as d:
+        scipy.io.mmwrite(f"{d}/m.mtx", sp.coo_matrix(np.diag([m, m])), symmetry="symmetric")
+        scipy.io.mmwrite(f"{d}/c.mtx", sp.coo_matrix(np.diag([c, c])))
+        scipy.io.mmwrite(f"{d}/k0.mtx", sp.coo_matrix(np.array([[k1, 0.0], [kc, k2]])))
+        scipy.io.mmwrite(f"{d}/kf.mtx", sp.coo_matrix(np.array([[0.0, -kc], [0.0, 0.0]])))
+        with open(f"{d}/dofs.dof", "w") as f:
+            f.write("1.1\n2.1\n")
+        with open(f"{d}/model.toml", "w") as f:
+            f.write(f"""[model]
+name = "two-dof-matrices"
+[parameters]
+mu = {mu}
+k3 = 0.5
+[matrices]
+format = "matrix-market"
+dofs = "dofs.dof"
+mass = "m.mtx"
+damping = "c.mtx"
+stiffness = "k0.mtx"
+friction_stiffness = "kf.mtx"
+friction = "mu"
+[[polynomial_spring]]
+dofs = ["1.1"]
+law = [0.0, 0.0, "k3"]
+[[polynomial_spring]]
+dofs = ["2.1"]
+law = [0.0, 0.0, "k3"]
+""")
+        typed = json.loads(run("hopf", "-m", "two-dof-mode-coupling", "--json").stdout)
+        for solver in ("sparse", "dense"):
+            h = json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "--linear-solver", solver,
+                               "--band-max-hz", "1").stdout)
+            check(f"matrix-market {solver}: linear_solver and dofs in the JSON",
+                  h["linear_solver"] == solver and h["dofs"] == 2)
+            check(f"matrix-market {solver}: mu0 equals the typed model's to 1e-10",
+                  abs(h["critical_value"] - typed["critical_value"]) <= 1e-10,
+                  f"{h['critical_value']!r} vs {typed['critical_value']!r}")
+            check(f"matrix-market {solver}: frequency to 1e-9",
+                  abs(h["frequency_hz"] - typed["frequency_hz"]) <= 1e-9 * typed["frequency_hz"])
+        e_typed = json.loads(run("eigen", "-m", "two-dof-mode-coupling", "--json").stdout)["modes"]
+        e_fe = json.loads(run("eigen", "-m", f"{d}/model.toml", "--json", "--band-max-hz", "1").stdout)["modes"]
+        want = sorted((x["imag_rad_s"], x["real_part"]) for x in e_typed if x["imag_rad_s"] > 0)
+        got = sorted((x["imag_rad_s"], x["real_part"]) for x in e_fe)
+        check("matrix-market: the sparse path's eigenvalues equal the typed model's",
+              len(want) == len(got) and all(abs(complex(*a) - complex(*b)) <= 1e-9 * abs(complex(*a)) for a, b in zip(want, got)), f"{got} vs {want}")
+        # A malformed file is an error naming its line.
+        with open(f"{d}/kf.mtx", "a") as f:
+            f.write("3 1 1.0\n")
+        p = run("hopf", "-m", f"{d}/model.toml", expect=2)
+        check("matrix-market: an entry outside the matrix is invalid input", "kf.mtx" in p.stderr, p.stderr.strip())
+
+
+def fe_brake():
+    with tempfile.TemporaryDirectory() as d:
+        subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d], check=True,
+                       capture_output=True, timeout=600)
+        h = json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q").stdout)
+        ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--json"],
+                                        check=True, capture_output=True, text=True, timeout=900).stdout)
+        check("fe brake: linear_solver sparse", h["linear_solver"] == "sparse" and h["dofs"] == ref["dofs"])
+        check("fe brake: mu0 agrees with the scipy reference to 1e-6",
+              abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")
+        check("fe brake: frequency agrees with the scipy reference to 1e-6",
+              abs(h["frequency_hz"] - ref["frequency_hz"]) <= 1e-6 * ref["frequency_hz"],
+              f"{h['frequency_hz']} vs {ref['frequency_hz']}")
+    with tempfile.TemporaryDirectory() as d:
+        subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--free-disc", "--out", d],
+                       check=True, capture_output=True, timeout=600)
+        ccx = json.load(open(f"{d}/free_disc_frequencies.json"))
+        ccx_hz = ccx["frequencies_hz"] if isinstance(ccx, dict) else ccx
+        top = max(ccx_hz)
+        modes = json.loads(run("eigen", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz",
+                               str(1.05 * top)).stdout)["modes"]
+        got = sorted(m["frequency_hz"] for m in modes)
+        worst = max(min(abs(g - f) for g in got) / f for f in ccx_hz)
+        check("free disc: every CalculiX frequency is one of whirl's to 1e-6", worst <= 1e-6, f"worst {worst:.2e}")
+
+
+{"matrix_market": matrix_market, "fe_brake": fe_brake}[CHECK]()
+if failures:
+    raise SystemExit(f"{len(failures)} check(s) failed: {failures}")

@@ -39,18 +39,27 @@ class QuadraticPencil {
     // No iterative refinement in the solves: Arnoldi needs no more than the LU's accuracy, and
     // the eigenpair Newton corrects its own errors (refinement tripled the cost of a solve).
     lu_.umfpackControl()(UMFPACK_IRSTEP) = 0;
+    // Q is structurally symmetric (FE matrices): the symmetric strategy orders by AMD on
+    // the pattern of Q + Q^T and keeps the diagonal as pivots (far less fill than COLAMD).
+    lu_.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
   }
 
   /// Factorise Q(s); false if singular.
   bool factorise(Complex s) {
     Q_ = (s * s) * M_ + s * C_ + K_;  // a member: Eigen's UmfPackLU solves with a reference to it
     Q_.makeCompressed();
+    ++factorisations_;
     if (!analysed_) lu_.analyzePattern(Q_);
     analysed_ = true;
     lu_.factorize(Q_);
     return lu_.info() == Eigen::Success;
   }
-  [[nodiscard]] Eigen::VectorXcd solve(const Eigen::VectorXcd& b) const { return lu_.solve(b); }
+  [[nodiscard]] Eigen::VectorXcd solve(const Eigen::VectorXcd& b) const {
+    ++solves_;
+    return lu_.solve(b);
+  }
+  [[nodiscard]] int factorisations() const { return factorisations_; }
+  [[nodiscard]] long solves() const { return solves_; }
   /// Q(s) u and Q'(s) u = (2 s M + C) u.
   [[nodiscard]] Eigen::VectorXcd apply(Complex s, const Eigen::VectorXcd& u) const {
     return (s * s) * (M_ * u) + s * (C_ * u) + K_ * u;
@@ -69,6 +78,8 @@ class QuadraticPencil {
   ComplexSparse M_, C_, K_, Q_;
   Eigen::UmfPackLU<ComplexSparse> lu_;
   bool analysed_ = false;
+  int factorisations_ = 0;
+  mutable long solves_ = 0;
 };
 
 /// Spectra's operator Re{(A - sigma I)^-1 x} for the first-order form A = [[0, I], [-M^-1 K_t,
@@ -170,7 +181,7 @@ std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index
   double edge = std::numeric_limits<double>::infinity();
   for (const double x : {-0.1, 0.0, 0.1})
     for (const double y : {-0.5, 0.0, 0.5})
-      if (x != 0.0 || y != 0.0) edge = std::min(edge, magnitude(sigma + Complex(x * w, y * w), sigma));
+      if (x != 0.0 || y != 0.0) edge = std::min(edge, magnitude(Complex(x * w, sigma.imag() + y * w), sigma));
   complete = nev >= 2 * n - 3 || smallest < edge;
   return out;
 }
@@ -198,7 +209,10 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
   std::vector<QuadraticEigenpair> found;
   int incomplete = 0, failed = 0;
   for (int k = 0; k < band.shifts; ++k) {
-    const Complex sigma(0.0, (k + 0.5) * width);
+    // Spectra's operator has nu = (lambda - Re sigma) / ((lambda - sigma)(lambda - conj sigma)):
+    // zero at lambda = Re sigma. A shift on the axis would never see the slow modes near
+    // lambda = 0; w/4 into the left half-plane puts that blind spot outside the box.
+    const Complex sigma(-0.25 * width, (k + 0.5) * width);
     bool complete = false;
     std::vector<QuadraticEigenpair> near;
     // The shift's share of the band: |Im - sigma| <= width / 2 within the same distance of the axis.
@@ -225,7 +239,8 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
   summarise(r);
   std::ostringstream os;
   os << r.message << " (" << r.modes.size() << " modes in 0-" << band.max_hz << " Hz, " << band.shifts
-     << " shift(s) of shift-invert Arnoldi";
+     << " shift(s) of shift-invert Arnoldi, " << pencil.factorisations() << " sparse LUs and " << pencil.solves()
+     << " solves";
   if (incomplete + failed) os << "; warning: " << incomplete + failed << " shift(s) did not cover their share of the band";
   os << ")";
   r.message = os.str();

@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include "cli.hpp"
 #include "whirl/eigen.hpp"
@@ -13,6 +14,7 @@
 #include "whirl/hopf_curve.hpp"
 #include "whirl/fold_of_cycles.hpp"
 #include "whirl/map.hpp"
+#include "whirl/modal_reduction.hpp"
 #include "whirl/sparse_system.hpp"
 
 namespace whirl::cli {
@@ -158,15 +160,28 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
   sub->add_option("--scan-steps", o->scan_steps, "bracketing scan points")->capture_default_str();
   auto path = std::make_shared<LinearPath>();
   path->add_to(*sub);
-  commands.emplace_back(sub, [c, o, from, to, f, t, path] {
-    const Model model = c->load();
+  auto ro = std::make_shared<ReductionOptions>();
+  auto* modes = sub->add_option("--modes", ro->modes,
+                                "FE model: the Hopf point of its reduction to this many modes (dense), instead of the "
+                                "full model's (docs/fe-models.md \"Reduction\")");
+  sub->add_flag("--static-modes", ro->static_modes, "with --modes: add the contact pairs' static residual modes");
+  commands.emplace_back(sub, [c, o, from, to, f, t, path, ro, modes] {
+    const Model full = c->load();
     HopfOptions options = *o;
     if (f->count()) options.from = *from;
     if (t->count()) options.to = *to;
-    const HopfResult h = path->sparse(model) ? find_hopf(model, options, path->band) : find_hopf(model, options);
+    std::optional<Reduction> reduction;
+    if (modes->count()) reduction = reduce(full, *ro);
+    const Model& model = reduction ? reduction->model : full;
+    const HopfResult h = !reduction && path->sparse(model) ? find_hopf(model, options, path->band) : find_hopf(model, options);
     if (c->json) {
       Json j = to_json(h, model);
-      path->annotate(j, model);
+      path->annotate(j, full);
+      if (reduction) {
+        j["linear_solver"] = "dense";
+        j["reduction"] = {{"modes", reduction->modes}, {"static_modes", reduction->static_modes},
+                          {"coordinates", reduction->size()}};
+      }
       print_json(j);
     } else {
       if (h.ok()) std::cout << "model " << model.name() << '\n' << path->describe(model) << '\n' << h.report();

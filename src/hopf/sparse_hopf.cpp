@@ -10,6 +10,7 @@
 
 #include "brent.hpp"
 #include "whirl/hopf.hpp"
+#include "whirl/modal_reduction.hpp"
 
 namespace whirl {
 namespace {
@@ -41,6 +42,26 @@ struct Tracker {
   }
 };
 
+/// Normal modes of the scan's reduction (with the contact pairs' static residual modes).
+constexpr int kPredictorModes = 60;
+
+/// The reduction's modes at p within the band (dense), the state vectors in reduced coordinates.
+StabilityResult predict(Reduction& reduction, const std::string& parameter, double p, const BandOptions& band) {
+  reduction.model.set(parameter, p);
+  StabilityResult st = analyse_stability(reduction.model);
+  std::erase_if(st.modes, [&](const Mode& m) { return m.frequency_hz > band.max_hz || m.eigenvalue.imag() <= 0.0; });
+  if (st.modes.empty()) {
+    st.status = Status::NotFound;
+    st.message = "the reduction has no mode in the band";
+    return st;
+  }
+  st.least_stable = 0;
+  for (std::size_t i = 0; i < st.modes.size(); ++i)
+    if (st.modes[i].real_part > st.modes[st.least_stable].real_part) st.least_stable = i;
+  st.max_real_part = st.modes[st.least_stable].real_part;
+  return st;
+}
+
 }  // namespace
 
 HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band) {
@@ -60,6 +81,20 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   double scan_lo = lo, scan_hi = hi, p0 = 0.0;
   Tracker track{model, options.parameter, {}, {}, {}, {}, 0};
   StabilityResult at_p0;
+  // The scan runs on a reduction of an FE model (its dense spectrum within the band), the
+  // refinement on the full model: a wrong bracket is caught by the refinement or the check
+  // at p0, and the search then scans the full model.
+  std::optional<Reduction> predictor;
+  if (model.has_matrices()) {
+    try {
+      ReductionOptions ro;
+      ro.modes = kPredictorModes;
+      ro.static_modes = true;
+      predictor = reduce(model, ro);
+    } catch (const std::invalid_argument&) {
+      // typed elements: not projectable, the full scan it is
+    }
+  }
   for (int attempt = 0;; ++attempt) {
     double a = scan_lo, b = scan_lo, fb = 0.0;
     Mode mode_a, mode_b;  // the least stable modes at the bracket's ends
@@ -67,9 +102,10 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     for (int k = 0; k < options.scan_steps && !bracketed; ++k) {
       const double p = scan_lo + (scan_hi - scan_lo) * k / (options.scan_steps - 1);
       model.set(options.parameter, p);
-      const StabilityResult st = analyse_stability_sparse(model, band, &guess);
+      const StabilityResult st = predictor ? predict(*predictor, options.parameter, p, band)
+                                           : analyse_stability_sparse(model, band, &guess);
       ++out.evaluations;
-      ++out.full_eigen_problems;
+      if (!predictor) ++out.full_eigen_problems;
       if (st.status != Status::Converged) {
         out.status = Status::NotFound;
         out.message = "while scanning " + options.parameter + " at " + std::to_string(p) + ": " + st.message;
@@ -80,6 +116,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       if (bracketed) a = b, mode_a = std::move(mode_b);
       b = p, fb = s;
       mode_b = st.modes[st.least_stable];
+      if (predictor) mode_b.state_vector = predictor->basis * mode_b.state_vector.head(predictor->size());
     }
     if (!bracketed) {
       std::ostringstream os;
@@ -90,6 +127,11 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       return out;
     }
     const Mode& unstable = fb > 0 ? mode_b : mode_a;
+    if (predictor) {  // the reduction's crossing is near the full model's: widen its bracket by a scan step
+      const double step = (scan_hi - scan_lo) / (options.scan_steps - 1);
+      a = std::max(scan_lo, a - step);
+      b = std::min(scan_hi, b + step);
+    }
     track.guess = guess;
     track.pair.value = unstable.eigenvalue;
     track.pair.u = unstable.state_vector.head(n);
@@ -120,6 +162,10 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       out.status = Status::NotFound;
       out.message = "refining the crossing in [" + std::to_string(a) + ", " + std::to_string(b) + "]: " + failure;
       return out;
+    }
+    if (predictor) {  // the reduction misled the bracket: scan the full model over the whole range
+      predictor.reset();
+      continue;
     }
     scan_lo = a;  // scan again, finer, up to where the failed refinement ended
     scan_hi = p0;

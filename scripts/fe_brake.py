@@ -1,0 +1,386 @@
+#!/usr/bin/python3
+"""Finite-element pad-on-disc brake generator for whirl (CalculiX matrices).
+
+    /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/fe2k [--pads 1|2]
+    /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/disc --free-disc
+
+Geometry (SI units, m): an annular steel disc ri <= r <= ro, 0 <= z <= h, rotating
+about +z, clamped at r = ri (every DOF of the inner-edge nodes).  Pad 1 is an annular
+sector rp <= r <= ro, |theta| <= pad_angle/2, on the top face (h <= z <= h + tp);
+pad 2 (--pads 2) the mirror image under the bottom face (-tp <= z <= 0).  Each pad's
+back face has its in-plane DOFs (x, y) fixed (caliper abutment); the normal DOF is
+free, the hydraulic pressure pushes it onto the disc.
+
+The mesh is structured (r, theta, z) and built here with numpy (8-node hexahedra
+C3D8): the pad footprint uses the disc's r/theta grid lines, so the pad contact-face
+nodes coincide with disc face nodes (separate node ids, matched with cKDTree).
+
+Outputs in --out DIR:
+  brake.inp           the CalculiX deck (*FREQUENCY, SOLVER=MATRIXSTORAGE)
+  brake.sti/.mas/.dof stiffness, mass, DOF list written by CalculiX (kept)
+  load.mtx            consistent nodal forces per unit pressure (N/Pa), .dof order
+  contact_pairs.csv   node_a (pad), node_b (disc), area (m^2), n (pad -> disc), t (e_theta)
+  model.toml          the whirl model file
+With --free-disc instead: the disc alone, a normal *FREQUENCY run (CalculiX's own
+eigenfrequencies -> free_disc_frequencies.json) plus the MATRIXSTORAGE run.
+
+CalculiX 2.20 MATRIXSTORAGE output, as observed on 1-element tests (C3D8, C3D8I):
+  * brake.sti / brake.mas: one entry per line, "row col value" (format like
+    "12 13  4.9358974358974e+10"), 1-based equation numbers, only row <= col (the
+    UPPER triangle incl. the diagonal), listed column by column (col ascending,
+    row ascending within a column).  Structural zeros of the sparsity pattern are
+    written explicitly (e.g. the mass couplings between x and y are "0.0000000000000e+00").
+  * brake.dof: one line per equation, "node.direction" (e.g. "12.3"), line i = equation i.
+  * Fixed DOFs (*BOUNDARY, homogeneous) are REMOVED individually: fixing only
+    direction 3 of a node removes only "node.3".  Nodes belonging to no element do not
+    appear.  C3D8I would add 3 internal nodes per element (with mass); we use C3D8.
+  * The run stops after writing the matrices (no eigen solution); the other files
+    (.frd, .dat, .cvg, .sta, .12d) are empty or tiny and are deleted here.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+# ---------------------------------------------------------------- default design
+# Disc (steel), pad (friction material); lengths m, moduli Pa, densities kg/m^3.
+GEOM = dict(ri=0.06, ro=0.15, h=0.015, rp=0.10, tp=0.01, pad_angle_deg=45.0)
+DISC_MAT = dict(E=210e9, nu=0.3, rho=7850.0)
+PAD_MAT = dict(E=5e9, nu=0.25, rho=2500.0)
+# Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa, g in m), see model_toml() for the choice.
+P_REF = 1.0e6      # Pa, nominal hydraulic pressure
+G_REF = 1.0e-6     # m, interpenetration at which the law carries P_REF
+LAW_SHARE = (0.5, 0.3, 0.2)   # shares of P_REF carried by the K1, K2, K3 terms at G_REF
+ZETA, F1, F2 = 0.005, 1000.0, 8000.0   # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
+
+
+def law_coefficients():
+    """K1, K2, K3 such that K_i G_REF^i = share_i P_REF (sum = P_REF)."""
+    return tuple(s * P_REF / G_REF ** (i + 1) for i, s in enumerate(LAW_SHARE))
+
+
+def rayleigh():
+    w1, w2 = 2 * math.pi * F1, 2 * math.pi * F2
+    return 2 * ZETA * w1 * w2 / (w1 + w2), 2 * ZETA / (w1 + w2)
+
+
+# ---------------------------------------------------------------- mesh
+def divisions(e, g):
+    """Mesh divisions for a target element edge e (m)."""
+    nr1 = max(1, round((g["rp"] - g["ri"]) / e))
+    nr2 = max(1, round((g["ro"] - g["rp"]) / e))
+    nt = 8 * max(3, round(2 * math.pi * 0.5 * (g["rp"] + g["ro"]) / e / 8))
+    nz = max(1, round(g["h"] / e))
+    nzp = max(1, round(g["tp"] / e))
+    return dict(nr1=nr1, nr2=nr2, nt=nt, nz=nz, nzp=nzp)
+
+
+def count_dofs(d, pads, free_disc):
+    nr = d["nr1"] + d["nr2"]
+    n = 3 * nr * d["nt"] * (d["nz"] + 1)            # disc, inner ring clamped
+    if not free_disc:
+        m = max(1, round(d["nt"] * GEOM["pad_angle_deg"] / 360.0))
+        per = (d["nr2"] + 1) * (m + 1)
+        n += pads * (3 * per * d["nzp"] + per)      # back face: only z free
+    return n
+
+
+def choose_divisions(target, pads, free_disc):
+    best = None
+    for e in np.geomspace(0.2, 0.0005, 600):
+        d = divisions(e, GEOM)
+        n = count_dofs(d, pads, free_disc)
+        if best is None or abs(math.log(n / target)) < abs(math.log(best[1] / target)):
+            best = (d, n)
+    return best
+
+
+class Mesh:
+    def __init__(self):
+        self.xyz = []          # node coordinates, node id = index + 1
+        self.elsets = {}       # name -> list of 8-tuples of node ids
+
+    def add_nodes(self, pts):
+        first = len(self.xyz) + 1
+        self.xyz.extend(pts)
+        return first
+
+
+def build(d, pads, free_disc):
+    g = GEOM
+    r = np.concatenate([np.linspace(g["ri"], g["rp"], d["nr1"] + 1),
+                        np.linspace(g["rp"], g["ro"], d["nr2"] + 1)[1:]])
+    nt = d["nt"]
+    m = max(1, round(nt * g["pad_angle_deg"] / 360.0))   # pad spans m angular cells
+    th = 2 * math.pi * np.arange(nt) / nt - math.pi * m / nt   # pad: cells 0..m-1
+    zd = np.linspace(0.0, g["h"], d["nz"] + 1)
+    mesh = Mesh()
+    nr = len(r)
+    # disc nodes, id(i, j, k) = base + (k * nt + j) * nr + i
+    R, T, Z = np.meshgrid(r, th, zd, indexing="ij")
+    pts = np.stack([R * np.cos(T), R * np.sin(T), Z], -1).transpose(2, 1, 0, 3).reshape(-1, 3)
+    base = mesh.add_nodes(list(pts))
+    did = lambda i, j, k: base + (k * nt + (j % nt)) * nr + i
+    els = []
+    for k in range(d["nz"]):
+        for j in range(nt):
+            for i in range(nr - 1):
+                els.append((did(i, j, k), did(i + 1, j, k), did(i + 1, j + 1, k), did(i, j + 1, k),
+                            did(i, j, k + 1), did(i + 1, j, k + 1), did(i + 1, j + 1, k + 1), did(i, j + 1, k + 1)))
+    mesh.elsets["DISC"] = els
+    info = dict(clamp=[did(0, j, k) for k in range(d["nz"] + 1) for j in range(nt)],
+                pads=[], pad_angle_deg=360.0 * m / nt)
+    if free_disc:
+        return mesh, info
+    i0 = d["nr1"]                         # radial index of r = rp
+    rpad, tpad = r[i0:], 2 * math.pi * np.arange(m + 1) / nt - math.pi * m / nt
+    for p in range(pads):
+        if p == 0:   # top pad: contact face z = h, back face z = h + tp, normal -z
+            zp, kc, kb, nvec, face = np.linspace(g["h"], g["h"] + g["tp"], d["nzp"] + 1), 0, d["nzp"], (0, 0, -1), d["nz"]
+        else:        # bottom pad: contact face z = 0, back face z = -tp, normal +z
+            zp, kc, kb, nvec, face = np.linspace(-g["tp"], 0.0, d["nzp"] + 1), d["nzp"], 0, (0, 0, 1), 0
+        R, T, Z = np.meshgrid(rpad, tpad, zp, indexing="ij")
+        pts = np.stack([R * np.cos(T), R * np.sin(T), Z], -1).transpose(2, 1, 0, 3).reshape(-1, 3)
+        pb = mesh.add_nodes(list(pts))
+        npr = len(rpad)
+        pid = lambda i, j, k, pb=pb: pb + (k * (m + 1) + j) * npr + i
+        els = []
+        for k in range(d["nzp"]):
+            for j in range(m):
+                for i in range(npr - 1):
+                    els.append((pid(i, j, k), pid(i + 1, j, k), pid(i + 1, j + 1, k), pid(i, j + 1, k),
+                                pid(i, j, k + 1), pid(i + 1, j, k + 1), pid(i + 1, j + 1, k + 1), pid(i, j + 1, k + 1)))
+        mesh.elsets[f"PAD{p + 1}"] = els
+        quads = lambda k: [(pid(i, j, k), pid(i + 1, j, k), pid(i + 1, j + 1, k), pid(i, j + 1, k))
+                           for j in range(m) for i in range(npr - 1)]
+        disc_face = [did(i, j % nt, face) for j in range(nt) for i in range(nr)]
+        info["pads"].append(dict(back=quads(kb), contact=quads(kc), normal=np.array(nvec, float),
+                                 disc_face=disc_face))
+    return mesh, info
+
+
+def quad_nodal_areas(xyz, quads):
+    """Consistent nodal areas int N_i dA of bilinear quads (2x2 Gauss), {node: m^2}."""
+    out = {}
+    gp = np.array([-1, 1]) / math.sqrt(3.0)
+    for q in quads:
+        X = xyz[np.array(q) - 1]
+        for a in gp:
+            for b in gp:
+                N = 0.25 * np.array([(1 - a) * (1 - b), (1 + a) * (1 - b), (1 + a) * (1 + b), (1 - a) * (1 + b)])
+                dNa = 0.25 * np.array([-(1 - b), (1 - b), (1 + b), -(1 + b)])
+                dNb = 0.25 * np.array([-(1 - a), -(1 + a), (1 + a), (1 - a)])
+                J = np.linalg.norm(np.cross(dNa @ X, dNb @ X))
+                for nid, w in zip(q, N * J):
+                    out[nid] = out.get(nid, 0.0) + w
+    return out
+
+
+# ---------------------------------------------------------------- CalculiX deck
+def write_inp(path, mesh, info, free_disc, nmodes=None):
+    with open(path, "w") as f:
+        f.write("** whirl fe_brake.py: pad-on-disc brake, SI units (m, kg, s, Pa)\n*NODE, NSET=NALL\n")
+        # CalculiX reads at most 20 characters per field: 13 digits, tiny values -> 0
+        for n, p in enumerate(mesh.xyz, 1):
+            f.write(f"{n}," + ",".join(f"{0.0 if abs(c) < 1e-14 else c:.13g}" for c in p) + "\n")
+        eid = 1
+        for name, els in mesh.elsets.items():
+            f.write(f"*ELEMENT, TYPE=C3D8, ELSET={name}\n")
+            for e in els:
+                f.write(f"{eid}," + ",".join(map(str, e)) + "\n")
+                eid += 1
+        nset(f, "CLAMP", info["clamp"])
+        for p, pad in enumerate(info["pads"]):
+            nset(f, f"BACK{p + 1}", sorted({n for q in pad["back"] for n in q}))
+        f.write("*BOUNDARY\nCLAMP,1,3\n")
+        for p in range(len(info["pads"])):
+            f.write(f"BACK{p + 1},1,2\n")
+        f.write("*MATERIAL, NAME=STEEL\n*ELASTIC\n%g,%g\n*DENSITY\n%g\n" % (DISC_MAT["E"], DISC_MAT["nu"], DISC_MAT["rho"]))
+        f.write("*SOLID SECTION, ELSET=DISC, MATERIAL=STEEL\n")
+        if not free_disc or not nmodes:
+            pass
+        if info["pads"]:
+            f.write("*MATERIAL, NAME=PAD\n*ELASTIC\n%g,%g\n*DENSITY\n%g\n" % (PAD_MAT["E"], PAD_MAT["nu"], PAD_MAT["rho"]))
+            for p in range(len(info["pads"])):
+                f.write(f"*SOLID SECTION, ELSET=PAD{p + 1}, MATERIAL=PAD\n")
+        f.write("*STEP\n")
+        if nmodes:
+            f.write(f"*FREQUENCY\n{nmodes}\n")
+        else:
+            f.write("*FREQUENCY, SOLVER=MATRIXSTORAGE\n")
+        f.write("*END STEP\n")
+
+
+def nset(f, name, ids):
+    f.write(f"*NSET, NSET={name}\n")
+    for i in range(0, len(ids), 12):
+        f.write(",".join(map(str, ids[i:i + 12])) + "\n")
+
+
+def run_ccx(out, job):
+    env = dict(os.environ, OMP_NUM_THREADS="1", CCX_NPROC_STIFFNESS="1", CCX_NPROC_EQUATION_SOLVER="1")
+    t0 = time.time()
+    r = subprocess.run(["ccx", "-i", job], cwd=out, env=env, capture_output=True, text=True)
+    if r.returncode != 0 or "Job finished" not in r.stdout:
+        sys.exit(f"ccx -i {job} failed:\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}")
+    return time.time() - t0
+
+
+def cleanup(out, job, keep=(".inp", ".sti", ".mas", ".dof")):
+    for fn in os.listdir(out):
+        stem, ext = os.path.splitext(fn)
+        if (stem == job and ext not in keep) or fn.startswith("spooles"):
+            os.remove(os.path.join(out, fn))
+
+
+def read_dof(path):
+    nodes, dirs = [], []
+    with open(path) as f:
+        for line in f:
+            a, b = line.split(".")
+            nodes.append(int(a))
+            dirs.append(int(b))
+    return np.array(nodes), np.array(dirs)
+
+
+def parse_dat_frequencies(path):
+    """CalculiX .dat 'E I G E N V A L U E   O U T P U T' table -> list of Hz."""
+    freqs, on = [], False
+    with open(path) as f:
+        for line in f:
+            if "E I G E N V A L U E   O U T P U T" in line:
+                on = True
+                continue
+            if on:
+                tok = line.split()
+                if len(tok) == 5 and re.fullmatch(r"\d+", tok[0]):
+                    freqs.append(float(tok[3]))   # MODE EIGENVALUE OMEGA FREQ(cycles/time) IMAG(rad/time)
+                elif freqs and not tok:
+                    break
+    return freqs
+
+
+# ---------------------------------------------------------------- whirl files
+def model_toml(path, ndofs, argv):
+    K1, K2, K3 = law_coefficients()
+    alpha, beta = rayleigh()
+    with open(path, "w") as f:
+        f.write(f'''# Generated by scripts/fe_brake.py {' '.join(argv)}
+# Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa), g the interpenetration (m).  Shape of
+# the paper's cubic law (all K_i > 0, hardening), scaled to a micrometre gap: at
+# g_ref = {G_REF:g} m the law carries P = {P_REF:g} Pa, shared {LAW_SHARE[0]}/{LAW_SHARE[1]}/{LAW_SHARE[2]} by
+# the K1/K2/K3 terms, i.e. K_i = share_i P / g_ref^i.  Tangent stiffness at g_ref:
+# K1 + 2 K2 g + 3 K3 g^2 = {K1 + 2 * K2 * G_REF + 3 * K3 * G_REF ** 2:.3g} Pa/m (pad E/tp = {PAD_MAT["E"] / GEOM["tp"]:.3g} Pa/m).
+# Rayleigh: damping ratio {ZETA} at {F1:g} Hz and {F2:g} Hz (below 1 % in between).
+[model]
+name = "fe-brake"
+description = "pad-on-disc FE brake, {ndofs} dofs (scripts/fe_brake.py {' '.join(argv)})"
+dofs = {ndofs}
+
+[parameters]
+mu = {{ value = 0.3, unit = "-", description = "friction coefficient" }}
+P  = {{ value = {P_REF:.6e}, unit = "Pa", description = "hydraulic pressure on the pad back" }}
+K1 = {{ value = {K1:.6e}, unit = "N/m^3", description = "linear coefficient of the contact stress law N = K1 g + K2 g^2 + K3 g^3 (Pa, g interpenetration in m)" }}
+K2 = {{ value = {K2:.6e}, unit = "N/m^4", description = "quadratic coefficient of the contact stress law" }}
+K3 = {{ value = {K3:.6e}, unit = "N/m^5", description = "cubic coefficient of the contact stress law" }}
+alpha = {{ value = {alpha:.6e}, unit = "1/s", description = "Rayleigh mass coefficient" }}
+beta  = {{ value = {beta:.6e}, unit = "s", description = "Rayleigh stiffness coefficient" }}
+
+[matrices]
+format = "calculix"
+stiffness = "brake.sti"
+mass = "brake.mas"
+dofs = "brake.dof"
+rayleigh = ["alpha", "beta"]     # C = alpha M + beta K
+load = "load.mtx"
+load_scale = "P"
+
+[[contact_pairs]]
+name = "pad-disc"
+file = "contact_pairs.csv"
+law = ["K1", "K2", "K3"]
+friction = "mu"
+''')
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dofs", type=float, required=True, help="target number of free DOFs (about 1e3 to 1e5)")
+    ap.add_argument("--out", required=True, help="output directory (created)")
+    ap.add_argument("--pads", type=int, choices=(1, 2), default=1, help="1: pad on the top face; 2: also one under the bottom face")
+    ap.add_argument("--free-disc", action="store_true",
+                    help="disc alone (clamped inner edge): CalculiX *FREQUENCY run -> free_disc_frequencies.json, plus the matrices")
+    ap.add_argument("--modes", type=int, default=20, help="number of CalculiX eigenfrequencies with --free-disc")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    t0 = time.time()
+    d, n_expect = choose_divisions(a.dofs, a.pads, a.free_disc)
+    mesh, info = build(d, a.pads, a.free_disc)
+    xyz = np.array(mesh.xyz)
+    t_mesh = time.time() - t0
+    argv = sys.argv[1:]
+    timing = {}
+    if a.free_disc:
+        write_inp(os.path.join(a.out, "disc_frequency.inp"), mesh, info, True, nmodes=a.modes)
+        timing["ccx_frequency_s"] = run_ccx(a.out, "disc_frequency")
+        freqs = parse_dat_frequencies(os.path.join(a.out, "disc_frequency.dat"))
+        cleanup(a.out, "disc_frequency", keep=(".inp",))
+        with open(os.path.join(a.out, "free_disc_frequencies.json"), "w") as f:
+            json.dump(dict(source="CalculiX 2.20 *FREQUENCY (disc_frequency.dat)", unit="Hz",
+                           divisions=d, frequencies_hz=freqs), f, indent=1)
+    write_inp(os.path.join(a.out, "brake.inp"), mesh, info, a.free_disc)
+    timing["ccx_matrixstorage_s"] = run_ccx(a.out, "brake")
+    cleanup(a.out, "brake")
+    dn, dd = read_dof(os.path.join(a.out, "brake.dof"))
+    ndofs = len(dn)
+    if ndofs != n_expect:
+        sys.exit(f"internal error: {ndofs} dofs in brake.dof, expected {n_expect}")
+    row = {(int(n), int(k)): i for i, (n, k) in enumerate(zip(dn, dd))}
+    if not a.free_disc:
+        load = np.zeros(ndofs)
+        pairs = []
+        for pad in info["pads"]:
+            nz = pad["normal"]
+            for nid, A in quad_nodal_areas(xyz, pad["back"]).items():
+                for k in range(3):
+                    if nz[k] != 0:
+                        load[row[(nid, k + 1)]] += A * nz[k]     # pushes the pad toward the disc
+            contact = quad_nodal_areas(xyz, pad["contact"])
+            cn = np.array(sorted(contact))
+            df = np.array(pad["disc_face"])
+            dist, idx = cKDTree(xyz[df - 1]).query(xyz[cn - 1])
+            if dist.max() > 1e-9 * GEOM["ro"]:
+                sys.exit("internal error: pad and disc meshes do not match")
+            for na, nb in zip(cn, df[idx]):
+                x, y, _ = xyz[na - 1]
+                th = math.atan2(y, x)
+                pairs.append((na, nb, contact[na], *nz, -math.sin(th), math.cos(th), 0.0))
+        with open(os.path.join(a.out, "load.mtx"), "w") as f:
+            f.write("%%MatrixMarket matrix array real general\n")
+            f.write(f"% nodal forces per unit hydraulic pressure (N/Pa), rows in brake.dof order\n{ndofs} 1\n")
+            f.writelines(f"{v:.16e}\n" for v in load)
+        with open(os.path.join(a.out, "contact_pairs.csv"), "w") as f:
+            f.write("node_a,node_b,area,nx,ny,nz,tx,ty,tz\n")
+            for p in pairs:
+                f.write("%d,%d,%.16e,%.16g,%.16g,%.16g,%.16e,%.16e,%.16g\n" % p)
+        model_toml(os.path.join(a.out, "model.toml"), ndofs, argv)
+    summary = dict(dofs=ndofs, target=int(a.dofs), divisions=d, nodes=len(xyz),
+                   elements=sum(len(e) for e in mesh.elsets.values()),
+                   pad_angle_deg=info["pad_angle_deg"], mesh_s=round(t_mesh, 3),
+                   **{k: round(v, 3) for k, v in timing.items()})
+    if not a.free_disc:
+        summary["contact_pairs"] = len(pairs)
+        summary["pad_area_m2"] = float(sum(p[2] for p in pairs))
+    print(json.dumps(summary))
+
+
+if __name__ == "__main__":
+    main()

@@ -58,7 +58,7 @@ PAD_MAT = dict(E=5e9, nu=0.25, rho=2500.0)
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
 G_REF = 1.0e-6     # m, interpenetration at which the law carries P_REF
 LAW_SHARE = (0.5, 0.3, 0.2)   # shares of P_REF carried by the K1, K2, K3 terms at G_REF
-ZETA, F1, F2 = 0.005, 1000.0, 8000.0   # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
+ZETA, F1, F2 = 0.004, 1000.0, 8000.0   # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
 
 
 def law_coefficients():

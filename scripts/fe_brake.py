@@ -6,7 +6,8 @@
 
 Geometry (SI units, m): an annular steel disc ri <= r <= ro, 0 <= z <= h, rotating
 about +z, clamped at r = ri (every DOF of the inner-edge nodes).  Pad 1 is an annular
-sector rp <= r <= ro, |theta| <= pad_angle/2, on the top face (h <= z <= h + tp);
+sector rp <= r <= ro, |theta| <= pad_angle/2, on the top face: a friction lining
+h <= z <= h + tl and a steel backplate h + tl <= z <= h + tl + tb (tp = tl + tb);
 pad 2 (--pads 2) the mirror image under the bottom face (-tp <= z <= 0).  Each pad's
 back face has its in-plane DOFs (x, y) fixed (caliper abutment); the normal DOF is
 free, the hydraulic pressure pushes it onto the disc.
@@ -51,9 +52,10 @@ from scipy.spatial import cKDTree
 
 # ---------------------------------------------------------------- default design
 # Disc (steel), pad (friction material); lengths m, moduli Pa, densities kg/m^3.
-GEOM = dict(ri=0.06, ro=0.15, h=0.015, rp=0.10, tp=0.01, pad_angle_deg=45.0)
+GEOM = dict(ri=0.06, ro=0.15, h=0.015, rp=0.10, tl=0.006, tb=0.004, pad_angle_deg=45.0)
+GEOM["tp"] = GEOM["tl"] + GEOM["tb"]
 DISC_MAT = dict(E=210e9, nu=0.3, rho=7850.0)
-PAD_MAT = dict(E=5e9, nu=0.25, rho=2500.0)
+PAD_MAT = dict(E=5e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_MAT
 # Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa, g in m), see model_toml() for the choice.
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
 G_REF = 1.0e-6     # m, interpenetration at which the law carries P_REF
@@ -78,8 +80,9 @@ def divisions(e, g):
     nr2 = max(1, round((g["ro"] - g["rp"]) / e))
     nt = 8 * max(3, round(2 * math.pi * 0.5 * (g["rp"] + g["ro"]) / e / 8))
     nz = max(1, round(g["h"] / e))
-    nzp = max(1, round(g["tp"] / e))
-    return dict(nr1=nr1, nr2=nr2, nt=nt, nz=nz, nzp=nzp)
+    nzl = max(1, round(g["tl"] / e))
+    nzb = max(1, round(g["tb"] / e))
+    return dict(nr1=nr1, nr2=nr2, nt=nt, nz=nz, nzl=nzl, nzb=nzb, nzp=nzl + nzb)
 
 
 def count_dofs(d, pads, free_disc):
@@ -143,21 +146,27 @@ def build(d, pads, free_disc):
     rpad, tpad = r[i0:], 2 * math.pi * np.arange(m + 1) / nt - math.pi * m / nt
     for p in range(pads):
         if p == 0:   # top pad: contact face z = h, back face z = h + tp, normal -z
-            zp, kc, kb, nvec, face = np.linspace(g["h"], g["h"] + g["tp"], d["nzp"] + 1), 0, d["nzp"], (0, 0, -1), d["nz"]
+            zp = np.concatenate([np.linspace(0, g["tl"], d["nzl"] + 1), g["tl"] + np.linspace(0, g["tb"], d["nzb"] + 1)[1:]])
+            zp, kc, kb, nvec, face = g["h"] + zp, 0, d["nzp"], (0, 0, -1), d["nz"]
+            lining = lambda k: k < d["nzl"]
         else:        # bottom pad: contact face z = 0, back face z = -tp, normal +z
-            zp, kc, kb, nvec, face = np.linspace(-g["tp"], 0.0, d["nzp"] + 1), d["nzp"], 0, (0, 0, 1), 0
+            zp = np.concatenate([np.linspace(-g["tp"], -g["tl"], d["nzb"] + 1), np.linspace(-g["tl"], 0, d["nzl"] + 1)[1:]])
+            kc, kb, nvec, face = d["nzp"], 0, (0, 0, 1), 0
+            lining = lambda k: k >= d["nzb"]
         R, T, Z = np.meshgrid(rpad, tpad, zp, indexing="ij")
         pts = np.stack([R * np.cos(T), R * np.sin(T), Z], -1).transpose(2, 1, 0, 3).reshape(-1, 3)
         pb = mesh.add_nodes(list(pts))
         npr = len(rpad)
         pid = lambda i, j, k, pb=pb: pb + (k * (m + 1) + j) * npr + i
-        els = []
+        lin, bp = [], []
         for k in range(d["nzp"]):
             for j in range(m):
                 for i in range(npr - 1):
-                    els.append((pid(i, j, k), pid(i + 1, j, k), pid(i + 1, j + 1, k), pid(i, j + 1, k),
-                                pid(i, j, k + 1), pid(i + 1, j, k + 1), pid(i + 1, j + 1, k + 1), pid(i, j + 1, k + 1)))
-        mesh.elsets[f"PAD{p + 1}"] = els
+                    (lin if lining(k) else bp).append(
+                        (pid(i, j, k), pid(i + 1, j, k), pid(i + 1, j + 1, k), pid(i, j + 1, k),
+                         pid(i, j, k + 1), pid(i + 1, j, k + 1), pid(i + 1, j + 1, k + 1), pid(i, j + 1, k + 1)))
+        mesh.elsets[f"LINING{p + 1}"] = lin
+        mesh.elsets[f"BACKPLATE{p + 1}"] = bp
         quads = lambda k: [(pid(i, j, k), pid(i + 1, j, k), pid(i + 1, j + 1, k), pid(i, j + 1, k))
                            for j in range(m) for i in range(npr - 1)]
         disc_face = [did(i, j % nt, face) for j in range(nt) for i in range(nr)]
@@ -204,12 +213,11 @@ def write_inp(path, mesh, info, free_disc, nmodes=None):
             f.write(f"BACK{p + 1},1,2\n")
         f.write("*MATERIAL, NAME=STEEL\n*ELASTIC\n%g,%g\n*DENSITY\n%g\n" % (DISC_MAT["E"], DISC_MAT["nu"], DISC_MAT["rho"]))
         f.write("*SOLID SECTION, ELSET=DISC, MATERIAL=STEEL\n")
-        if not free_disc or not nmodes:
-            pass
         if info["pads"]:
             f.write("*MATERIAL, NAME=PAD\n*ELASTIC\n%g,%g\n*DENSITY\n%g\n" % (PAD_MAT["E"], PAD_MAT["nu"], PAD_MAT["rho"]))
             for p in range(len(info["pads"])):
-                f.write(f"*SOLID SECTION, ELSET=PAD{p + 1}, MATERIAL=PAD\n")
+                f.write(f"*SOLID SECTION, ELSET=LINING{p + 1}, MATERIAL=PAD\n")
+                f.write(f"*SOLID SECTION, ELSET=BACKPLATE{p + 1}, MATERIAL=STEEL\n")
         f.write("*STEP\n")
         if nmodes:
             f.write(f"*FREQUENCY\n{nmodes}\n")

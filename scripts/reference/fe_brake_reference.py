@@ -199,27 +199,26 @@ def main():
         lam, _ = B.eigen(mu, fs, k=k)
         band = lam[(lam.imag >= 2 * math.pi * a.fmin) & (lam.imag <= 2 * math.pi * a.fmax)]
         i = np.argmax(band.real)
-        return band[i].real, band[i].imag / (2 * math.pi)
+        return band[i].real, band[i].imag / (2 * math.pi), band
 
     q0, its = B.equilibrium(B.par["mu"])
     g0 = B.D @ q0
     scan = []
     mu0 = f0 = None
     for mu in np.arange(0.0, a.mu_max + 1e-12, a.dmu):
-        re_, f = growth(mu)
+        re_, f, lam = growth(mu)
         scan.append((float(mu), float(re_), float(f)))
         if not a.json:
             print(f"mu={mu:.3f} max Re={re_:+.4e} 1/s at {f:.1f} Hz", file=sys.stderr)
         if re_ > 0:
             break
     if len(scan) > 1 and scan[-1][1] > 0:
-        # refine on the mode that crossed: one shift at its frequency (the band
-        # maximum is checked again at mu0 with all the shifts)
-        fc = [scan[-1][2]]
-        mu0 = brentq(lambda m: growth(m, fc, 6)[0], scan[-2][0], scan[-1][0], xtol=1e-6)
-        re0, f0 = growth(mu0 + 1e-5)
-        if re0 <= 0 or abs(f0 - fc[0]) > 0.02 * fc[0]:
-            print("warning: another mode is the band maximum at mu0", file=sys.stderr)
+        # Refine on the modes that can cross in (lo, hi): those with Re > 0 at hi, plus
+        # the band maximum at lo; one shift at each of their frequencies (k = 6).
+        lo, hi = scan[-2][0], scan[-1][0]
+        fc = sorted({round(l.imag / (2 * math.pi), 1) for l in lam if l.real > 0} | {round(scan[-2][2], 1)})
+        mu0 = brentq(lambda m: growth(m, fc, 6)[0], lo, hi, xtol=1e-6)
+        f0 = growth(mu0 + 1e-3, fc, 6)[1]
     qc, _ = B.equilibrium(mu0 if mu0 is not None else B.par["mu"])
     gc = B.D @ qc
     res = dict(dofs=B.n, pairs=B.npairs, mu_equilibrium=B.par["mu"], newton_iterations=its,

@@ -55,12 +55,12 @@ from scipy.spatial import cKDTree
 GEOM = dict(ri=0.06, ro=0.15, h=0.015, rp=0.10, tl=0.006, tb=0.004, pad_angle_deg=45.0)
 GEOM["tp"] = GEOM["tl"] + GEOM["tb"]
 DISC_MAT = dict(E=210e9, nu=0.3, rho=7850.0)
-PAD_MAT = dict(E=5e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_MAT
+PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_MAT
 # Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa, g in m), see model_toml() for the choice.
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
-G_REF = 1.0e-6     # m, interpenetration at which the law carries P_REF
+G_REF = 2.0e-6     # m, interpenetration at which the law carries P_REF
 LAW_SHARE = (0.5, 0.3, 0.2)   # shares of P_REF carried by the K1, K2, K3 terms at G_REF
-ZETA, F1, F2 = 0.004, 1000.0, 8000.0   # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
+ZETA, F1, F2 = 0.006, 1000.0, 8000.0   # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
 
 
 def law_coefficients():

@@ -56,7 +56,16 @@ GEOM = dict(ri=0.06, ro=0.15, h=0.015, rp=0.10, tl=0.006, tb=0.004, pad_angle_de
 GEOM["tp"] = GEOM["tl"] + GEOM["tb"]
 DISC_MAT = dict(E=210e9, nu=0.3, rho=7850.0)
 PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_MAT
-# Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa, g in m), see model_toml() for the choice.
+# Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa, g in m): the paper's shape (all K_i > 0,
+# hardening) scaled so that the law carries P_REF at G_REF, the K1/K2/K3 terms carrying
+# LAW_SHARE of it: K1 = 2.5e11 Pa/m, tangent 8.5e11 Pa/m at 2 um, of the order of the
+# lining's E/tl = 3.3e11 Pa/m.  How the design was tuned (fe_brake_reference.py): with a
+# 10 mm lining alone the friction moment (friction at the interface, reaction at the
+# back) opened the leading inner corner (g < 0 at mu ~ 0.45 on finer meshes); the steel
+# backplate, a softer lining (2 GPa instead of 5) and the softer 2 um law keep g > 0 at
+# every pair up to mu = 0.7 on 1e4 DOFs.  The first instability is a mode coupling of
+# a close pair near 8 kHz (undamped coalescence at mu ~ 0.34 on 1.6e3 DOFs); the
+# Rayleigh damping (ZETA) sets how far above the coalescence the Hopf point lies.
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
 G_REF = 2.0e-6     # m, interpenetration at which the law carries P_REF
 LAW_SHARE = (0.5, 0.3, 0.2)   # shares of P_REF carried by the K1, K2, K3 terms at G_REF
@@ -285,7 +294,7 @@ def model_toml(path, ndofs, argv):
 # the paper's cubic law (all K_i > 0, hardening), scaled to a micrometre gap: at
 # g_ref = {G_REF:g} m the law carries P = {P_REF:g} Pa, shared {LAW_SHARE[0]}/{LAW_SHARE[1]}/{LAW_SHARE[2]} by
 # the K1/K2/K3 terms, i.e. K_i = share_i P / g_ref^i.  Tangent stiffness at g_ref:
-# K1 + 2 K2 g + 3 K3 g^2 = {K1 + 2 * K2 * G_REF + 3 * K3 * G_REF ** 2:.3g} Pa/m (pad E/tp = {PAD_MAT["E"] / GEOM["tp"]:.3g} Pa/m).
+# K1 + 2 K2 g + 3 K3 g^2 = {K1 + 2 * K2 * G_REF + 3 * K3 * G_REF ** 2:.3g} Pa/m (lining E/tl = {PAD_MAT["E"] / GEOM["tl"]:.3g} Pa/m).
 # Rayleigh: damping ratio {ZETA} at {F1:g} Hz and {F2:g} Hz (below 1 % in between).
 [model]
 name = "fe-brake"

@@ -52,7 +52,7 @@ from scipy.spatial import cKDTree
 
 # ---------------------------------------------------------------- default design
 # Disc (steel), pad (friction material); lengths m, moduli Pa, densities kg/m^3.
-GEOM = dict(ri=0.06, ro=0.15, h=0.015, rp=0.10, tl=0.006, tb=0.004, pad_angle_deg=45.0)
+GEOM = dict(ri=0.06, ro=0.15, h=0.015, rp=0.10, tl=0.006, tb=0.004, pad_angle_deg=40.0)
 GEOM["tp"] = GEOM["tl"] + GEOM["tb"]
 DISC_MAT = dict(E=210e9, nu=0.3, rho=7850.0)
 PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_MAT
@@ -63,9 +63,12 @@ PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_
 # 10 mm lining alone the friction moment (friction at the interface, reaction at the
 # back) opened the leading inner corner (g < 0 at mu ~ 0.45 on finer meshes); the steel
 # backplate, a softer lining (2 GPa instead of 5) and the softer 2 um law keep g > 0 at
-# every pair up to mu = 0.7 on 1e4 DOFs.  The first instability is a mode coupling of
-# a close pair near 8 kHz (undamped coalescence at mu ~ 0.34 on 1.6e3 DOFs); the
-# Rayleigh damping (ZETA) sets how far above the coalescence the Hopf point lies.
+# every pair up to mu = 0.7 on 1e4 DOFs.  Pad angle 40 deg, not 45: a 45 deg pad spans
+# whole half-wavelengths of the 4- and 8-nodal-diameter doublets, which the pad then
+# hardly splits, and they coupled already at mu ~ 0.1-0.2.  With 40 deg the first
+# instability below 8 kHz is the mode coupling of the 4-nodal-diameter doublet near
+# 3.9 kHz (Hopf mu ~ 0.5); a stronger coupling near 10-11 kHz goes unstable at mu ~ 0.35.
+# The Rayleigh damping (ZETA) sets how far above the coalescence the Hopf points lie.
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
 G_REF = 2.0e-6     # m, interpenetration at which the law carries P_REF
 LAW_SHARE = (0.5, 0.3, 0.2)   # shares of P_REF carried by the K1, K2, K3 terms at G_REF
@@ -87,7 +90,10 @@ def divisions(e, g):
     """Mesh divisions for a target element edge e (m)."""
     nr1 = max(1, round((g["rp"] - g["ri"]) / e))
     nr2 = max(1, round((g["ro"] - g["rp"]) / e))
-    nt = 8 * max(3, round(2 * math.pi * 0.5 * (g["rp"] + g["ro"]) / e / 8))
+    # nt: a multiple of `step` so that the pad spans a whole number of cells
+    step = 360 // math.gcd(360, round(g["pad_angle_deg"]))
+    step *= 2 if step % 2 else 1
+    nt = step * max(max(1, 24 // step), round(2 * math.pi * 0.5 * (g["rp"] + g["ro"]) / e / step))
     nz = max(1, round(g["h"] / e))
     nzl = max(1, round(g["tl"] / e))
     nzb = max(1, round(g["tb"] / e))

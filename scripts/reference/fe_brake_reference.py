@@ -163,8 +163,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("dir", help="directory written by scripts/fe_brake.py")
     ap.add_argument("--fmin", type=float, default=500.0, help="lower end of the frequency band (Hz)")
-    ap.add_argument("--fmax", type=float, default=10000.0, help="upper end of the frequency band (Hz)")
-    ap.add_argument("--shifts", type=int, default=6, help="number of shifts 2 pi i f across the band")
+    ap.add_argument("--fmax", type=float, default=8000.0,
+                    help="upper end of the frequency band (Hz); a stronger coupling near 10-11 kHz goes unstable first if the band includes it (see README)")
+    ap.add_argument("--shifts", type=int, default=5, help="number of shifts 2 pi i f across the band")
     ap.add_argument("--k", type=int, default=12, help="eigenvalues per shift")
     ap.add_argument("--mu-max", type=float, default=1.0, help="upper end of the mu scan")
     ap.add_argument("--dmu", type=float, default=0.1, help="mu scan step (an unstable window narrower than this can be missed)")

@@ -301,7 +301,7 @@ def model_toml(path, ndofs, argv):
 # g_ref = {G_REF:g} m the law carries P = {P_REF:g} Pa, shared {LAW_SHARE[0]}/{LAW_SHARE[1]}/{LAW_SHARE[2]} by
 # the K1/K2/K3 terms, i.e. K_i = share_i P / g_ref^i.  Tangent stiffness at g_ref:
 # K1 + 2 K2 g + 3 K3 g^2 = {K1 + 2 * K2 * G_REF + 3 * K3 * G_REF ** 2:.3g} Pa/m (lining E/tl = {PAD_MAT["E"] / GEOM["tl"]:.3g} Pa/m).
-# Rayleigh: damping ratio {ZETA} at {F1:g} Hz and {F2:g} Hz (below 1 % in between).
+# Rayleigh: damping ratio {ZETA} at {F1:g} Hz and {F2:g} Hz (less in between).
 [model]
 name = "fe-brake"
 description = "pad-on-disc FE brake, {ndofs} dofs (scripts/fe_brake.py {' '.join(argv)})"

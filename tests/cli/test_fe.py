@@ -99,26 +99,32 @@ def fe_brake():
     with tempfile.TemporaryDirectory() as d:
         subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d], check=True,
                        capture_output=True, timeout=600)
-        h = json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q").stdout)
+        # The reference's band (fe_brake_reference.py: 500-8000 Hz; no mode below 500 Hz).
+        h = json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz", "8000").stdout)
         ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--json"],
                                         check=True, capture_output=True, text=True, timeout=900).stdout)
         check("fe brake: linear_solver sparse", h["linear_solver"] == "sparse" and h["dofs"] == ref["dofs"])
         check("fe brake: mu0 agrees with the scipy reference to 1e-6",
               abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")
-        check("fe brake: frequency agrees with the scipy reference to 1e-6",
-              abs(h["frequency_hz"] - ref["frequency_hz"]) <= 1e-6 * ref["frequency_hz"],
+        # The reference reports the frequency at mu0 + 1e-3 (on the unstable side): 2e-6 away.
+        check("fe brake: frequency agrees with the scipy reference to 1e-5",
+              abs(h["frequency_hz"] - ref["frequency_hz"]) <= 1e-5 * ref["frequency_hz"],
               f"{h['frequency_hz']} vs {ref['frequency_hz']}")
     with tempfile.TemporaryDirectory() as d:
         subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--free-disc", "--out", d],
                        check=True, capture_output=True, timeout=600)
-        ccx = json.load(open(f"{d}/free_disc_frequencies.json"))
-        ccx_hz = ccx["frequencies_hz"] if isinstance(ccx, dict) else ccx
+        with open(f"{d}/model.toml", "w") as f:
+            f.write('[parameters]\n[matrices]\nformat = "calculix"\ndofs = "brake.dof"\nmass = "brake.mas"\n'
+                    'stiffness = "brake.sti"\n')
+        with open(f"{d}/free_disc_frequencies.json") as f:
+            ccx_hz = json.load(f)["frequencies_hz"]
         top = max(ccx_hz)
         modes = json.loads(run("eigen", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz",
                                str(1.05 * top)).stdout)["modes"]
         got = sorted(m["frequency_hz"] for m in modes)
         worst = max(min(abs(g - f) for g in got) / f for f in ccx_hz)
-        check("free disc: every CalculiX frequency is one of whirl's to 1e-6", worst <= 1e-6, f"worst {worst:.2e}")
+        # CalculiX prints 7 significant digits: 2e-6 is its rounding, not whirl's error.
+        check("free disc: every CalculiX frequency is one of whirl's to 2e-6", worst <= 2e-6, f"worst {worst:.2e}")
 
 
 {"matrix_market": matrix_market, "fe_brake": fe_brake}[CHECK]()

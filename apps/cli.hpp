@@ -46,6 +46,7 @@ struct Common {
 struct LinearPath {
   std::string solver = "auto";
   BandOptions band;
+  bool band_given = false;  ///< --band-max-hz on the command line (a reduction's Hopf search then keeps to it)
   void add_to(CLI::App& app);
   /// "sparse" or "dense"; auto: sparse for a model with [matrices], dense for a lumped one.
   [[nodiscard]] bool sparse(const Model& model) const;

@@ -171,7 +171,10 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
     if (f->count()) options.from = *from;
     if (t->count()) options.to = *to;
     std::optional<Reduction> reduction;
-    if (modes->count()) reduction = reduce(full, *ro);
+    if (modes->count()) {
+      reduction = reduce(full, *ro);
+      if (path->band_given) options.max_hz = path->band.max_hz;  // the reduction's modes within the band
+    }
     const Model& model = reduction ? reduction->model : full;
     const HopfResult h = !reduction && path->sparse(model) ? find_hopf(model, options, path->band) : find_hopf(model, options);
     if (c->json) {

@@ -6,6 +6,7 @@
 
 #include "cli.hpp"
 #include "whirl/continuation.hpp"
+#include "whirl/hopf.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/modal_reduction.hpp"
 #include "whirl/simulate.hpp"
@@ -169,14 +170,23 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
   auto ro = std::make_shared<ReductionOptions>();
   sub->add_option("--modes", ro->modes, "FE model: normal modes of the reduction (docs/fe-models.md)")->capture_default_str();
   sub->add_flag("--static-modes", ro->static_modes, "FE model: add the contact pairs' static residual modes");
-  commands.emplace_back(sub, [c, o, method, pade, out, ro] {
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
+  commands.emplace_back(sub, [c, o, method, pade, out, ro, path] {
     const Model full = c->load();
     LimitCycleOptions options = *o;
     options.method = parse_limit_cycle_method(*method);
     options.pade = parse_pade(*pade);
-    // An FE model: the cycle of its reduction, mapped back to the full DOFs.
+    // An FE model: the cycle of its reduction, from the reduction's Hopf point (within the
+    // band when --band-max-hz is given), mapped back to the full DOFs.
     std::optional<Reduction> reduction;
-    if (full.has_matrices()) reduction = reduce(full, *ro);
+    if (full.has_matrices()) {
+      reduction = reduce(full, *ro);
+      HopfOptions ho;
+      ho.parameter = options.parameter;
+      if (path->band_given) ho.max_hz = path->band.max_hz;  // else the first Hopf point of every mode
+      options.hopf = find_hopf(reduction->model, ho);
+    }
     const Model& model = reduction ? reduction->model : full;
     const LimitCycleResult r = check_manifold_validity(compute_limit_cycle(model, options));
     if (reduction) return report_reduced_cycle(*c, full, *reduction, r);

@@ -48,8 +48,11 @@ void LinearPath::add_to(CLI::App& app) {
                  "for a model with [matrices] (docs/fe-models.md)")
       ->check(CLI::IsMember({"auto", "dense", "sparse"}))
       ->capture_default_str();
-  app.add_option("--band-max-hz", band.max_hz, "sparse path: eigenvalues searched in 0 to this frequency (Hz)")
-      ->capture_default_str();
+  app.add_option("--band-max-hz", band.max_hz,
+                 "sparse path: eigenvalues searched in 0 to this frequency (Hz); with --modes, the reduction's Hopf "
+                 "search keeps to it too (else it takes every mode)")
+      ->capture_default_str()
+      ->each([this](const std::string&) { band_given = true; });
   app.add_option("--band-shifts", band.shifts, "sparse path: shifts of the Arnoldi search across the band")
       ->capture_default_str();
 }

@@ -24,6 +24,9 @@ struct HopfOptions {
   int scan_steps = 24;                 ///< bracketing scan points over the range (>= 2)
   double parameter_tolerance = 1e-14;  ///< relative tolerance of the refined p0
   int max_iterations = 200;            ///< Brent iterations
+  /// Only the eigenvalues with |Im| / (2 pi) <= max_hz count (unset: all): the band of the
+  /// sparse path, for the reduction of an FE model whose other modes are out of scope.
+  std::optional<double> max_hz;
   void validate() const;
   /// The search range [from, to] with the defaults above resolved for `model`.
   [[nodiscard]] std::pair<double, double> range(const Model& model) const;

@@ -19,6 +19,7 @@ void HopfOptions::validate() const {
   if (scan_steps < 2) throw std::invalid_argument("HopfOptions::scan_steps must be >= 2, got " + std::to_string(scan_steps));
   if (!(parameter_tolerance > 0.0)) throw std::invalid_argument("HopfOptions::parameter_tolerance must be > 0");
   if (max_iterations < 1) throw std::invalid_argument("HopfOptions::max_iterations must be >= 1");
+  if (max_hz && !(*max_hz > 0.0)) throw std::invalid_argument("HopfOptions::max_hz must be > 0");
   if (from && to && !(std::isfinite(*from) && std::isfinite(*to) && *from < *to))
     throw std::invalid_argument("HopfOptions: the range [" + std::to_string(*from) + ", " + std::to_string(*to) +
                                 "] must be finite with from < to");
@@ -26,12 +27,22 @@ void HopfOptions::validate() const {
 
 namespace {
 
+/// The eigenvalues within options.max_hz (all when unset).
+Eigen::VectorXcd in_band(const Eigen::VectorXcd& values, const std::optional<double>& max_hz) {
+  if (!max_hz) return values;
+  std::vector<std::complex<double>> kept;
+  for (const auto& v : values)
+    if (std::abs(v.imag()) <= 2.0 * std::numbers::pi * *max_hz) kept.push_back(v);
+  return Eigen::Map<const Eigen::VectorXcd>(kept.data(), static_cast<Eigen::Index>(kept.size()));
+}
+
 /// Eigenvalues of the state matrix at the model's current parameters (the
 /// equilibrium warm-started from `guess`, updated on return).
-Eigen::VectorXcd spectrum_at(const Model& model, std::optional<Eigen::VectorXd>& guess) {
+Eigen::VectorXcd spectrum_at(const Model& model, std::optional<Eigen::VectorXd>& guess,
+                             const std::optional<double>& max_hz = {}) {
   const OperatingPoint op = linearise(model, guess);
   guess = op.equilibrium.q;
-  return eigen_decompose(op.state_matrix, false).values;
+  return in_band(eigen_decompose(op.state_matrix, false).values, max_hz);
 }
 
 }  // namespace
@@ -72,7 +83,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     model.set(options.parameter, p);
     ++out.evaluations;
     ++out.full_eigen_problems;
-    return spectrum_at(model, guess);
+    return spectrum_at(model, guess, options.max_hz);
   };
   auto sigma = [&](double p) { return spectrum(p).real().maxCoeff(); };
 
@@ -151,7 +162,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
       (void)track(p0, true);
       // The tracked mode must be the least stable one at p0; otherwise another mode
       // crossed inside the bracket first.
-      const Eigen::VectorXcd all = eigen_decompose(op.state_matrix, false).values;
+      const Eigen::VectorXcd all = in_band(eigen_decompose(op.state_matrix, false).values, options.max_hz);
       ++out.full_eigen_problems;
       const double tol = 1e-8 * std::abs(tracked.value);
       tracked_ok = (all.array() - tracked.value).abs().minCoeff() <= tol &&
@@ -168,7 +179,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     (void)sigma(a);
     p0 = detail::brent(sigma, a, b, fa, fb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
     linearise_at(p0);
-    at_p0 = eigen_decompose(op.state_matrix, false).values;
+    at_p0 = in_band(eigen_decompose(op.state_matrix, false).values, options.max_hz);
     ++out.full_eigen_problems;
     at_p0.real().maxCoeff(&kb);
     tracked = refine_eigenpair(op.state_matrix, at_p0[kb].imag() < 0 ? std::conj(at_p0[kb]) : at_p0[kb], nullptr, true);

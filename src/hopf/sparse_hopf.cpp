@@ -62,6 +62,41 @@ StabilityResult predict(Reduction& reduction, const std::string& parameter, doub
   return st;
 }
 
+/// Predictor-corrector bracket of an FE model's crossing: the reduction's crossing p_r in
+/// [a, b] (Brent on its band's largest real part) and its critical eigenvalue; the full
+/// model's band at p_r, the mode nearest that eigenvalue (a doublet's two modes map onto
+/// the reduction only approximately), followed to p_r -+ d, d doubling from a hundredth of
+/// the range until its real part changes sign. On return [a, b] brackets the crossing of
+/// `track`'s mode, with its real parts ta, tb (equal signs when none was found).
+void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& track, Model& model,
+                     const HopfOptions& options, double lo, double hi, std::optional<Eigen::VectorXd>& guess, double& a,
+                     double& b, double& ta, double& tb) {
+  int iterations = 0;
+  auto sigma = [&](double p) { return predict(reduction, options.parameter, p, band).max_real_part; };
+  const double pr = detail::brent(sigma, a, b, sigma(a), sigma(b), 1e-10, 0.0, 100, iterations);
+  const StabilityResult predicted = predict(reduction, options.parameter, pr, band);
+  const std::complex<double> target = predicted.modes[predicted.least_stable].eigenvalue;
+  model.set(options.parameter, pr);
+  const StabilityResult full = analyse_stability_sparse(model, band, &guess);
+  if (full.status != Status::Converged) throw std::runtime_error("the full band at the predicted crossing: " + full.message);
+  const Mode& start = *std::min_element(full.modes.begin(), full.modes.end(), [&](const Mode& x, const Mode& y) {
+    return std::abs(x.eigenvalue - target) < std::abs(y.eigenvalue - target);
+  });
+  const Eigen::Index n = model.dof_count();
+  for (double d = 0.01 * (hi - lo); d <= hi - lo; d *= 2.0) {
+    a = std::max(lo, pr - d);
+    b = std::min(hi, pr + d);
+    track.guess = guess;
+    track.pair.value = start.eigenvalue;
+    track.pair.u = start.state_vector.head(n);
+    ta = track(a);
+    track.pair.value = start.eigenvalue;
+    track.pair.u = start.state_vector.head(n);
+    tb = track(b);
+    if ((ta > 0) != (tb > 0)) return;
+  }
+}
+
 }  // namespace
 
 HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band) {
@@ -126,20 +161,21 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       out.message = os.str();
       return out;
     }
-    const Mode& unstable = fb > 0 ? mode_b : mode_a;
-    if (predictor) {  // the reduction's crossing is near the full model's: widen its bracket by a scan step
-      const double step = (scan_hi - scan_lo) / (options.scan_steps - 1);
-      a = std::max(scan_lo, a - step);
-      b = std::min(scan_hi, b + step);
-    }
+    Mode unstable = fb > 0 ? mode_b : mode_a;
     track.guess = guess;
     track.pair.value = unstable.eigenvalue;
     track.pair.u = unstable.state_vector.head(n);
     std::string failure;
     try {
-      const double first = track(fb > 0 ? b : a);
-      const double second = track(fb > 0 ? a : b);
-      const double ta = fb > 0 ? second : first, tb = fb > 0 ? first : second;
+      double ta = 0.0, tb = 0.0;
+      if (predictor) {
+        correct_bracket(*predictor, band, track, model, options, lo, hi, guess, a, b, ta, tb);
+        ++out.full_eigen_problems;
+      } else {
+        const double first = track(fb > 0 ? b : a);
+        const double second = track(fb > 0 ? a : b);
+        ta = fb > 0 ? second : first, tb = fb > 0 ? first : second;
+      }
       if ((ta > 0) == (tb > 0)) throw std::runtime_error("the followed mode does not cross in the bracket");
       p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
       (void)track(p0);

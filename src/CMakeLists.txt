@@ -11,7 +11,8 @@ target_link_libraries(whirl
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE whirl_warnings tomlplusplus::tomlplusplus PkgConfig::FFTW3
           SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial
-          SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense Threads::Threads
+          SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
+          SUNDIALS::ida SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu Threads::Threads
           $<BUILD_INTERFACE:Spectra::Spectra> ${UMFPACK_LIBRARY})
 target_include_directories(whirl PRIVATE ${UMFPACK_INCLUDE_DIR})
 target_compile_definitions(whirl PRIVATE

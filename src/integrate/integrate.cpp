@@ -64,13 +64,13 @@ std::string format_double(double v) {
                               " is invalid; expected " + expected);
 }
 
-double effective_sample_dt(const IntegrationOptions& o) {
+}  // namespace
+
+double detail::effective_sample_dt(const IntegrationOptions& o) {
   if (o.sample_dt_s > 0.0) return o.sample_dt_s;
   if (o.method == IntegrationMethod::Rk4) return o.step_s;
   return (o.t_end_s - o.t_start_s) / kDefaultSamplesPerSpan;
 }
-
-}  // namespace
 
 std::string_view to_string(IntegrationMethod method) noexcept {
   switch (method) {
@@ -129,7 +129,7 @@ void IntegrationOptions::validate(Eigen::Index dimension) const {
   if (method == IntegrationMethod::Rk4 && step_s == 0.0 && sample_dt_s == 0.0)
     invalid("step_s", step_s, "> 0 for rk4 (or a sample_dt_s > 0 to use as the step)");
   const double span = t_end_s - t_start_s;
-  const double dt = effective_sample_dt(*this);
+  const double dt = detail::effective_sample_dt(*this);
   if (span / dt > kMaxSamples)
     invalid("sample_dt_s", dt, "at most " + format_double(kMaxSamples) + " samples over the span " + format_double(span) + " s");
   if (method == IntegrationMethod::Rk4 && step_s > 0.0 && span / step_s > kMaxSamples)
@@ -505,9 +505,10 @@ void CycleMonitor::finish(IntegrationResult& result) const {
 // Run
 // ---------------------------------------------------------------------------
 
-Run::Run(const IntegrationOptions& opts, Eigen::Index dimension, double sample_dt_s, double divergence_bound)
+Run::Run(const IntegrationOptions& opts, Eigen::Index dimension, double sample_dt_s, double divergence_bound,
+         Eigen::Index monitor_dimension)
     : options(opts),
-      monitor(opts, dimension, sample_dt_s),
+      monitor(opts, monitor_dimension, sample_dt_s),
       n(dimension),
       bound(divergence_bound),
       t_good(opts.t_start_s),
@@ -584,14 +585,10 @@ void Run::settle_at(double t, const double* y) {
 // integrate
 // ---------------------------------------------------------------------------
 
-IntegrationResult integrate(const FirstOrderSystem& system, const Eigen::VectorXd& y0,
-                            const IntegrationOptions& options) {
+IntegrationResult detail::run_integration(const IntegrationOptions& options, const Eigen::VectorXd& y0,
+                                          const Eigen::VectorXd& first_sample,
+                                          const std::function<void(detail::Run&)>& driver) {
   const auto wall_start = std::chrono::steady_clock::now();
-  const Eigen::Index n = system.dimension();
-  options.validate(n);
-  if (y0.size() != n)
-    throw std::invalid_argument("whirl::integrate: y0 has " + std::to_string(y0.size()) +
-                                " entries but the system has dimension " + std::to_string(n));
   IntegrationResult result;
   result.method = options.method;
   result.t_final_s = options.t_start_s;
@@ -611,18 +608,11 @@ IntegrationResult integrate(const FirstOrderSystem& system, const Eigen::VectorX
     return result;
   }
 
-  const double dt = effective_sample_dt(options);
-  detail::Run run(options, n, dt, bound);
+  detail::Run run(options, y0.size(), detail::effective_sample_dt(options), bound, first_sample.size());
   run.y_good = y0;
-  run.monitor.push(y0.data());
+  run.monitor.push(first_sample.data());
   if (options.progress) options.progress(options.t_start_s, options.t_end_s);
-
-  switch (options.method) {
-    case IntegrationMethod::Rk4: detail::run_rk4(system, y0, options.step_s > 0.0 ? options.step_s : dt, run); break;
-    case IntegrationMethod::Adaptive: detail::run_erk(system, y0, run); break;
-    case IntegrationMethod::Implicit: detail::run_cvode(system, y0, run); break;
-  }
-
+  driver(run);
   result.t_final_s = run.t_good;
   result.final_state = run.y_good;
   result.steps = run.steps;
@@ -669,6 +659,24 @@ IntegrationResult integrate(const FirstOrderSystem& system, const Eigen::VectorX
   if (options.progress) options.progress(result.t_final_s, options.t_end_s);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
+}
+
+IntegrationResult integrate(const FirstOrderSystem& system, const Eigen::VectorXd& y0,
+                            const IntegrationOptions& options) {
+  const Eigen::Index n = system.dimension();
+  options.validate(n);
+  if (y0.size() != n)
+    throw std::invalid_argument("whirl::integrate: y0 has " + std::to_string(y0.size()) +
+                                " entries but the system has dimension " + std::to_string(n));
+  return detail::run_integration(options, y0, y0, [&](detail::Run& run) {
+    switch (options.method) {
+      case IntegrationMethod::Rk4:
+        detail::run_rk4(system, y0, options.step_s > 0.0 ? options.step_s : detail::effective_sample_dt(options), run);
+        break;
+      case IntegrationMethod::Adaptive: detail::run_erk(system, y0, run); break;
+      case IntegrationMethod::Implicit: detail::run_cvode(system, y0, run); break;
+    }
+  });
 }
 
 std::string IntegrationResult::report() const {

@@ -1,18 +1,23 @@
 #pragma once
 /// \file integrate_detail.hpp
-/// Internals of whirl::integrate shared by the drivers (RK4, ARKODE, CVODE):
-/// the uniform-sample monitor (envelope, settling, decimated output, cycle
-/// measurement) and the run bookkeeping (divergence, step budget, progress).
+/// Internals of whirl::integrate shared by the drivers (RK4, ARKODE, CVODE, and IDA
+/// of integrate_sparse): the uniform-sample monitor (envelope, settling, decimated
+/// output, cycle measurement), the run bookkeeping (divergence, step budget,
+/// progress) and the frame of a run (checks of y0, the final status and message).
 
 #include <Eigen/Core>
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "whirl/integrate.hpp"
 
 namespace whirl::detail {
+
+/// The sample interval in force: sample_dt_s, else the RK4 step, else 1e-5 of the span.
+[[nodiscard]] double effective_sample_dt(const IntegrationOptions& options);
 
 /// What the monitor says after a sample.
 enum class SampleAction { Continue, Settled };
@@ -86,9 +91,12 @@ class CycleMonitor {
   long out_stride_ = 1;
 };
 
-/// Bookkeeping common to the drivers.
+/// Bookkeeping common to the drivers. `dimension` is the size of the state y, which
+/// the divergence check and y_good cover; the monitor takes samples of
+/// `monitor_dimension` entries (the recorded components; all of y for integrate).
 struct Run {
-  Run(const IntegrationOptions& options, Eigen::Index dimension, double sample_dt_s, double bound);
+  Run(const IntegrationOptions& options, Eigen::Index dimension, double sample_dt_s, double bound,
+      Eigen::Index monitor_dimension);
 
   const IntegrationOptions& options;
   CycleMonitor monitor;
@@ -111,13 +119,21 @@ struct Run {
   /// Records the accepted step end (t, y) and handles the step budget and progress.
   /// Returns false if the run must stop (budget).
   bool accept_step(double t, const double* y);
-  /// Called after a push returned Settled with the sample that settled.
+  /// Called after a push returned Settled, with the full state y at the sample time.
   void settle_at(double t, const double* y);
 
  private:
   bool check(double t, const double* y, const char* what, bool bounded);
   std::chrono::steady_clock::time_point last_progress_;
 };
+
+/// The frame of a run: validates nothing (the caller did), checks y0 against the
+/// divergence bound, pushes `first_sample` (the monitored components of y0), calls
+/// `driver`, then fills the result (final state, counters, cycle measurement,
+/// status and message) and the wall time.
+[[nodiscard]] IntegrationResult run_integration(const IntegrationOptions& options, const Eigen::VectorXd& y0,
+                                                const Eigen::VectorXd& first_sample,
+                                                const std::function<void(Run&)>& driver);
 
 /// The drivers: advance from y0 until the monitor is exhausted or the run stops.
 void run_rk4(const FirstOrderSystem& system, const Eigen::VectorXd& y0, double step_s, Run& run);

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "integrate_detail.hpp"
+#include "sundials_detail.hpp"
 
 namespace whirl::detail {
 
@@ -37,7 +37,7 @@ struct Callback {
   Eigen::Index n = 0;
   long rhs_calls = 0;
   long jacobian_calls = 0;
-  std::string last_error;          // the last SUNDIALS error message
+  std::string last_error;          // the last SUNDIALS error message (error_callback)
   std::exception_ptr exception;    // an exception thrown by the system, rethrown after the call
 };
 
@@ -74,109 +74,13 @@ int jacobian_callback(realtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac
   return jm.allFinite() ? 0 : 1;
 }
 
-void error_callback(int error_code, const char* module, const char* function, char* msg, void* user_data) {
-  if (error_code >= 0) return;  // warnings are not failures
-  auto* cb = static_cast<Callback*>(user_data);
-  cb->last_error = std::string(module ? module : "") + "::" + (function ? function : "") + ": " + (msg ? msg : "");
-}
-
-struct ContextDeleter {
-  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
-};
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-struct VectorDeleter {
-  void operator()(N_Vector v) const { N_VDestroy(v); }
-};
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
 struct ErkDeleter {
   void operator()(void* mem) const { ERKStepFree(&mem); }
 };
+
 struct CvodeDeleter {
   void operator()(void* mem) const { CVodeFree(&mem); }
 };
-struct MatrixDeleter {
-  void operator()(SUNMatrix a) const { SUNMatDestroy(a); }
-};
-struct SolverDeleter {
-  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
-};
-
-ContextPtr make_context() {
-  SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0 || ctx == nullptr)
-    throw std::runtime_error("whirl::integrate: SUNContext_Create failed");
-  return ContextPtr(ctx);
-}
-
-VectorPtr make_vector(const Eigen::VectorXd& values, SUNContext ctx) {
-  N_Vector v = N_VNew_Serial(static_cast<sunindextype>(values.size()), ctx);
-  if (v == nullptr) throw std::runtime_error("whirl::integrate: N_VNew_Serial failed");
-  // Fused kernels (one loop for a linear combination of the stage vectors instead of
-  // one call per vector): the vector operations, not the right-hand side, dominate
-  // the cost of a step on models of a few tens of states.
-  N_VEnableFusedOps_Serial(v, SUNTRUE);
-  Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(v), values.size()) = values;
-  return VectorPtr(v);
-}
-
-// A SUNDIALS setup call must not fail with valid options; if it does it is a bug.
-void require(int flag, const char* call) {
-  if (flag < 0) throw std::runtime_error(std::string("whirl::integrate: ") + call + " failed with flag " + std::to_string(flag));
-}
-
-std::string flag_name(char* name) {
-  std::string s = name ? name : "unknown flag";
-  std::free(name);  // the *GetReturnFlagName functions return malloc'ed strings
-  return s;
-}
-
-// Status of a failed integrator call: a failed linear solve is Singular, the
-// rest (error-test or Newton failures, step size collapsing onto t) mean the
-// trajectory cannot be followed any further.
-Status failure_status(int flag, int lsetup_fail, int lsolve_fail, int too_much_work) {
-  if (flag == lsetup_fail || flag == lsolve_fail) return Status::Singular;
-  if (flag == too_much_work) return Status::MaxIterations;
-  return Status::Diverged;
-}
-
-void fail(Run& run, const Callback& cb, Status status, const char* integrator, double t, int flag,
-          const std::string& name) {
-  run.status = status;
-  run.stopped = true;
-  std::ostringstream os;
-  os.precision(9);
-  os << integrator << " failed at t = " << t << " s with " << name << " (flag " << flag << ")";
-  if (!cb.last_error.empty()) os << ": " << cb.last_error;
-  run.message = os.str();
-}
-
-// The loop shared by both integrators: one internal step, the divergence check,
-// the samples inside the step, the step bookkeeping.
-template <class Step, class Dense>
-void drive(Run& run, Callback& cb, N_Vector y, N_Vector sample, Step&& step, Dense&& dense) {
-  const double t_end = run.options.t_end_s;
-  double* yd = N_VGetArrayPointer(y);
-  double* sd = N_VGetArrayPointer(sample);
-  while (!run.stopped) {
-    double t = run.t_good;
-    const int flag = step(t);
-    if (cb.exception) std::rethrow_exception(cb.exception);
-    if (flag < 0) return;  // step() reported the failure
-    ++run.steps;
-    if (!run.check_state(t, yd, "y")) return;
-    while (!run.monitor.exhausted() && run.monitor.next_time() <= t) {
-      const double ts = run.monitor.next_time();
-      if (!dense(ts)) return;
-      if (cb.exception) std::rethrow_exception(cb.exception);
-      if (run.monitor.push(sd) == SampleAction::Settled) {
-        run.settle_at(ts, sd);
-        return;
-      }
-    }
-    if (!run.accept_step(t, yd)) return;
-    if (t >= t_end) return;
-  }
-}
 
 // Dense output of the explicit method: the Hermite interpolant through the last
 // three accepted states with their derivatives (nodes t_{n-1}, t_n, t_{n+1}:
@@ -284,7 +188,7 @@ void run_erk(const FirstOrderSystem& system, const Eigen::VectorXd& y0, Run& run
   if (!mem) throw std::runtime_error("whirl::integrate: ERKStepCreate failed");
   void* m = mem.get();
   require(ERKStepSetUserData(m, &cb), "ERKStepSetUserData");
-  require(ERKStepSetErrHandlerFn(m, error_callback, &cb), "ERKStepSetErrHandlerFn");
+  require(ERKStepSetErrHandlerFn(m, error_callback, &cb.last_error), "ERKStepSetErrHandlerFn");
   ARKODE_ERKTableID table = ARKODE_VERNER_8_5_6;
   switch (o.adaptive_table) {
     case AdaptiveTable::Verner65: table = ARKODE_VERNER_8_5_6; break;
@@ -312,13 +216,13 @@ void run_erk(const FirstOrderSystem& system, const Eigen::VectorXd& y0, Run& run
   ++cb.rhs_calls;
   history.push(o.t_start_s, y0, f);
   drive(
-      run, cb, y.get(), sample.get(),
+      run, cb.exception, N_VGetArrayPointer(y.get()), N_VGetArrayPointer(sample.get()),
       [&](double& t) {
         realtype tret = t;
         const int flag = ERKStepEvolve(m, o.t_end_s, y.get(), &tret, ARK_ONE_STEP);
         t = tret;
         if (flag < 0 && !cb.exception) {
-          fail(run, cb, failure_status(flag, 0, 0, ARK_TOO_MUCH_WORK), "ARKODE ERKStep", t, flag,
+          fail(run, cb.last_error, failure_status(flag, 0, 0, ARK_TOO_MUCH_WORK), "ARKODE ERKStep", t, flag,
                flag_name(ERKStepGetReturnFlagName(flag)));
         } else if (flag >= 0 && ym.allFinite()) {
           system.rhs(ym, f);
@@ -327,9 +231,9 @@ void run_erk(const FirstOrderSystem& system, const Eigen::VectorXd& y0, Run& run
         }
         return flag;
       },
-      [&](double ts) {
+      [&](double ts) -> const double* {
         history.evaluate(ts, sm);
-        return true;
+        return sm.data();
       });
   run.rhs_evaluations += cb.rhs_calls;
 }
@@ -348,7 +252,7 @@ void run_cvode(const FirstOrderSystem& system, const Eigen::VectorXd& y0, Run& r
   void* m = mem.get();
   require(CVodeInit(m, rhs_callback, o.t_start_s, y.get()), "CVodeInit");
   require(CVodeSetUserData(m, &cb), "CVodeSetUserData");
-  require(CVodeSetErrHandlerFn(m, error_callback, &cb), "CVodeSetErrHandlerFn");
+  require(CVodeSetErrHandlerFn(m, error_callback, &cb.last_error), "CVodeSetErrHandlerFn");
   require(CVodeSStolerances(m, o.rtol, o.atol), "CVodeSStolerances");
   std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter> a(SUNDenseMatrix(n, n, ctx.get()));
   if (!a) throw std::runtime_error("whirl::integrate: SUNDenseMatrix failed");
@@ -362,23 +266,23 @@ void run_cvode(const FirstOrderSystem& system, const Eigen::VectorXd& y0, Run& r
   if (o.max_step_s > 0.0) require(CVodeSetMaxStep(m, o.max_step_s), "CVodeSetMaxStep");
 
   drive(
-      run, cb, y.get(), sample.get(),
+      run, cb.exception, N_VGetArrayPointer(y.get()), N_VGetArrayPointer(sample.get()),
       [&](double& t) {
         realtype tret = t;
         const int flag = CVode(m, o.t_end_s, y.get(), &tret, CV_ONE_STEP);
         t = tret;
         if (flag < 0 && !cb.exception)
-          fail(run, cb, failure_status(flag, CV_LSETUP_FAIL, CV_LSOLVE_FAIL, CV_TOO_MUCH_WORK), "CVODE BDF", t,
+          fail(run, cb.last_error, failure_status(flag, CV_LSETUP_FAIL, CV_LSOLVE_FAIL, CV_TOO_MUCH_WORK), "CVODE BDF", t,
                flag, flag_name(CVodeGetReturnFlagName(flag)));
         return flag;
       },
-      [&](double ts) {
+      [&](double ts) -> const double* {
         const int flag = CVodeGetDky(m, ts, 0, sample.get());
         if (flag < 0) {
-          fail(run, cb, Status::Diverged, "CVodeGetDky", ts, flag, flag_name(CVodeGetReturnFlagName(flag)));
-          return false;
+          fail(run, cb.last_error, Status::Diverged, "CVodeGetDky", ts, flag, flag_name(CVodeGetReturnFlagName(flag)));
+          return nullptr;
         }
-        return true;
+        return N_VGetArrayPointer(sample.get());
       });
   run.rhs_evaluations += cb.rhs_calls;
   run.jacobian_evaluations += cb.jacobian_calls;

@@ -12,6 +12,7 @@
 
 #include "whirl/integrate.hpp"
 #include "whirl/model.hpp"
+#include "whirl/sparse_eigen.hpp"
 #include "whirl/status.hpp"
 
 namespace whirl {
@@ -32,6 +33,9 @@ struct SimulationOptions {
   /// of the linearisation (stable and resolving the fastest mode).
   IntegrationOptions integration = default_integration();
   int cycle_samples = 400;  ///< samples of the final period for the contact check
+  /// simulate_sparse: the DOFs recorded (indices into q). Empty = the DOFs the contact
+  /// elements read plus the largest displacement component of the least stable mode.
+  std::vector<Eigen::Index> record_dofs;
   static IntegrationOptions default_integration();
   void validate() const;
 };
@@ -45,7 +49,7 @@ struct SimulationResult {
   double value = 0.0;                 ///< the parameter value simulated (e.g. mu)
   std::optional<double> critical_value;  ///< p0 when factor was given
   double frequency_hz = 0.0;
-  std::vector<std::string> dof_names;
+  std::vector<std::string> dof_names;  ///< every DOF (simulate) or the recorded ones (simulate_sparse)
   Eigen::VectorXd equilibrium;        ///< q0 at `value`
   Eigen::VectorXd half_peak_to_peak;  ///< per DOF, over the last periods
   Eigen::VectorXd mean_offset;        ///< per DOF: time mean minus q0
@@ -60,5 +64,13 @@ struct SimulationResult {
 
 /// Integrate the model from its equilibrium to a settled limit cycle.
 [[nodiscard]] SimulationResult simulate(Model model, const SimulationOptions& options);
+
+/// The same run on the model's sparse form (docs/fe-models.md "Sparse time integration"):
+/// the Hopf point of find_hopf(model, ho, band) when options.factor is set, the sparse
+/// equilibrium, the least stable mode of the band (sparse analyse_stability), then
+/// integrate_sparse (IDA + KLU) recording options.record_dofs. dof_names, equilibrium,
+/// half_peak_to_peak and mean_offset are those of the recorded DOFs; the contact check
+/// records the contact DOFs over one more period. integration.method is "implicit".
+[[nodiscard]] SimulationResult simulate_sparse(Model model, const SimulationOptions& options, const BandOptions& band);
 
 }  // namespace whirl

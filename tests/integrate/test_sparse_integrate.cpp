@@ -67,10 +67,43 @@ TEST(SparseIntegrate, FollowsTheDenseCvodeTrajectory) {
   std::cout << "max |q_ida - q_cvode| / amplitude = " << worst / amplitude << " (amplitude " << amplitude << " m, IDA "
             << sparse.steps << " steps " << sparse.wall_s << " s, CVODE " << dense.steps << " steps " << dense.wall_s
             << " s)\n";
-  // Both runs keep the local error per step below rtol |q| (+ atol), |q| ~ |q0| = 100 x
-  // the excursion; over 0.05 s (~2000 steps) the global errors stay below 1e-6 |q0|.
-  EXPECT_LT(worst / amplitude, 1e-4);
-  EXPECT_LT((sparse.final_state - dense.final_state).head(n).cwiseAbs().maxCoeff() / amplitude, 1e-4);
+  // Each run keeps its local error per step below rtol |q| + atol, and |q| ~ |q0| is 100
+  // times the excursion (a 1 % perturbation): 1e-6 of the amplitude per step for
+  // rtol = 1e-8. The global errors of the two BDF codes, independent, stay within a few
+  // times that over the ~2500 steps of 0.05 s (7.5e-6 measured): bound 2e-5.
+  EXPECT_LT(worst / amplitude, 2e-5);
+  EXPECT_LT((sparse.final_state - dense.final_state).head(n).cwiseAbs().maxCoeff() / amplitude, 2e-5);
+}
+
+// simulate_sparse (sparse equilibrium and band modes, IDA + KLU) settles on the cycle of
+// the dense simulate (CVODE): every DOF's half peak-to-peak amplitude within 0.5 %.
+TEST(SparseIntegrate, SettlesOnTheCycleOfTheDenseSimulate) {
+  const whirl::Model model = brake_above_hopf();
+  whirl::SimulationOptions o;
+  o.integration.method = whirl::IntegrationMethod::Implicit;
+  const whirl::SimulationResult dense = whirl::simulate(model, o);
+  o.record_dofs.resize(static_cast<std::size_t>(model.dof_count()));
+  std::iota(o.record_dofs.begin(), o.record_dofs.end(), Eigen::Index{0});
+  // The band 0-2 kHz: with the default 0-10 kHz in 4 shifts the Arnoldi search of the
+  // first shift misses the unstable 171.0 Hz mode next to the 171.6 Hz one at this mu.
+  whirl::BandOptions band;
+  band.max_hz = 2000.0;
+  const whirl::SimulationResult sparse = whirl::simulate_sparse(model, o, band);
+  ASSERT_TRUE(dense.settled) << dense.message;
+  ASSERT_TRUE(sparse.settled) << sparse.message;
+  ASSERT_EQ(sparse.half_peak_to_peak.size(), dense.half_peak_to_peak.size());
+  EXPECT_EQ(sparse.dof_names, dense.dof_names);
+  const double relative =
+      ((sparse.half_peak_to_peak - dense.half_peak_to_peak).array() / dense.half_peak_to_peak.array()).abs().maxCoeff();
+  std::cout << "amplitudes: max relative difference " << relative << "; frequency " << sparse.frequency_hz << " vs "
+            << dense.frequency_hz << " Hz; IDA " << sparse.integration.steps << " steps " << sparse.integration.wall_s
+            << " s to t = " << sparse.integration.t_final_s << " s, CVODE " << dense.integration.steps << " steps "
+            << dense.integration.wall_s << " s to t = " << dense.integration.t_final_s << " s\n";
+  EXPECT_NEAR(sparse.linear_growth_rate_per_s, dense.linear_growth_rate_per_s, 1e-6);
+  EXPECT_LT(relative, 5e-3);
+  EXPECT_NEAR(sparse.frequency_hz, dense.frequency_hz, 1e-4 * dense.frequency_hz);
+  EXPECT_EQ(sparse.contact_lost, dense.contact_lost);
+  EXPECT_NEAR(sparse.min_contact_stress_pa, dense.min_contact_stress_pa, 5e-3 * dense.static_contact_stress_pa);
 }
 
 // One DOF, M q'' = -K q with K < 0: growth e^(100 t), past the divergence bound.

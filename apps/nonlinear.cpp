@@ -45,6 +45,8 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
   auto* sub = app.add_subcommand("simulate", "integrate the full non-linear model to a settled limit cycle (the reference)");
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
   auto o = std::make_shared<SimulationOptions>();
   auto factor = std::make_shared<double>(1.1);
   auto method = std::make_shared<std::string>(to_string(o->integration.method));
@@ -60,7 +62,7 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
                    ->capture_default_str();
   sub->add_option("--method", *method,
                   "rk4 (fixed step, the paper's), adaptive (ARKODE explicit Verner 6(5), error-controlled) or "
-                  "implicit (CVODE BDF, for stiff models)")
+                  "implicit (CVODE BDF, for stiff models); the sparse path always runs IDA BDF with KLU")
       ->capture_default_str();
   sub->add_option("--step", o->integration.step_s, "rk4 step in s (default: min(1/200 of the linear period, 1/max|eigenvalue|))");
   sub->add_option("--rtol", o->integration.rtol, "relative tolerance (adaptive, implicit)")->capture_default_str();
@@ -72,20 +74,29 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
                   "initial perturbation along the least stable mode, relative to max |q0|")
       ->capture_default_str();
   sub->add_option("--out,-o", *out, "CSV time history (decimated) of the chosen DOFs");
-  sub->add_option("--dofs", *dofs, "DOFs written to --out (default: all)")->delimiter(',');
+  sub->add_option("--dofs", *dofs,
+                  "DOFs written to --out (default: all); on the sparse path the DOFs recorded and reported (default: "
+                  "those of the contact pairs and the largest component of the least stable mode)")
+      ->delimiter(',');
   sub->add_flag("--run-to-end", *run_to_end, "do not stop once settled");
-  commands.emplace_back(sub, [c, o, factor, method, out, dofs, run_to_end, f, tend] {
+  commands.emplace_back(sub, [c, path, o, factor, method, out, dofs, run_to_end, f, tend] {
     const Model model = c->load();
+    const bool sparse = path->sparse(model);
     SimulationOptions options = *o;
     if (f->count()) options.factor = *factor;
-    options.integration.method = parse_integration_method(*method);
+    options.integration.method = sparse ? IntegrationMethod::Implicit : parse_integration_method(*method);
+    if (sparse && !dofs->empty()) {
+      std::vector<std::string> names;
+      for (const auto& d : model.dofs()) names.push_back(d.name);
+      options.record_dofs = dof_selection(*dofs, names);
+    }
     options.integration.stop_when_settled = !(*run_to_end || tend->count());
     Progress progress("simulate", !c->quiet);
     options.integration.progress = [&](double t, double t_end) { progress(t, t_end); };
-    const SimulationResult r = simulate(model, options);
+    const SimulationResult r = sparse ? simulate_sparse(model, options, path->band) : simulate(model, options);
     progress.finish();
     if (!out->empty()) {
-      const auto idx = dof_selection(*dofs, r.dof_names);
+      const auto idx = dof_selection(sparse ? std::vector<std::string>{} : *dofs, r.dof_names);  // sparse: as recorded
       OutputFile file(*out);
       file << "t_s";
       for (auto i : idx) file << ',' << r.dof_names[static_cast<std::size_t>(i)];
@@ -99,9 +110,13 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
       file.commit();
     }
     if (c->json) {
-      print_json(to_json(r, model));
+      Json j = to_json(r, model);
+      path->annotate(j, model);
+      print_json(j);
     } else {
-      std::cout << "model " << model.name() << '\n' << r.report();
+      std::cout << "model " << model.name() << '\n';
+      if (sparse) std::cout << path->describe(model) << ", IDA BDF + KLU, " << r.dof_names.size() << " DOFs recorded\n";
+      std::cout << r.report();
     }
     if (r.status != Status::Converged) std::cerr << "whirl simulate: " << r.message << '\n';
     if (r.contact_lost) std::cerr << "whirl simulate: warning: the discs separate on the cycle (min contact stress "

@@ -84,11 +84,7 @@ TEST(SparseIntegrate, SettlesOnTheCycleOfTheDenseSimulate) {
   const whirl::SimulationResult dense = whirl::simulate(model, o);
   o.record_dofs.resize(static_cast<std::size_t>(model.dof_count()));
   std::iota(o.record_dofs.begin(), o.record_dofs.end(), Eigen::Index{0});
-  // The band 0-2 kHz: with the default 0-10 kHz in 4 shifts the Arnoldi search of the
-  // first shift misses the unstable 171.0 Hz mode next to the 171.6 Hz one at this mu.
-  whirl::BandOptions band;
-  band.max_hz = 2000.0;
-  const whirl::SimulationResult sparse = whirl::simulate_sparse(model, o, band);
+  const whirl::SimulationResult sparse = whirl::simulate_sparse(model, o, whirl::BandOptions{});
   ASSERT_TRUE(dense.settled) << dense.message;
   ASSERT_TRUE(sparse.settled) << sparse.message;
   ASSERT_EQ(sparse.half_peak_to_peak.size(), dense.half_peak_to_peak.size());
@@ -99,6 +95,7 @@ TEST(SparseIntegrate, SettlesOnTheCycleOfTheDenseSimulate) {
             << dense.frequency_hz << " Hz; IDA " << sparse.integration.steps << " steps " << sparse.integration.wall_s
             << " s to t = " << sparse.integration.t_final_s << " s, CVODE " << dense.integration.steps << " steps "
             << dense.integration.wall_s << " s to t = " << dense.integration.t_final_s << " s\n";
+  // Started from the same mode: the band found the unstable one.
   EXPECT_NEAR(sparse.linear_growth_rate_per_s, dense.linear_growth_rate_per_s, 1e-6);
   EXPECT_LT(relative, 5e-3);
   EXPECT_NEAR(sparse.frequency_hz, dense.frequency_hz, 1e-4 * dense.frequency_hz);

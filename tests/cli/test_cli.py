@@ -162,6 +162,17 @@ def simulate_vs_hb():
         check(f"{method}: frequency agrees with full HB to 0.1 %", rel(s["frequency_hz"], hb["frequency_hz"]) < 1e-3,
               f"{s['frequency_hz']} vs {hb['frequency_hz']}")
         check(f"{method}: discs stay in contact", not s["contact"]["lost"])
+    # The sparse path (IDA + KLU, docs/fe-models.md): the recorded DOFs only, the same cycle.
+    s = json.loads(run("simulate", "--mu-factor", "1.1", "--linear-solver", "sparse", "--dofs",
+                       ",".join(main_dofs), "--json", "--quiet").stdout)
+    check("sparse: settled", s["settled"], s.get("message"))
+    check("sparse: JSON has dofs and linear_solver", s.get("dofs") == 15 and s.get("linear_solver") == "sparse",
+          f"{s.get('dofs')} {s.get('linear_solver')}")
+    check("sparse: reports the recorded DOFs", sorted(s["half_peak_to_peak"]) == sorted(main_dofs),
+          str(list(s["half_peak_to_peak"])))
+    worst = max(rel(s["half_peak_to_peak"][d], hb["half_peak_to_peak"][d]) for d in main_dofs)
+    check("sparse: amplitudes agree with full HB to 0.5 %", worst < 5e-3, f"worst {worst:.2e}")
+    check("sparse: discs stay in contact", not s["contact"]["lost"])
 
 
 def trust():

@@ -20,6 +20,9 @@ namespace {
 }
 
 std::ifstream open(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))  // a device or a pipe (/dev/zero) could be read for ever
+    fail(file, 0, std::filesystem::exists(file, ec) ? "not a regular file" : "no such file");
   std::ifstream in(file);
   if (!in) fail(file, 0, "cannot open the file");
   return in;

@@ -831,15 +831,22 @@ void add_typed(const Model::Definition& d, const Value& value, Pieces& p) {
   for (const auto& l : d.loads) p.load[l.dof] += value(l.value, l.line, "load");
 }
 
+/// A contact element with its law at the current parameters (no points yet).
+PolynomialElement contact_element(const std::string& name, const std::vector<Expression>& law, int line,
+                                  const std::string& where, const Value& value) {
+  PolynomialElement el;
+  el.name = name;
+  el.is_contact = true;
+  for (const auto& e : law) el.law.push_back(value(e, line, where + " law coefficient"));
+  el.stationary_gaps = stationary_points(el.law);
+  return el;
+}
+
 /// [[contact_pairs]]: one point per pair, weight its area, force N(g) (normal + mu friction).
 void add_pair_contacts(const Model::Definition& d, const Value& value, Pieces& p) {
   for (const auto& c : d.pair_contacts) {
     const std::string where = "contact_pairs '" + c.name + "'";
-    PolynomialElement el;
-    el.name = c.name;
-    el.is_contact = true;
-    for (const auto& e : c.law) el.law.push_back(value(e, c.line, where + " law coefficient"));
-    el.stationary_gaps = stationary_points(el.law);
+    PolynomialElement el = contact_element(c.name, c.law, c.line, where, value);
     el.unilateral = value(c.unilateral, c.line, where + " unilateral") != 0.0;
     const double mu = value(c.friction, c.line, where + " friction");
     for (const auto& pair : c.pairs) {
@@ -861,10 +868,7 @@ void add_elements(const Model::Definition& d, const Value& value, Pieces& p) {
   auto& out = p.elements;
   for (const auto& c : d.contacts) {
     const std::string where = "contact '" + c.name + "'";
-    PolynomialElement el;
-    el.name = c.name;
-    el.is_contact = true;
-    for (const auto& e : c.law) el.law.push_back(value(e, c.line, where + " law coefficient"));
+    PolynomialElement el = contact_element(c.name, c.law, c.line, where, value);
     el.inner_radius = value(c.inner_radius, c.line, where + " inner_radius");
     el.outer_radius = value(c.outer_radius, c.line, where + " outer_radius");
     el.x_stator = c.xs, el.theta_stator = c.ths, el.psi_stator = c.pss;
@@ -874,7 +878,6 @@ void add_elements(const Model::Definition& d, const Value& value, Pieces& p) {
       os << where << ": need 0 <= inner_radius < outer_radius, got " << el.inner_radius << " and " << el.outer_radius;
       physical_error(d, c.line, os.str());
     }
-    el.stationary_gaps = stationary_points(el.law);
     el.unilateral = value(c.unilateral, c.line, where + " unilateral") != 0.0;
     const double mu = value(c.friction, c.line, where + " friction");
     // Exact quadrature: N(x) has degree D in (r, sin, cos); the integrands of eqs. 5-8

@@ -88,6 +88,12 @@ law = [0.0, 0.0, "k3"]
         got = sorted((x["imag_rad_s"], x["real_part"]) for x in e_fe)
         check("matrix-market: the sparse path's eigenvalues equal the typed model's",
               len(want) == len(got) and all(abs(complex(*a) - complex(*b)) <= 1e-9 * abs(complex(*a)) for a, b in zip(want, got)), f"{got} vs {want}")
+        # A device named as a matrix file is refused, not read for ever.
+        text = open(f"{d}/model.toml").read()
+        with open(f"{d}/device.toml", "w") as f:
+            f.write(text.replace('dofs = "dofs.dof"', 'dofs = "/dev/zero"'))
+        p = run("eigen", "-m", f"{d}/device.toml", expect=2)
+        check("matrix files: a device is invalid input", "not a regular file" in p.stderr, p.stderr.strip())
         # A malformed file is an error naming its line.
         with open(f"{d}/kf.mtx", "a") as f:
             f.write("3 1 1.0\n")

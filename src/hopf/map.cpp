@@ -118,6 +118,7 @@ StabilityMap stability_map(const Model& model, const MapOptions& options) {
     Model probe = model;
     probe.set(options.x_parameter, model.parameter(options.x_parameter));
     probe.set(options.y_parameter, model.parameter(options.y_parameter));
+    (void)probe.assemble();  // a model without a dense form (an FE model) is refused, not a grid of NaN
   }
   const auto t0 = std::chrono::steady_clock::now();
   StabilityMap out;

@@ -110,6 +110,9 @@ def fe_brake():
         ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--json"],
                                         check=True, capture_output=True, text=True, timeout=900).stdout)
         check("fe brake: linear_solver sparse", h["linear_solver"] == "sparse" and h["dofs"] == ref["dofs"])
+        for command in ("sweep", "map", "branch", "study"):  # the dense path only: refused, not a grid of NaN
+            p = run(command, "-m", f"{d}/model.toml", "-q", expect=2)
+            check(f"fe brake: {command} refuses the FE model", "sparse form" in p.stderr, p.stderr.strip()[:200])
         check("fe brake: mu0 agrees with the scipy reference to 1e-6",
               abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")
         # The reference reports the frequency at mu0 + 1e-3 (on the unstable side): 2e-6 away.

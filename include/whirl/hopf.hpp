@@ -17,6 +17,8 @@
 namespace whirl {
 
 /// Options of find_hopf (inline defaults; validate() throws std::invalid_argument).
+struct HopfResult;
+
 struct HopfOptions {
   std::string parameter = "mu";  ///< any base parameter of the model
   /// Search range. Unset: [0.05, 1.5] for "mu", otherwise [value / 2, 2 value] about the current value.
@@ -30,6 +32,8 @@ struct HopfOptions {
   void validate() const;
   /// The search range [from, to] with the defaults above resolved for `model`.
   [[nodiscard]] std::pair<double, double> range(const Model& model) const;
+  /// validate(), then the result every search starts from: the parameter and the range.
+  [[nodiscard]] HopfResult start(const Model& model) const;
 };
 
 /// The Hopf point and what characterises it.

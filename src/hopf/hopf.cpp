@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 #include <stdexcept>
 
 #include "whirl/eigen.hpp"
@@ -69,13 +70,17 @@ std::pair<double, double> HopfOptions::range(const Model& model) const {
   return {lo, hi};
 }
 
-HopfResult find_hopf(Model model, const HopfOptions& options) {
-  options.validate();
+HopfResult HopfOptions::start(const Model& model) const {
+  validate();
   HopfResult out;
-  out.parameter = options.parameter;
-  const auto [lo, hi] = options.range(model);
-  out.range_from = lo;
-  out.range_to = hi;
+  out.parameter = parameter;
+  std::tie(out.range_from, out.range_to) = range(model);
+  return out;
+}
+
+HopfResult find_hopf(Model model, const HopfOptions& options) {
+  HopfResult out = options.start(model);
+  const double lo = out.range_from, hi = out.range_to;
 
   std::optional<Eigen::VectorXd> guess;
   // The full spectrum at p (equilibrium warm-started along the scan).

@@ -100,13 +100,9 @@ void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& tra
 }  // namespace
 
 HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band) {
-  options.validate();
   band.validate();
-  HopfResult out;
-  out.parameter = options.parameter;
-  const auto [lo, hi] = options.range(model);
-  out.range_from = lo;
-  out.range_to = hi;
+  HopfResult out = options.start(model);
+  const double lo = out.range_from, hi = out.range_to;
 
   // Scan the range for the first sign change of the band's largest real part, follow the
   // unstable end's least stable mode to its crossing; when another mode turns out to cross

@@ -52,6 +52,8 @@ struct LinearPath {
   [[nodiscard]] bool sparse(const Model& model) const;
   /// Adds "dofs" and "linear_solver" to a command's JSON object.
   void annotate(Json& j, const Model& model) const;
+  /// The band, telling its stages on stderr unless `quiet`.
+  [[nodiscard]] BandOptions band_for(const Common& common) const;
   /// "path: sparse (1086 DOFs, UMFPACK + Spectra, band 0-10000 Hz)" for the text reports.
   [[nodiscard]] std::string describe(const Model& model) const;
 };

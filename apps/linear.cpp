@@ -67,7 +67,7 @@ void add_eigen(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
     const Model model = c->load();
     if (path->sparse(model)) {
       const SparseSystem s = model.assemble_sparse();
-      const StabilityResult r = analyse_stability(s, solve_equilibrium(s), path->band);
+      const StabilityResult r = analyse_stability(s, solve_equilibrium(s), path->band_for(*c));
       Json j = to_json(r, s, model);
       path->annotate(j, model);
       if (c->json) print_json(j);
@@ -176,7 +176,7 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
       if (path->band_given) options.max_hz = path->band.max_hz;  // the reduction's modes within the band
     }
     const Model& model = reduction ? reduction->model : full;
-    const HopfResult h = !reduction && path->sparse(model) ? find_hopf(model, options, path->band) : find_hopf(model, options);
+    const HopfResult h = !reduction && path->sparse(model) ? find_hopf(model, options, path->band_for(*c)) : find_hopf(model, options);
     if (c->json) {
       Json j = to_json(h, model);
       path->annotate(j, full);

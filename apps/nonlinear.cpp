@@ -94,7 +94,7 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
     options.integration.stop_when_settled = !(*run_to_end || tend->count());
     Progress progress("simulate", !c->quiet);
     options.integration.progress = [&](double t, double t_end) { progress(t, t_end); };
-    const SimulationResult r = sparse ? simulate_sparse(model, options, path->band) : simulate(model, options);
+    const SimulationResult r = sparse ? simulate_sparse(model, options, path->band_for(*c)) : simulate(model, options);
     progress.finish();
     if (!out->empty()) {
       const auto idx = dof_selection(sparse ? std::vector<std::string>{} : *dofs, r.dof_names);  // sparse: as recorded

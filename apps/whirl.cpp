@@ -57,6 +57,12 @@ void LinearPath::add_to(CLI::App& app) {
       ->capture_default_str();
 }
 
+BandOptions LinearPath::band_for(const Common& common) const {
+  BandOptions b = band;
+  if (!common.quiet) b.stage = [](const std::string& line) { std::fprintf(stderr, "whirl: %s\n", line.c_str()); };
+  return b;
+}
+
 bool LinearPath::sparse(const Model& model) const {
   return solver == "sparse" || (solver == "auto" && model.has_matrices());
 }

@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <functional>
+#include <string>
 #include <optional>
 
 #include "whirl/eigen.hpp"
@@ -24,6 +26,9 @@ struct BandOptions {
   double max_hz = 10000.0;
   int shifts = 4;
   int modes_per_shift = 8;
+  /// Optional: told each stage of a long sparse run in one line ("band: shift 2/4 at 3000
+  /// Hz", "Hopf: refining at mu = 0.49"); the CLI prints it on stderr unless --quiet.
+  std::function<void(const std::string&)> stage;
   void validate() const;
 };
 

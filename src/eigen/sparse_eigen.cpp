@@ -213,6 +213,11 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
     // zero at lambda = Re sigma. A shift on the axis would never see the slow modes near
     // lambda = 0; w/4 into the left half-plane puts that blind spot outside the box.
     const Complex sigma(-0.25 * width, (k + 0.5) * width);
+    if (band.stage) {
+      std::ostringstream os;
+      os << "band: shift " << k + 1 << "/" << band.shifts << " at " << sigma.imag() / (2.0 * std::numbers::pi) << " Hz";
+      band.stage(os.str());
+    }
     bool complete = false;
     std::vector<QuadraticEigenpair> near;
     // The shift's share of the band: |Im - sigma| <= width / 2 within the same distance of the axis.

@@ -25,7 +25,10 @@ struct Tracker {
   EquilibriumResult equilibrium;
   int evaluations = 0;
 
+  const std::function<void(const std::string&)>* stage = nullptr;
+
   double operator()(double p) {
+    if (stage && *stage) (*stage)("Hopf: following the critical mode at " + parameter + " = " + std::to_string(p));
     model.set(parameter, p);
     ++evaluations;
     system = model.assemble_sparse();
@@ -110,7 +113,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   std::optional<Eigen::VectorXd> guess;
   const Eigen::Index n = model.dof_count();
   double scan_lo = lo, scan_hi = hi, p0 = 0.0;
-  Tracker track{model, options.parameter, {}, {}, {}, {}, 0};
+  Tracker track{model, options.parameter, {}, {}, {}, {}, 0, &band.stage};
   StabilityResult at_p0;
   // The scan runs on a reduction of an FE model (its dense spectrum within the band), the
   // refinement on the full model: a wrong bracket is caught by the refinement or the check
@@ -121,6 +124,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       ReductionOptions ro;
       ro.modes = kPredictorModes;
       ro.static_modes = true;
+      if (band.stage) band.stage("Hopf: reduction for the scan (60 modes and the contact residual modes)");
       predictor = reduce(model, ro);
     } catch (const std::invalid_argument&) {
       // typed elements: not projectable, the full scan it is

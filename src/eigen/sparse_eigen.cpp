@@ -35,7 +35,8 @@ using ComplexSparse = Eigen::SparseMatrix<Complex>;
 class QuadraticPencil {
  public:
   QuadraticPencil(const SparseSystem& s, const SparseMatrix& tangent)
-      : M_(s.mass.cast<Complex>()), C_(s.damping.cast<Complex>()), K_(tangent.cast<Complex>()) {
+      : M_(s.mass.cast<Complex>()), C_(s.damping.cast<Complex>()), K_(tangent.cast<Complex>()),
+        norm_M_(M_.cwiseAbs().sum()), norm_C_(C_.cwiseAbs().sum()), norm_K_(K_.cwiseAbs().sum()) {
     // No iterative refinement in the solves: Arnoldi needs no more than the LU's accuracy, and
     // the eigenpair Newton corrects its own errors (refinement tripled the cost of a solve).
     lu_.umfpackControl()(UMFPACK_IRSTEP) = 0;
@@ -70,12 +71,12 @@ class QuadraticPencil {
   /// |Q(s) u| / ((|K_t| + |s| |C| + |s|^2 |M|) |u|), entry-wise 1-norms.
   [[nodiscard]] double residual(Complex s, const Eigen::VectorXcd& u) const {
     const double a = std::abs(s);
-    return apply(s, u).cwiseAbs().sum() /
-           ((K_.cwiseAbs().sum() + a * C_.cwiseAbs().sum() + a * a * M_.cwiseAbs().sum()) * u.cwiseAbs().sum());
+    return apply(s, u).cwiseAbs().sum() / ((norm_K_ + a * norm_C_ + a * a * norm_M_) * u.cwiseAbs().sum());
   }
 
  private:
   ComplexSparse M_, C_, K_, Q_;
+  double norm_M_, norm_C_, norm_K_;  // entry-wise 1-norms, for the residuals
   Eigen::UmfPackLU<ComplexSparse> lu_;
   bool analysed_ = false;
   int factorisations_ = 0;

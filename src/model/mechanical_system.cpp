@@ -36,18 +36,32 @@ void add_nonlinear_force(const std::vector<PolynomialElement>& elements, const E
     }
 }
 
-/// Adds scale * d f_nl/dq into the block out (rows and columns offset by the caller).
-template <typename Block>
-void add_nonlinear_jacobian(const std::vector<PolynomialElement>& elements, const Eigen::Ref<const Eigen::VectorXd>& q,
-                            double scale, const Eigen::VectorXd* row_scale, Block&& out) {
+/// Calls add(i, j, v) for every term v of row_scale_i * d f_nl,i / dq_j (row_scale: 1 when
+/// null); the dense and sparse Jacobians are both built from it.
+template <typename Add>
+void nonlinear_jacobian_terms(const std::vector<PolynomialElement>& elements, const Eigen::Ref<const Eigen::VectorXd>& q,
+                              const Eigen::VectorXd* row_scale, Add&& add) {
   for (const auto& el : elements)
     for (const auto& p : el.points) {
-      const double k = scale * p.weight * el.force_slope(sparse_dot(p.a, q));
+      const double k = p.weight * el.force_slope(sparse_dot(p.a, q));
       for (const auto& [i, bv] : p.b) {
         const double ki = k * bv * (row_scale ? (*row_scale)[i] : 1.0);
-        for (const auto& [j, av] : p.a) out(i, j) += ki * av;
+        for (const auto& [j, av] : p.a) add(i, j, ki * av);
       }
     }
+}
+
+/// Adds d f_nl/dq (rows scaled by row_scale) into the block out.
+template <typename Block>
+void add_nonlinear_jacobian(const std::vector<PolynomialElement>& elements, const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::VectorXd* row_scale, Block&& out) {
+  nonlinear_jacobian_terms(elements, q, row_scale, [&](Eigen::Index i, Eigen::Index j, double v) { out(i, j) += v; });
+}
+
+std::vector<std::string> names_of(const std::vector<Dof>& dofs) {
+  std::vector<std::string> out;
+  for (const auto& d : dofs) out.push_back(d.name);
+  return out;
 }
 
 }  // namespace
@@ -82,11 +96,7 @@ Eigen::Index MechanicalSystem::dof_index(const std::string& name) const {
   throw std::invalid_argument("unknown DOF '" + name + "' (DOFs: " + list + ")");
 }
 
-std::vector<std::string> MechanicalSystem::dof_names() const {
-  std::vector<std::string> out;
-  for (const auto& d : *dofs) out.push_back(d.name);
-  return out;
-}
+std::vector<std::string> MechanicalSystem::dof_names() const { return names_of(*dofs); }
 
 Eigen::VectorXd MechanicalSystem::nonlinear_force(const Eigen::VectorXd& q) const {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(size());
@@ -96,7 +106,7 @@ Eigen::VectorXd MechanicalSystem::nonlinear_force(const Eigen::VectorXd& q) cons
 
 Eigen::MatrixXd MechanicalSystem::nonlinear_jacobian(const Eigen::VectorXd& q) const {
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(size(), size());
-  add_nonlinear_jacobian(elements, q, 1.0, nullptr, J);
+  add_nonlinear_jacobian(elements, q, nullptr, J);
   return J;
 }
 
@@ -214,7 +224,7 @@ void StateSpaceSystem::jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eige
   jac.bottomLeftCorner(n, n) = -(inverse_mass_.asDiagonal() * system_.stiffness);
   jac.bottomRightCorner(n, n) = -(inverse_mass_.asDiagonal() * system_.damping);
   auto block = jac.bottomLeftCorner(n, n);
-  add_nonlinear_jacobian(system_.elements, y.head(n), 1.0, &inverse_mass_, block);
+  add_nonlinear_jacobian(system_.elements, y.head(n), &inverse_mass_, block);
 }
 
 std::optional<LinearSplit> StateSpaceSystem::linear_split() const {
@@ -235,11 +245,7 @@ std::optional<LinearSplit> StateSpaceSystem::linear_split() const {
 
 // ---------------------------------------------------------------- SparseSystem
 
-std::vector<std::string> SparseSystem::dof_names() const {
-  std::vector<std::string> out;
-  for (const auto& d : *dofs) out.push_back(d.name);
-  return out;
-}
+std::vector<std::string> SparseSystem::dof_names() const { return names_of(*dofs); }
 
 Eigen::VectorXd SparseSystem::nonlinear_force(const Eigen::VectorXd& q) const {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(size());
@@ -249,12 +255,7 @@ Eigen::VectorXd SparseSystem::nonlinear_force(const Eigen::VectorXd& q) const {
 
 SparseMatrix SparseSystem::nonlinear_jacobian(const Eigen::VectorXd& q) const {
   std::vector<Eigen::Triplet<double>> t;
-  for (const auto& el : elements)
-    for (const auto& p : el.points) {
-      const double k = p.weight * el.force_slope(sparse_dot(p.a, q));
-      for (const auto& [i, bv] : p.b)
-        for (const auto& [j, av] : p.a) t.emplace_back(i, j, k * bv * av);
-    }
+  nonlinear_jacobian_terms(elements, q, nullptr, [&](Eigen::Index i, Eigen::Index j, double v) { t.emplace_back(i, j, v); });
   SparseMatrix J(size(), size());
   J.setFromTriplets(t.begin(), t.end());
   return J;

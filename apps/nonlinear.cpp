@@ -203,7 +203,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
       options.hopf = find_hopf(reduction->model, ho);
     }
     const Model& model = reduction ? reduction->model : full;
-    const LimitCycleResult r = check_manifold_validity(compute_limit_cycle(model, options));
+    const LimitCycleResult r = compute_limit_cycle(model, options);
     if (reduction) return report_reduced_cycle(*c, full, *reduction, r);
     if (!out->empty() && r.ok()) {
       OutputFile f(*out);

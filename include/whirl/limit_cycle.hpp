@@ -165,7 +165,7 @@ inline constexpr double kManifoldValidityLimit = 1.0;
 /// `r` judged against the validity of its centre manifold: a converged reduced-chain cycle
 /// whose invariance residual exceeds kManifoldValidityLimit (order 12 on the brake: 2e4 and
 /// amplitudes of metres) becomes Status::Diverged, "outside the centre manifold's validity";
-/// every other result is returned unchanged.
+/// every other result is returned unchanged. compute_limit_cycle applies it to its result.
 [[nodiscard]] LimitCycleResult check_manifold_validity(LimitCycleResult r);
 
 }  // namespace whirl

@@ -360,7 +360,7 @@ py::object limit_cycle(py::handle m, py::kwargs kw) {
   return run_command<LimitCycleOptions>(
       "limit_cycle", m, kw, limit_cycle_keywords(), nullptr,
       [](const Model& model, const LimitCycleOptions& o) {
-        return LimitCycleRun(check_manifold_validity(compute_limit_cycle(model, o)), model);
+        return LimitCycleRun(compute_limit_cycle(model, o), model);
       },
       &warn_cycle);
 }

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "whirl/continuation.hpp"
 #include "whirl/eigen.hpp"
@@ -428,7 +429,7 @@ LimitCycleResult compute_limit_cycle(Model model, const LimitCycleOptions& optio
     full_harmonic_balance(model, hopf, op_p, options, out, stage);
   out.timings_s["physical_s"] = seconds_since(stage);
   out.timings_s["total_s"] = seconds_since(start);
-  return out;
+  return check_manifold_validity(std::move(out));
 }
 
 std::string LimitCycleResult::report() const {

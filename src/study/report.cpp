@@ -620,7 +620,7 @@ ReportResult write_report(const Model& base, const ReportOptions& options) {
       o.hopf = hopf;
       std::vector<std::string> args{"limit-cycle", "--json", "--parameter", bp, "--mu-factor", f_text};
       args.insert(args.end(), extra.begin(), extra.end());
-      out = check_manifold_validity(compute_limit_cycle(base, o));
+      out = compute_limit_cycle(base, o);
       summary["cycles"][file] = summary_json(*out);
       summary["cycles"][file]["command"] = ctx.command(args);
       if (out->ok()) {

@@ -34,14 +34,14 @@ StudyResult run_study(const Model& model, const StudyOptions& options) {
     if (p.hopf.ok() && options.limit_cycles) {
       LimitCycleOptions c = options.cycle;
       c.hopf = p.hopf;
-      p.cycle = check_manifold_validity(compute_limit_cycle(m, c));
+      p.cycle = compute_limit_cycle(m, c);
       if (!p.cycle->ok() && out.status == Status::Converged) out.status = p.cycle->status;
       if (options.reduced_too && options.cycle.method != LimitCycleMethod::Reduced &&
           !m.assemble().unilateral_element()) {  // the reduced chain needs a polynomial law
         LimitCycleOptions r = c;
         r.method = LimitCycleMethod::Reduced;
         r.harmonics = 0;
-        p.reduced = check_manifold_validity(compute_limit_cycle(m, r));
+        p.reduced = compute_limit_cycle(m, r);
       }
     }
     out.points.push_back(std::move(p));

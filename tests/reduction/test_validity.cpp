@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "whirl/limit_cycle.hpp"
+#include "whirl/model.hpp"
 
 namespace {
 
@@ -41,3 +42,17 @@ TEST(ManifoldValidity, OrderCapIsCheckedBeforeTheManifoldIsBuilt) {
 }
 
 }  // namespace
+
+// compute_limit_cycle applies the check itself: a library caller (not only the CLI, the
+// study, the report and Python) gets no "converged" order-12 cycle with amplitudes of metres.
+TEST(ManifoldValidity, ComputeLimitCycleJudgesItsOwnResult) {
+  whirl::Model model = whirl::load_model(WHIRL_TEST_MODELS_DIR "/brake-sinou2004.toml");
+  whirl::LimitCycleOptions o;
+  o.method = whirl::LimitCycleMethod::Reduced;
+  o.order = 12;
+  const whirl::LimitCycleResult r = whirl::compute_limit_cycle(model, o);
+  EXPECT_EQ(r.status, whirl::Status::Diverged) << r.message;
+  EXPECT_GT(r.diagnostics.invariance_residual, whirl::kManifoldValidityLimit);
+  o.order = 2;  // the paper's order stays an answer
+  EXPECT_TRUE(whirl::compute_limit_cycle(model, o).ok());
+}

@@ -1,13 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# whirl_add_test(<name> <sources...>): one GoogleTest executable registered with CTest.
+# whirl_add_test(<name> <sources...>): one GoogleTest executable registered with CTest
+# (label unit: the tests CI runs again under the sanitizers, scripts/ci-sanitize.sh).
 function(whirl_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE whirl::whirl whirl_warnings GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE WHIRL_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS unit)
 endfunction()
 
 # One folder per stage of the pipeline.

@@ -8,11 +8,12 @@
 namespace whirl::detail {
 
 /// Brent's method on f over [a, b] with f(a) f(b) < 0 (Brent 1973, "zero"): returns
-/// the root to within rtol |x| + atol, after at most max_iterations evaluations of f
-/// (their count in `iterations`).
+/// the root to within rtol |x| + atol, or the first point with |f| <= ftol (the accuracy
+/// of f itself, below which its sign is noise), after at most max_iterations evaluations
+/// of f (their count in `iterations`).
 template <typename F>
 double brent(F&& f, double a, double b, double fa, double fb, double rtol, double atol, int max_iterations,
-             int& iterations) {
+             int& iterations, double ftol = 0.0) {
   double c = a, fc = fa, d = b - a, e = d;
   for (iterations = 0; iterations < max_iterations; ++iterations) {
     if ((fb > 0) == (fc > 0)) { c = a; fc = fa; d = e = b - a; }
@@ -20,7 +21,7 @@ double brent(F&& f, double a, double b, double fa, double fb, double rtol, doubl
     const double tol = 2.0 * std::numeric_limits<double>::epsilon() * std::abs(b) + 0.5 * rtol * std::abs(b) +
                        0.5 * atol + 1e-300;
     const double m = 0.5 * (c - b);
-    if (std::abs(m) <= tol || fb == 0.0) return b;
+    if (std::abs(m) <= tol || std::abs(fb) <= ftol) return b;
     if (std::abs(e) >= tol && std::abs(fa) > std::abs(fb)) {
       double p, q, r;
       const double s = fb / fa;

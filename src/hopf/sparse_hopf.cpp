@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -24,11 +25,12 @@ struct Tracker {
   SparseSystem system;
   EquilibriumResult equilibrium;
   int evaluations = 0;
-
   const std::function<void(const std::string&)>* stage = nullptr;
+  double at = std::numeric_limits<double>::quiet_NaN();  ///< the parameter of the state above
 
   double operator()(double p) {
     if (stage && *stage) (*stage)("Hopf: following the critical mode at " + parameter + " = " + std::to_string(p));
+    at = std::numeric_limits<double>::quiet_NaN();
     model.set(parameter, p);
     ++evaluations;
     system = model.assemble_sparse();
@@ -41,9 +43,13 @@ struct Tracker {
         refine_quadratic_eigenpair(system, system.tangent_stiffness(equilibrium.q), pair.value, pair.u);
     if (!next.converged) throw std::runtime_error("the critical eigenvalue could not be followed");
     pair = std::move(next);
+    at = p;
     return pair.value.real();
   }
 };
+
+/// Relative accuracy of a followed eigenvalue (refine_quadratic_eigenpair's last steps).
+constexpr double kEigenvalueAccuracy = 1e-12;
 
 /// Normal modes of the scan's reduction (with the contact pairs' static residual modes).
 constexpr int kPredictorModes = 60;
@@ -177,8 +183,12 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
         ta = fb > 0 ? second : first, tb = fb > 0 ? first : second;
       }
       if ((ta > 0) == (tb > 0)) throw std::runtime_error("the followed mode does not cross in the bracket");
-      p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
-      (void)track(p0);
+      // Stop once the real part is within the eigenvalue's own accuracy: below that its sign
+      // is round-off, and Brent would bisect to parameter_tolerance for nothing.
+      const double noise = kEigenvalueAccuracy * std::abs(track.pair.value);
+      p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations,
+                         noise);
+      if (track.at != p0) (void)track(p0);
       // The followed mode must be the least stable one of the band at p0.
       at_p0 = analyse_stability(track.system, track.equilibrium, band);
       ++out.full_eigen_problems;
@@ -207,8 +217,12 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     scan_hi = p0;
   }
   const double h = 1e-6 * std::max(std::abs(p0), 1e-3);
+  const QuadraticEigenpair pair = track.pair;  // the state at p0, kept across the difference
+  const SparseSystem system = track.system;
+  const EquilibriumResult equilibrium = track.equilibrium;
   out.transversality = (track(p0 + h) - track(p0 - h)) / (2.0 * h);
-  (void)track(p0);
+  track.pair = pair, track.system = system, track.equilibrium = equilibrium;
+  model.set(options.parameter, p0);
   out.evaluations += track.evaluations;
   const std::complex<double> lambda = track.pair.value;
   if (std::abs(lambda.imag()) <= 1e-9 * std::max(1.0, std::abs(lambda))) {

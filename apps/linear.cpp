@@ -6,6 +6,7 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 
 #include "cli.hpp"
 #include "whirl/eigen.hpp"
@@ -15,6 +16,7 @@
 #include "whirl/fold_of_cycles.hpp"
 #include "whirl/map.hpp"
 #include "whirl/modal_reduction.hpp"
+#include "whirl/sparse_eigen.hpp"
 #include "whirl/sparse_system.hpp"
 
 namespace whirl::cli {
@@ -101,12 +103,14 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   sub->add_option("--to", o->to, "last value")->capture_default_str();
   sub->add_option("--steps", o->steps, "number of values")->capture_default_str();
   sub->add_option("--out,-o", *out, "CSV file: one row per (value, branch): real part, imaginary part, frequency");
-  commands.emplace_back(sub, [c, o, out] {
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
+  commands.emplace_back(sub, [c, o, out, path] {
     const Model model = c->load();
     Progress progress("sweep", !c->quiet);
     SweepOptions options = *o;
     options.progress = [&](int done, int total) { progress(done, total); };
-    const SweepResult r = sweep(model, options);
+    const SweepResult r = path->sparse(model) ? sweep(model, options, path->band) : sweep(model, options);
     progress.finish();
     if (!out->empty()) {
       OutputFile f(*out);
@@ -116,14 +120,19 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
           const auto l = r.eigenvalues[k][b];
           std::string names;
           for (const auto& d : r.branch_dofs[b]) names += (names.empty() ? "" : "+") + d;
-          f << r.values[k] << ',' << b + 1 << ',' << l.real() << ',' << l.imag() << ','
-            << std::abs(l.imag()) / (2 * std::numbers::pi) << ',' << names << '\n';
+          f << r.values[k] << ',' << b + 1 << ',';
+          if (std::isnan(l.real())) f << ",,";  // no mode of the branch at this value: empty, never a number
+          else f << l.real() << ',' << l.imag() << ',' << std::abs(l.imag()) / (2 * std::numbers::pi);
+          f << ',' << names << '\n';
         }
       f.commit();
     }
     if (c->json) {
-      print_json(to_json(r, model));
+      Json j = to_json(r, model);
+      path->annotate(j, model);
+      print_json(j);
     } else {
+      if (path->sparse(model)) std::cout << path->describe(model) << '\n';
       std::cout << r.message << '\n';
       if (r.status == Status::Converged) {
         std::cout << "  branch  dominant DOFs      " << std::setw(12) << "f(first) Hz" << std::setw(14)
@@ -257,15 +266,23 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
                 "point, docs/method.md) and the bistable region");
   sub->add_option("--harmonics", o->harmonics, "H of the harmonic balance of the fold of cycles")
       ->capture_default_str();
-  commands.emplace_back(sub, [c, o, out, boundary] {
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
+  commands.emplace_back(sub, [c, o, out, boundary, path] {
     const Model model = c->load();
     Progress progress("map", !c->quiet);
     MapOptions options = *o;
     options.progress = [&](int done, int total) { progress(done, total); };
-    const NonlinearMap nm = map_with_folds(model, options, [&](double q, double p) {
-      if (!c->quiet) std::cerr << "fold of cycles: " << options.y_parameter << " = " << q << ", " << options.x_parameter
-                               << " = " << p << '\n';
-    });
+    const bool sparse = path->sparse(model);
+    if (sparse && options.nonlinear)
+      throw std::invalid_argument("--nonlinear needs the dense path: the fold of cycles is a harmonic balance of the "
+                                  "whole model (docs/fe-models.md)");
+    const NonlinearMap nm = sparse ? NonlinearMap{stability_map(model, options, path->band), {}}
+                                   : map_with_folds(model, options, [&](double q, double p) {
+                                       if (!c->quiet)
+                                         std::cerr << "fold of cycles: " << options.y_parameter << " = " << q << ", "
+                                                   << options.x_parameter << " = " << p << '\n';
+                                     });
     const StabilityMap& m = nm.map;
     progress.finish();
     if (!out->empty()) {
@@ -291,8 +308,14 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
         for (const auto& p : m.boundary[b]) f << b + 1 << ',' << p.x << ',' << p.y << ',' << p.frequency_hz << '\n';
       f.commit();
     }
-    if (c->json) print_json(to_json(nm, model));
-    else std::cout << m.report() << (nm.folds ? nm.folds->report() : "");
+    if (c->json) {
+      Json j = to_json(nm, model);
+      path->annotate(j, model);
+      print_json(j);
+    } else {
+      if (sparse) std::cout << path->describe(model) << '\n';
+      std::cout << m.report() << (nm.folds ? nm.folds->report() : "");
+    }
     if (nm.folds && !nm.folds->ok()) std::cerr << "whirl map: fold of cycles: " << nm.folds->message << '\n';
     if (m.failed_points > 0)
       std::cerr << "whirl map: warning: " << m.failed_points << " grid points have no equilibrium (empty in --out, null in --json)\n";

@@ -7,6 +7,7 @@
 # fuzz run: scripts/fuzz.sh SECONDS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/install-deps.sh clang libfuzzer-14-dev
 seconds=${1:-60}
 CXX=clang++ CC=clang cmake -S . -B build-ci-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DWHIRL_FUZZ=ON -DWHIRL_FUZZ_SECONDS="$seconds" \

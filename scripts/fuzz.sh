@@ -6,6 +6,7 @@
 # A new finding, once fixed, belongs in fuzz/regressions/ (replayed by the normal test suite).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/install-deps.sh clang libfuzzer-14-dev
 seconds=${1:-60}
 CXX=clang++ CC=clang cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWHIRL_FUZZ=ON \
   -DWHIRL_FUZZ_SECONDS="$seconds" -DWHIRL_BUILD_TESTS=OFF -DWHIRL_BUILD_BENCH=OFF -DWHIRL_BUILD_EXAMPLES=OFF \

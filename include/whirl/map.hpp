@@ -11,6 +11,7 @@
 
 #include "whirl/continuation.hpp"
 #include "whirl/model.hpp"
+#include "whirl/sparse_eigen.hpp"
 #include "whirl/status.hpp"
 
 namespace whirl {
@@ -60,5 +61,9 @@ struct StabilityMap {
 
 /// Compute the map of `model` (other parameters at their current values).
 [[nodiscard]] StabilityMap stability_map(const Model& model, const MapOptions& options);
+/// The same on the sparse path (an FE model): sigma_max and the frequency of the least
+/// stable mode within the band at every grid point. Give the band no `stage` callback: the
+/// grid's rows run on several threads.
+[[nodiscard]] StabilityMap stability_map(const Model& model, const MapOptions& options, const BandOptions& band);
 
 }  // namespace whirl

@@ -56,4 +56,9 @@ struct QuadraticEigenpair {
 [[nodiscard]] StabilityResult analyse_stability_sparse(const Model& model, const BandOptions& band,
                                                        std::optional<Eigen::VectorXd>* guess = nullptr);
 
+/// The sweep of `options` on the sparse path: the band's modes at each value (warm-started
+/// equilibria), tracked by MAC as the dense sweep does. A mode that leaves the band, or whose
+/// best match at the next value has MAC < 0.5, leaves its branch empty (NaN) there.
+[[nodiscard]] SweepResult sweep(Model model, const SweepOptions& options, const BandOptions& band);
+
 }  // namespace whirl

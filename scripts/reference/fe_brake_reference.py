@@ -20,7 +20,8 @@ opposite on b.  With D (pairs x dofs, g = D q) and V (dofs x pairs, column p =
    A = [[0, I], [-K_t, -C]], B = diag(I, M), shift-invert with a LinearOperator that
    applies (A - sigma B)^-1 B using one complex LU of sigma^2 M + sigma C + K_t,
    sigma = 2 pi i f for shifts f across [--fmin, --fmax];
-3. Hopf point: max Re(s) over the band, scanned over mu in [0, 1], refined by brentq.
+3. Hopf point: max Re(s) over the band, scanned over mu in [0, 1], refined by brentq;
+   or (--eigen-at MU) only the band's eigenvalues at one mu.
 """
 import argparse
 import json
@@ -172,6 +173,8 @@ def main():
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="override a model.toml parameter (e.g. --set alpha=0), repeatable")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--eigen-at", type=float, metavar="MU",
+                    help="only the eigenvalues in [--fmin, --fmax] at this mu: {\"eigenvalues\": [[re, im], ...]}")
     ap.add_argument("--free-disc", action="store_true",
                     help="DIR from fe_brake.py --free-disc: eigsh(K, M) vs free_disc_frequencies.json")
     a = ap.parse_args()
@@ -195,6 +198,11 @@ def main():
         B.par[k] = float(v)
     B.law = [B.par[k] for k in B.model["contact_pairs"][0]["law"]]
     shifts = np.linspace(a.fmin, a.fmax, a.shifts)
+    if a.eigen_at is not None:
+        lam, _ = B.eigen(a.eigen_at, shifts, k=a.k)
+        lam = lam[(lam.imag >= 2 * math.pi * a.fmin) & (lam.imag <= 2 * math.pi * a.fmax)]
+        print(json.dumps(dict(mu=a.eigen_at, eigenvalues=[[float(l.real), float(l.imag)] for l in lam])))
+        return
 
     def growth(mu, fs=shifts, k=a.k):
         lam, _ = B.eigen(mu, fs, k=k)

@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <sstream>
+#include <tuple>
 #include <stdexcept>
 
 namespace whirl {
@@ -230,82 +232,103 @@ void SweepOptions::validate() const {
                                 "] must be finite and non-empty");
 }
 
-SweepResult sweep(Model model, const SweepOptions& options) {
+namespace {
+
+/// Greedy assignment of the modes to the branches on MAC (|v_prev^H v|^2 of unit vectors)
+/// with a penalty on the eigenvalue jump, so that crossing and coalescing modes keep their
+/// identity; -1 for a branch left without a mode. A pair below min_mac is no match unless the
+/// eigenvalue moved by less than 1e-3 of itself (a degenerate doublet, whose vectors are any
+/// basis of their plane).
+std::vector<int> assign_branches(const std::vector<Mode>& previous, const std::vector<Mode>& modes, double min_mac) {
+  const auto nb = static_cast<int>(previous.size()), nc = static_cast<int>(modes.size());
+  double scale = 0.0;
+  for (const Mode& m : previous) scale = std::max(scale, std::abs(m.eigenvalue));
+  std::vector<std::tuple<double, int, int>> candidates;
+  for (int b = 0; b < nb; ++b)
+    for (int c = 0; c < nc; ++c) {
+      const Mode &from = previous[static_cast<std::size_t>(b)], &to = modes[static_cast<std::size_t>(c)];
+      const double mac = std::norm(from.state_vector.dot(to.state_vector));
+      const double jump = std::abs(to.eigenvalue - from.eigenvalue);
+      if (mac >= min_mac || jump <= 1e-3 * std::abs(from.eigenvalue)) candidates.emplace_back(1.0 - mac + jump / scale, b, c);
+    }
+  std::sort(candidates.begin(), candidates.end());
+  std::vector<int> assigned(static_cast<std::size_t>(nb), -1);
+  std::vector<bool> used(static_cast<std::size_t>(nc), false);
+  for (const auto& [cost, b, c] : candidates) {
+    if (assigned[static_cast<std::size_t>(b)] >= 0 || used[static_cast<std::size_t>(c)]) continue;
+    assigned[static_cast<std::size_t>(b)] = c;
+    used[static_cast<std::size_t>(c)] = true;
+  }
+  return assigned;
+}
+
+}  // namespace
+
+SweepResult track_modes(Model model, const SweepOptions& options, const SweepModes& modes_at, double min_mac) {
   options.validate();
   (void)model.parameter(options.parameter);  // unknown name -> invalid_argument
   SweepResult out;
   out.parameter = options.parameter;
   std::optional<Eigen::VectorXd> guess;
-  Eigen::MatrixXcd previous_vectors;  // columns: branches
-  std::vector<std::complex<double>> previous_values;
+  std::vector<Mode> branches;  // each branch's last mode
+  int empty = 0;
   for (int k = 0; k < options.steps; ++k) {
     const double p = options.from + (options.to - options.from) * k / (options.steps - 1);
     model.set(options.parameter, p);
-    OperatingPoint op;
+    std::vector<Mode> modes;
     try {
-      op = linearise(model, guess);
+      modes = modes_at(model, guess);
     } catch (const std::exception& e) {
       if (is_input_error(e)) throw;
       out.status = Status::NotFound;
       out.message = options.parameter + " = " + std::to_string(p) + ": " + e.what();
       return out;
     }
-    guess = op.equilibrium.q;
-    const EigenDecomposition es = eigen_decompose(op.state_matrix, true);
-    const Eigen::VectorXcd& values = es.values;
-    Eigen::MatrixXcd vectors = es.vectors;
-    for (Eigen::Index c = 0; c < vectors.cols(); ++c) vectors.col(c).normalize();
     std::vector<std::complex<double>> row;
-    Eigen::MatrixXcd row_vectors;
     if (k == 0) {
-      std::vector<Eigen::Index> order;
-      for (Eigen::Index c = 0; c < values.size(); ++c)
-        if (values[c].imag() >= 0) order.push_back(c);
-      std::sort(order.begin(), order.end(), [&](auto a, auto b) { return values[a].imag() < values[b].imag(); });
-      row_vectors.resize(vectors.rows(), static_cast<Eigen::Index>(order.size()));
-      for (std::size_t b = 0; b < order.size(); ++b) {
-        row.push_back(values[order[b]]);
-        row_vectors.col(static_cast<Eigen::Index>(b)) = vectors.col(order[b]);
-        const Mode m = make_mode(values[order[b]], vectors.col(order[b]), *op.system.dofs, op.system.dofs->size());
+      std::sort(modes.begin(), modes.end(), [](const Mode& a, const Mode& b) { return a.eigenvalue.imag() < b.eigenvalue.imag(); });
+      for (const Mode& m : modes) {
+        row.push_back(m.eigenvalue);
         std::vector<std::string> names;
         for (std::size_t t = 0; t < 2 && t < m.dominant_dofs.size(); ++t) names.push_back(m.dominant_dofs[t].first);
         out.branch_dofs.push_back(names);
       }
+      branches = std::move(modes);
     } else {
-      // Greedy assignment on MAC (|v_prev^H v| for unit vectors) with a penalty on the
-      // eigenvalue jump, so that crossing and coalescing modes keep their identity.
-      const auto nb = static_cast<Eigen::Index>(previous_values.size());
-      const Eigen::MatrixXd mac = (previous_vectors.adjoint() * vectors).cwiseAbs2();
-      double scale = 0.0;
-      for (const auto& v : previous_values) scale = std::max(scale, std::abs(v));
-      std::vector<std::tuple<double, Eigen::Index, Eigen::Index>> candidates;
-      for (Eigen::Index b = 0; b < nb; ++b)
-        for (Eigen::Index c = 0; c < values.size(); ++c)
-          candidates.emplace_back(1.0 - mac(b, c) + std::abs(values[c] - previous_values[static_cast<std::size_t>(b)]) / scale,
-                                  b, c);
-      std::sort(candidates.begin(), candidates.end());
-      std::vector<Eigen::Index> assigned(static_cast<std::size_t>(nb), -1);
-      std::vector<bool> used(static_cast<std::size_t>(values.size()), false);
-      for (const auto& [cost, b, c] : candidates) {
-        if (assigned[static_cast<std::size_t>(b)] >= 0 || used[static_cast<std::size_t>(c)]) continue;
-        assigned[static_cast<std::size_t>(b)] = c;
-        used[static_cast<std::size_t>(c)] = true;
-      }
-      row_vectors.resize(vectors.rows(), nb);
-      for (Eigen::Index b = 0; b < nb; ++b) {
-        row.push_back(values[assigned[static_cast<std::size_t>(b)]]);
-        row_vectors.col(b) = vectors.col(assigned[static_cast<std::size_t>(b)]);
+      const std::vector<int> assigned = assign_branches(branches, modes, min_mac);
+      for (std::size_t b = 0; b < branches.size(); ++b) {
+        if (assigned[b] < 0) {  // empty, never a number: the branch keeps its last mode to be met again
+          row.emplace_back(std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN());
+          ++empty;
+          continue;
+        }
+        branches[b] = modes[static_cast<std::size_t>(assigned[b])];
+        row.push_back(branches[b].eigenvalue);
       }
     }
     out.values.push_back(p);
     out.eigenvalues.push_back(row);
-    previous_values = row;
-    previous_vectors = row_vectors;
     if (options.progress) options.progress(k + 1, options.steps);
   }
   out.status = Status::Converged;
   out.message = "swept " + std::to_string(options.steps) + " values of " + options.parameter;
+  if (empty > 0)
+    out.message += "; " + std::to_string(empty) +
+                   " branch values are empty (a mode that left the band, or matched neither by MAC nor by its eigenvalue)";
   return out;
+}
+
+SweepResult sweep(Model model, const SweepOptions& options) {
+  const auto modes_at = [](const Model& m, std::optional<Eigen::VectorXd>& guess) {
+    const OperatingPoint op = linearise(m, guess);
+    guess = op.equilibrium.q;
+    const EigenDecomposition es = eigen_decompose(op.state_matrix, true);
+    std::vector<Mode> modes;
+    for (Eigen::Index c = 0; c < es.values.size(); ++c)
+      if (es.values[c].imag() >= 0) modes.push_back(make_mode(es.values[c], es.vectors.col(c), *op.system.dofs, 2));
+    return modes;
+  };
+  return track_modes(std::move(model), options, modes_at, 0.0);
 }
 
 }  // namespace whirl

@@ -4,6 +4,7 @@
 
 #include "whirl/sparse_eigen.hpp"
 
+#include <Eigen/QR>
 #include <Eigen/UmfPackSupport>
 #include <Spectra/GenEigsComplexShiftSolver.h>
 #include <algorithm>
@@ -187,6 +188,23 @@ std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index
   return out;
 }
 
+/// Whether `e` is not yet in `found`: neighbouring shifts find the same eigenpairs again, and
+/// near a coalescence their Ritz values agree only to about 1e-8 (the FE brake at mu = 0.55
+/// listed two of its 14 modes twice when 1e-8 was the test). An eigenvalue within 1e-6 of
+/// found ones is one of them when its vector lies in the span of theirs; a doublet's second
+/// mode (1.7e-6 apart on the FE brake) does not.
+bool is_new(const std::vector<QuadraticEigenpair>& found, const QuadraticEigenpair& e) {
+  std::vector<const Eigen::VectorXcd*> close;
+  for (const QuadraticEigenpair& f : found)
+    if (std::abs(f.value - e.value) <= 1e-6 * std::abs(e.value)) close.push_back(&f.u);
+  if (close.empty()) return true;
+  Eigen::MatrixXcd span(e.u.size(), static_cast<Eigen::Index>(close.size()));
+  for (std::size_t k = 0; k < close.size(); ++k) span.col(static_cast<Eigen::Index>(k)) = close[k]->normalized();
+  const Eigen::VectorXcd u = e.u.normalized();
+  const Eigen::VectorXcd outside = u - span * span.colPivHouseholderQr().solve(u);
+  return outside.norm() > 0.5;
+}
+
 }  // namespace
 
 QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent, Complex guess,
@@ -228,12 +246,8 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
     }
     if (near.empty()) ++failed;
     else if (!complete) ++incomplete;
-    for (auto& e : near) {
-      const bool seen = std::any_of(found.begin(), found.end(), [&](const QuadraticEigenpair& f) {
-        return std::abs(f.value - e.value) <= 1e-8 * std::abs(e.value);
-      });
-      if (!seen) found.push_back(std::move(e));
-    }
+    for (auto& e : near)
+      if (is_new(found, e)) found.push_back(std::move(e));
   }
   const auto& dofs = *system.dofs;
   for (const auto& e : found) {
@@ -264,6 +278,17 @@ StabilityResult analyse_stability_sparse(const Model& model, const BandOptions& 
   const EquilibriumResult eq = solve_equilibrium(system, eo);
   if (guess && eq.ok()) *guess = eq.q;
   return analyse_stability(system, eq, band);
+}
+
+SweepResult sweep(Model model, const SweepOptions& options, const BandOptions& band) {
+  band.validate();
+  const auto modes_at = [&band](const Model& m, std::optional<Eigen::VectorXd>& guess) {
+    StabilityResult st = analyse_stability_sparse(m, band, &guess);
+    if (st.status != Status::Converged) throw std::runtime_error(st.message);
+    return std::move(st.modes);
+  };
+  // A band gains and loses modes along the sweep: a match below MAC 0.5 is another mode.
+  return track_modes(std::move(model), options, modes_at, 0.5);
 }
 
 }  // namespace whirl

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "whirl/eigen.hpp"
+#include "whirl/sparse_eigen.hpp"
 
 namespace whirl {
 
@@ -42,11 +43,18 @@ namespace {
 struct Evaluator {
   Model model;
   const MapOptions& o;
+  const BandOptions* band;  ///< the sparse path: the band's least stable mode
   std::optional<Eigen::VectorXd> guess;
 
   std::pair<double, double> operator()(double x, double y) {
     model.set(o.x_parameter, x);
     model.set(o.y_parameter, y);
+    if (band) {
+      const StabilityResult st = analyse_stability_sparse(model, *band, &guess);
+      if (st.status != Status::Converged || st.modes.empty()) throw std::runtime_error(st.message);
+      const Mode& m = st.modes[st.least_stable];
+      return {m.real_part, m.frequency_hz};
+    }
     const OperatingPoint op = linearise(model, guess);
     guess = op.equilibrium.q;
     const EigenDecomposition es = eigen_decompose(op.state_matrix, false);
@@ -110,15 +118,20 @@ std::vector<BoundaryPoint> trace(Evaluator& ev, const MapOptions& o, double u0, 
 
 }  // namespace
 
-StabilityMap stability_map(const Model& model, const MapOptions& options) {
+namespace {
+
+StabilityMap map_on(const Model& model, const MapOptions& options, const BandOptions* band) {
   options.validate();
+  if (band) band->validate();
   {
     // Both names must be settable base parameters (unknown or derived: std::invalid_argument),
     // checked here because a failing grid point only becomes NaN.
     Model probe = model;
     probe.set(options.x_parameter, model.parameter(options.x_parameter));
     probe.set(options.y_parameter, model.parameter(options.y_parameter));
-    (void)probe.assemble();  // a model without a dense form (an FE model) is refused, not a grid of NaN
+    // a model without a dense form (an FE model) is refused, not a grid of NaN
+    if (band) (void)probe.assemble_sparse();
+    else (void)probe.assemble();
   }
   const auto t0 = std::chrono::steady_clock::now();
   StabilityMap out;
@@ -137,7 +150,7 @@ StabilityMap stability_map(const Model& model, const MapOptions& options) {
   std::mutex mutex;
   int rows_done = 0, failed = 0;
   auto work = [&](int first) {
-    Evaluator ev{model, options, {}};
+    Evaluator ev{model, options, band, {}};
     for (int j = first; j < options.y_steps; j += threads) {
       ev.guess.reset();
       int row_failed = 0;
@@ -166,7 +179,7 @@ StabilityMap stability_map(const Model& model, const MapOptions& options) {
   if (options.trace_boundary) {
     // Seed the continuation at sign changes of sigma_max on the grid's rows; skip
     // seeds that lie on a branch already traced.
-    Evaluator ev{model, options, {}};
+    Evaluator ev{model, options, band, {}};
     const double X = options.x_to - options.x_from, Y = options.y_to - options.y_from;
     const double near = 1.5 / std::min(options.x_steps, options.y_steps);
     for (int j = 0; j < options.y_steps; ++j)
@@ -199,8 +212,17 @@ StabilityMap stability_map(const Model& model, const MapOptions& options) {
   std::ostringstream os;
   os << options.x_steps * options.y_steps << " grid points, " << out.boundary.size() << " boundary branch(es)";
   if (failed) os << ", " << failed << " points without equilibrium";
+  if (band) os << "; the least stable mode in 0-" << band->max_hz << " Hz (sparse path)";
   out.message = os.str();
   return out;
+}
+
+}  // namespace
+
+StabilityMap stability_map(const Model& model, const MapOptions& options) { return map_on(model, options, nullptr); }
+
+StabilityMap stability_map(const Model& model, const MapOptions& options, const BandOptions& band) {
+  return map_on(model, options, &band);
 }
 
 std::string StabilityMap::report() const {

@@ -291,7 +291,7 @@ std::array<BivariateSeries, 2> reduced(const CentreManifoldData& d, int series_d
     const auto [i, j, l] = L.exponents[r];
     const double factor = ipow(p_hat, l);  // p_hat^0 = 1 even at p_hat = 0
     if (factor == 0.0) continue;
-    if (i + j > series_degree) continue;
+    if (i + j > series_degree || d.ns == 0) continue;  // a planar system has no h (and no row to take)
     v.row(Ls.index(i, j, 0)).tail(d.ns) += factor * d.h.row(r);
   }
   const Eigen::MatrixXcd N =

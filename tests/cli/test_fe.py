@@ -7,12 +7,13 @@ usage: test_fe.py CHECK WHIRL_BINARY SOURCE_DIR
                  (M, C, K0 and the friction stiffness Kf, K = K0 + mu Kf) with its typed
                  cubic springs on the matrix DOFs: its Hopf point and eigenvalues equal
                  those of the typed model, on the sparse and the dense path.
-  fe_brake       the generator's smallest FE brake (gmsh + CalculiX): the sparse Hopf point
-                 agrees with the scipy transcription scripts/reference/fe_brake_reference.py,
-                 and the free disc's frequencies from whirl's matrices agree with CalculiX's
+  fe_brake       the generator's smallest FE brake (numpy mesh, CalculiX matrices): the sparse
+                 Hopf point, band eigenvalues, sweep and map agree with the scipy transcription
+                 scripts/reference/fe_brake_reference.py, and the free disc's frequencies from whirl's matrices agree with CalculiX's
                  own *FREQUENCY step.
 """
 import json
+import math
 import os
 import subprocess
 import sys
@@ -101,6 +102,50 @@ law = [0.0, 0.0, "k3"]
         check("matrix-market: an entry outside the matrix is invalid input", "kf.mtx" in p.stderr, p.stderr.strip())
 
 
+def reference_band(d, mu):
+    out = subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--eigen-at", str(mu)],
+                         check=True, capture_output=True, text=True, timeout=600).stdout
+    return [complex(re, im) for re, im in json.loads(out)["eigenvalues"]]
+
+
+def band_eigenvalues(d):
+    """At mu = 0.55 two modes sit near a coalescence (4639.43 and 4639.68 Hz): the band listed
+    them, and a 7081 Hz mode, twice before (Ritz values of the two shifts 1.5e-8 apart)."""
+    ref = reference_band(d, 0.55)
+    modes = json.loads(run("eigen", "-m", f"{d}/model.toml", "--set", "mu=0.55", "--json", "-q", "--band-max-hz",
+                           "8000").stdout)["modes"]
+    got = [complex(m["real_part"], 2 * math.pi * m["frequency_hz"]) for m in modes]
+    check("fe brake: the band at mu = 0.55 has the reference's number of modes", len(got) == len(ref),
+          f"{len(got)} vs {len(ref)}")
+    worst = max(min(abs(g - r) for g in got) / abs(r) for r in ref)
+    check("fe brake: every reference eigenvalue is one of the band's to 1e-7", worst <= 1e-7, f"worst {worst:.1e}")
+
+
+def sweep_and_map(d, mu0):
+    """The sparse sweep and map against the reference's band and the Hopf point."""
+    ref = reference_band(d, 0.55)
+    sw = json.loads(run("sweep", "-m", f"{d}/model.toml", "--from", "0.55", "--to", "0.6", "--steps", "6", "--json",
+                        "-q", "--band-max-hz", "8000").stdout)
+    check("fe brake: sweep on the sparse path", sw["linear_solver"] == "sparse" and sw["status"] == "converged",
+          sw["message"])
+    check("fe brake: the sweep's branches are the reference's modes at its first value",
+          len(sw["branches"]) == len(ref), f"{len(sw['branches'])} branches vs {len(ref)} modes")
+    # the branch that crosses does so between the values around mu0, and only that one
+    ends = [(b["real_part"][0], b["real_part"][-1]) for b in sw["branches"]]
+    crossing = [b for b, (first, last) in zip(sw["branches"], ends) if None not in (first, last) and first < 0 < last]
+    ok = len(crossing) == 1 and all(re is not None and (re > 0) == (mu > mu0)
+                                    for mu, re in zip(sw["values"], crossing[0]["real_part"]))
+    check("fe brake: one sweep branch crosses, where hopf says", ok, f"{len(crossing)} crossing branch(es)")
+    m = json.loads(run("map", "-m", f"{d}/model.toml", "--x", "mu", "--x-from", "0.55", "--x-to", "0.6",
+                       "--x-steps", "2", "--y", "P", "--y-from", "1e6", "--y-to", "1.2e6", "--y-steps", "2",
+                       "--no-boundary", "--json", "-q", "--band-max-hz", "8000").stdout)
+    top = max(ref, key=lambda l: l.real)
+    s = m["max_real_part"][0]
+    check("fe brake: the map's sigma_max at (0.55, 1 MPa) is the reference's to 1e-8 |lambda|",
+          m["linear_solver"] == "sparse" and abs(s[0] - top.real) <= 1e-8 * abs(top), f"{s[0]} vs {top.real}")
+    check("fe brake: the map is unstable at (0.6, 1 MPa), past mu0", s[1] > 0, str(s))
+
+
 def fe_brake():
     with tempfile.TemporaryDirectory() as d:
         subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d], check=True,
@@ -110,9 +155,11 @@ def fe_brake():
         ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--json"],
                                         check=True, capture_output=True, text=True, timeout=900).stdout)
         check("fe brake: linear_solver sparse", h["linear_solver"] == "sparse" and h["dofs"] == ref["dofs"])
-        for command in ("sweep", "map", "branch", "study"):  # the dense path only: refused, not a grid of NaN
+        for command in ("branch", "study"):  # the dense path only: refused, not a grid of NaN
             p = run(command, "-m", f"{d}/model.toml", "-q", expect=2)
             check(f"fe brake: {command} refuses the FE model", "sparse form" in p.stderr, p.stderr.strip()[:200])
+        band_eigenvalues(d)
+        sweep_and_map(d, h["critical_value"])
         check("fe brake: mu0 agrees with the scipy reference to 1e-6",
               abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")
         # The reference reports the frequency at mu0 + 1e-3 (on the unstable side): 2e-6 away.

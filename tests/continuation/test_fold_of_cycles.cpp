@@ -36,7 +36,9 @@ TEST(FoldOfCycles, FollowsTheExactFoldOfTheBautinNormalFormToTheGeneralisedHopfP
     EXPECT_NEAR(pt.half_peak_to_peak[0], std::sqrt(s), 1e-8) << "a = " << a;
     EXPECT_NEAR(pt.omega_rad_s, nf.omega(s), 1e-9) << "a = " << a;
     // Quadratic convergence (the gradient of g is right) away from the degenerate end.
-    if (a > 0.1) EXPECT_LE(pt.newton_iterations, 5) << "a = " << a;
+    if (a > 0.1) {
+      EXPECT_LE(pt.newton_iterations, 5) << "a = " << a;
+    }
   }
 }
 

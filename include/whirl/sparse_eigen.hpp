@@ -47,6 +47,13 @@ struct QuadraticEigenpair {
 [[nodiscard]] QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent,
                                                             std::complex<double> guess, const Eigen::VectorXcd& start);
 
+/// The `count` eigenpairs nearest the shift sigma (and its conjugate; Im lambda >= 0): one
+/// shift-invert Arnoldi run of the band search, without its coverage check (Ritz values,
+/// tolerance 1e-10). Put sigma left of the axis, as the band does: Spectra's operator is
+/// blind at lambda = Re sigma.
+[[nodiscard]] std::vector<QuadraticEigenpair> eigenpairs_near(const SparseSystem& system, const SparseMatrix& tangent,
+                                                              std::complex<double> sigma, int count);
+
 /// The modes in the band at the equilibrium `equilibrium` (converged) of `system`; the
 /// message says how many shifts ran and whether every shift covered its share of the band.
 [[nodiscard]] StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumResult& equilibrium,

@@ -213,6 +213,13 @@ QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const 
   return refine(pencil, guess, start);
 }
 
+std::vector<QuadraticEigenpair> eigenpairs_near(const SparseSystem& system, const SparseMatrix& tangent, Complex sigma,
+                                                int count) {
+  QuadraticPencil pencil(system, tangent);
+  bool complete = false;
+  return near_shift(pencil, system.size(), sigma, count, 0.0, complete);
+}
+
 StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumResult& equilibrium, const BandOptions& band) {
   band.validate();
   StabilityResult r;

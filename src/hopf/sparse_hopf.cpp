@@ -73,7 +73,7 @@ StabilityResult predict(Reduction& reduction, const std::string& parameter, doub
 
 /// Predictor-corrector bracket of an FE model's crossing: the reduction's crossing p_r in
 /// [a, b] (Brent on its band's largest real part) and its critical eigenvalue; the full
-/// model's band at p_r, the mode nearest that eigenvalue (a doublet's two modes map onto
+/// model's eigenpairs near it at p_r (one shift), the one nearest that eigenvalue (a doublet's two modes map onto
 /// the reduction only approximately), followed to p_r -+ d, d doubling from a hundredth of
 /// the range until its real part changes sign. On return [a, b] brackets the crossing of
 /// `track`'s mode, with its real parts ta, tb (equal signs when none was found).
@@ -85,22 +85,29 @@ void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& tra
   const double pr = detail::brent(sigma, a, b, sigma(a), sigma(b), 1e-10, 0.0, 100, iterations);
   const StabilityResult predicted = predict(reduction, options.parameter, pr, band);
   const std::complex<double> target = predicted.modes[predicted.least_stable].eigenvalue;
+  // The full model's eigenpairs near the prediction: one shift at its frequency, w/4 left of
+  // the axis as in the band (a fifth of the cost of the whole band at 10^4 DOFs).
   model.set(options.parameter, pr);
-  const StabilityResult full = analyse_stability_sparse(model, band, &guess);
-  if (full.status != Status::Converged) throw std::runtime_error("the full band at the predicted crossing: " + full.message);
-  const Mode& start = *std::min_element(full.modes.begin(), full.modes.end(), [&](const Mode& x, const Mode& y) {
-    return std::abs(x.eigenvalue - target) < std::abs(y.eigenvalue - target);
+  const SparseSystem system = model.assemble_sparse();
+  EquilibriumOptions eo;
+  eo.initial_guess = guess;
+  const EquilibriumResult eq = solve_equilibrium(system, eo);
+  if (!eq.ok()) throw std::runtime_error("equilibrium at the predicted crossing: " + eq.message);
+  guess = eq.q;
+  const double width = 2.0 * std::numbers::pi * band.max_hz / band.shifts;
+  const std::vector<QuadraticEigenpair> near = eigenpairs_near(
+      system, system.tangent_stiffness(eq.q), std::complex<double>(-0.25 * width, target.imag()), band.modes_per_shift);
+  if (near.empty()) throw std::runtime_error("no eigenvalue of the full model near the predicted crossing");
+  const QuadraticEigenpair& start = *std::min_element(near.begin(), near.end(), [&](const auto& x, const auto& y) {
+    return std::abs(x.value - target) < std::abs(y.value - target);
   });
-  const Eigen::Index n = model.dof_count();
   for (double d = 0.01 * (hi - lo); d <= hi - lo; d *= 2.0) {
     a = std::max(lo, pr - d);
     b = std::min(hi, pr + d);
     track.guess = guess;
-    track.pair.value = start.eigenvalue;
-    track.pair.u = start.state_vector.head(n);
+    track.pair = start;
     ta = track(a);
-    track.pair.value = start.eigenvalue;
-    track.pair.u = start.state_vector.head(n);
+    track.pair = start;
     tb = track(b);
     if ((ta > 0) != (tb > 0)) return;
   }

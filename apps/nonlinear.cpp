@@ -1,11 +1,13 @@
 // whirl simulate | limit-cycle | branch | study | report: the non-linear part of the pipeline.
 
+#include <algorithm>
 #include <iomanip>
 #include <memory>
 #include <optional>
 
 #include "cli.hpp"
 #include "whirl/continuation.hpp"
+#include "whirl/harmonic_balance.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/modal_reduction.hpp"
@@ -32,6 +34,44 @@ std::vector<Eigen::Index> dof_selection(const std::vector<std::string>& names, c
     out.push_back(it - all.begin());
   }
   return out;
+}
+
+/// --modes and --static-modes of the commands that reduce an FE model first.
+std::shared_ptr<ReductionOptions> add_reduction_options(CLI::App& sub) {
+  auto ro = std::make_shared<ReductionOptions>();
+  sub.add_option("--modes", ro->modes, "FE model: normal modes of the reduction (docs/fe-models.md)")->capture_default_str();
+  sub.add_flag("--static-modes", ro->static_modes, "FE model: add the contact pairs' static residual modes");
+  return ro;
+}
+
+/// An FE model's reduction and the reduction's Hopf point: within the band when
+/// --band-max-hz is given, else the first one over all of its modes.
+struct ReducedModel {
+  Reduction reduction;
+  HopfResult hopf;
+};
+ReducedModel reduce_with_hopf(const Model& full, const ReductionOptions& ro, const LinearPath& path,
+                              const std::string& parameter) {
+  ReducedModel out{reduce(full, ro), {}};
+  HopfOptions ho;
+  ho.parameter = parameter;
+  if (path.band_given) ho.max_hz = path.band.max_hz;
+  out.hopf = find_hopf(out.reduction.model, ho);
+  return out;
+}
+
+Json reduction_json(const Reduction& r) {
+  return {{"modes", r.modes}, {"static_modes", r.static_modes}, {"coordinates", r.size()},
+          {"mode_frequencies_hz", r.mode_frequencies_hz}};
+}
+
+/// Half peak-to-peak in the full DOFs of a cycle of the reduction given by its Fourier
+/// coefficients (reduced coordinates first): q = T z is linear, so T maps the coefficients.
+Eigen::VectorXd physical_half_peak_to_peak(const Reduction& r, const Eigen::MatrixXd& coefficients) {
+  const int harmonics = static_cast<int>(coefficients.cols() / 2);
+  const Eigen::MatrixXd y =
+      fourier_to_samples(r.basis * coefficients.topRows(r.size()), std::max(256, 8 * harmonics));
+  return 0.5 * (y.rowwise().maxCoeff() - y.rowwise().minCoeff());
 }
 
 /// "converged", or the first stage of a study point that failed ("hopf not-found", "cycle diverged").
@@ -135,8 +175,7 @@ int report_reduced_cycle(const Common& c, const Model& full, const Reduction& re
     physical = {{"half_peak_to_peak", dof_vector(reduction.full_dofs, half)}};
   }
   Json j = to_json(r, reduction.model);
-  j["reduction"] = {{"modes", reduction.modes}, {"static_modes", reduction.static_modes},
-                    {"coordinates", reduction.size()}, {"mode_frequencies_hz", reduction.mode_frequencies_hz}};
+  j["reduction"] = reduction_json(reduction);
   j["physical"] = physical;
   j["dofs"] = full.dof_count();
   j["linear_solver"] = "sparse";
@@ -182,9 +221,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
                   "reduced: relative invariance residual above which the result is flagged")
       ->capture_default_str();
   sub->add_option("--out,-o", *out, "CSV of one period of every DOF");
-  auto ro = std::make_shared<ReductionOptions>();
-  sub->add_option("--modes", ro->modes, "FE model: normal modes of the reduction (docs/fe-models.md)")->capture_default_str();
-  sub->add_flag("--static-modes", ro->static_modes, "FE model: add the contact pairs' static residual modes");
+  auto ro = add_reduction_options(*sub);
   auto path = std::make_shared<LinearPath>();
   path->add_to(*sub);
   commands.emplace_back(sub, [c, o, method, pade, out, ro, path] {
@@ -194,17 +231,14 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     options.pade = parse_pade(*pade);
     // An FE model: the cycle of its reduction, from the reduction's Hopf point (within the
     // band when --band-max-hz is given), mapped back to the full DOFs.
-    std::optional<Reduction> reduction;
+    std::optional<ReducedModel> reduced;
     if (full.has_matrices()) {
-      reduction = reduce(full, *ro);
-      HopfOptions ho;
-      ho.parameter = options.parameter;
-      if (path->band_given) ho.max_hz = path->band.max_hz;  // else the first Hopf point of every mode
-      options.hopf = find_hopf(reduction->model, ho);
+      reduced = reduce_with_hopf(full, *ro, *path, options.parameter);
+      options.hopf = reduced->hopf;
     }
-    const Model& model = reduction ? reduction->model : full;
+    const Model& model = reduced ? reduced->reduction.model : full;
     const LimitCycleResult r = compute_limit_cycle(model, options);
-    if (reduction) return report_reduced_cycle(*c, full, *reduction, r);
+    if (reduced) return report_reduced_cycle(*c, full, reduced->reduction, r);
     if (!out->empty() && r.ok()) {
       OutputFile f(*out);
       f << "t_s";
@@ -314,8 +348,11 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
   sub->add_option("--max-step", o->max_step, "largest arclength step (weighted, ~relative change of the cycle)")
       ->capture_default_str();
   sub->add_option("--out,-o", *out, "CSV: one row per branch point (parameter, frequency, stability, amplitudes)");
-  commands.emplace_back(sub, [c, o, out, no_checks] {
-    const Model model = c->load();
+  auto ro = add_reduction_options(*sub);
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
+  commands.emplace_back(sub, [c, o, out, no_checks, ro, path] {
+    const Model full = c->load();
     ContinuationOptions options = *o;
     if (*no_checks) options.check_factors.clear();
     const bool show = !c->quiet;
@@ -324,27 +361,59 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
                           << (bp.floquet_computed ? (bp.stable ? "stable" : "unstable (" + bp.instability + ")") : "")
                           << '\n';
     };
-    const BranchResult r = continue_limit_cycle(model, options);
+    // An FE model: the branch of its reduction, from the reduction's Hopf point, its
+    // amplitudes mapped back to the full DOFs.
+    std::optional<ReducedModel> reduced;
+    if (full.has_matrices()) reduced = reduce_with_hopf(full, *ro, *path, options.parameter);
+    const Model& model = reduced ? reduced->reduction.model : full;
+    const BranchResult r =
+        continue_limit_cycle(model, options, reduced ? std::optional<HopfResult>(reduced->hopf) : std::nullopt);
+    std::vector<Eigen::VectorXd> amplitudes;  // per point, in the DOFs of `names`
+    for (const auto& p : r.points)
+      amplitudes.push_back(reduced ? physical_half_peak_to_peak(reduced->reduction, p.coefficients) : p.half_peak_to_peak);
+    const std::vector<std::string>& names = reduced ? reduced->reduction.full_dofs : r.dof_names;
     if (!out->empty()) {
       OutputFile f(*out);
       f << r.parameter << ",factor,frequency_hz,stable,unstable_multipliers,instability,max_nontrivial_modulus,trivial_error";
-      for (const auto& d : r.dof_names) f << ",amp_" << d;
+      for (const auto& d : names) f << ",amp_" << d;
       f << '\n';
-      for (const auto& p : r.points) {
+      for (std::size_t k = 0; k < r.points.size(); ++k) {
+        const BranchPoint& p = r.points[k];
         double m = 0.0;
-        for (Eigen::Index k = 0; k < p.floquet_moduli.size(); ++k)
-          if (k != p.trivial_index) m = std::max(m, p.floquet_moduli[k]);
+        for (Eigen::Index i = 0; i < p.floquet_moduli.size(); ++i)
+          if (i != p.trivial_index) m = std::max(m, p.floquet_moduli[i]);
         f << p.value << ',' << p.value / r.critical_value << ',' << p.frequency_hz << ',' << (p.stable ? 1 : 0) << ','
           << p.unstable_count << ',' << p.instability << ',' << m << ',' << p.trivial_error;
-        for (Eigen::Index i = 0; i < p.half_peak_to_peak.size(); ++i) f << ',' << p.half_peak_to_peak[i];
+        for (Eigen::Index i = 0; i < amplitudes[k].size(); ++i) f << ',' << amplitudes[k][i];
         f << '\n';
       }
       f.commit();
     }
+    Json j = to_json(r, model);
+    if (reduced) {
+      Json largest = Json::array();  // per branch point: the full DOF of largest amplitude
+      for (const auto& a : amplitudes) {
+        Eigen::Index i = 0;
+        const double v = a.size() ? a.maxCoeff(&i) : 0.0;
+        largest.push_back({{"dof", a.size() ? names[static_cast<std::size_t>(i)] : ""}, {"half_peak_to_peak", v}});
+      }
+      j["reduction"] = reduction_json(reduced->reduction);
+      j["physical"] = {{"largest_half_peak_to_peak", largest}};
+      path->annotate(j, full);
+    }
     if (c->json) {
-      print_json(to_json(r, model));
+      print_json(j);
     } else {
-      std::cout << "model " << model.name() << '\n' << r.report();
+      if (reduced)
+        std::cout << "model " << full.name() << " (" << full.dof_count() << " DOFs), reduced to "
+                  << reduced->reduction.size() << " coordinates (docs/fe-models.md); the amplitudes below are "
+                  << "of the mass-normalised reduced coordinates, those of the full DOFs are in --out and --json\n";
+      else
+        std::cout << "model " << model.name() << '\n';
+      std::cout << r.report();
+      if (reduced && !amplitudes.empty())
+        std::cout << "largest half peak-to-peak in the full DOFs at the last point: "
+                  << j["physical"]["largest_half_peak_to_peak"].back().dump() << '\n';
     }
     if (!r.ok()) std::cerr << "whirl branch: " << r.message << '\n';
     return exit_code(r.status);

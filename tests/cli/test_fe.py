@@ -9,7 +9,8 @@ usage: test_fe.py CHECK WHIRL_BINARY SOURCE_DIR
                  those of the typed model, on the sparse and the dense path.
   fe_brake       the generator's smallest FE brake (numpy mesh, CalculiX matrices): the sparse
                  Hopf point, band eigenvalues, sweep and map agree with the scipy transcription
-                 scripts/reference/fe_brake_reference.py, and the free disc's frequencies from whirl's matrices agree with CalculiX's
+                 scripts/reference/fe_brake_reference.py, `branch` follows the reduction's
+                 cycles in the full DOFs, and the free disc's frequencies from whirl's matrices agree with CalculiX's
                  own *FREQUENCY step.
 """
 import json
@@ -146,6 +147,27 @@ def sweep_and_map(d, mu0):
     check("fe brake: the map is unstable at (0.6, 1 MPa), past mu0", s[1] > 0, str(s))
 
 
+def branch_of_reduction(d):
+    """`branch` on an FE model follows its reduction's cycles from the reduction's Hopf point
+    (the one `hopf --modes` gives) and maps every point's amplitudes to the full DOFs."""
+    reduced = ["--modes", "10"]
+    h = json.loads(run("hopf", "-m", f"{d}/model.toml", *reduced, "--json", "-q").stdout)
+    with tempfile.TemporaryDirectory() as t:
+        b = json.loads(run("branch", "-m", f"{d}/model.toml", *reduced, "-H", "3", "--to-factor", "1.1", "--no-checks",
+                           "--json", "-q", "-o", f"{t}/branch.csv").stdout)
+        rows = np.genfromtxt(f"{t}/branch.csv", delimiter=",", names=True, dtype=None, encoding=None)
+    check("fe brake: branch of the reduction starts at its Hopf point",
+          b["status"] == "converged" and abs(b["critical_value"] - h["critical_value"]) <= 1e-10 * h["critical_value"],
+          f"{b['status']}: {b['critical_value']} vs {h['critical_value']}")
+    check("fe brake: branch reports the reduction and the full model", b["dofs"] == h["dofs"] and
+          b["reduction"]["coordinates"] == 11 and len(b["physical"]["largest_half_peak_to_peak"]) == len(b["points"]))
+    amps = [n for n in rows.dtype.names if n.startswith("amp_")]
+    largest = b["physical"]["largest_half_peak_to_peak"]
+    ok = len(amps) == h["dofs"] and all(abs(max(row[a] for a in amps) - l["half_peak_to_peak"]) <=
+                                        1e-9 * l["half_peak_to_peak"] for row, l in zip(rows, largest))
+    check("fe brake: branch CSV has every full DOF, its largest amplitude the JSON's", ok, f"{len(amps)} columns")
+
+
 def fe_brake():
     with tempfile.TemporaryDirectory() as d:
         subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d], check=True,
@@ -155,10 +177,10 @@ def fe_brake():
         ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--json"],
                                         check=True, capture_output=True, text=True, timeout=900).stdout)
         check("fe brake: linear_solver sparse", h["linear_solver"] == "sparse" and h["dofs"] == ref["dofs"])
-        for command in ("branch", "study"):  # the dense path only: refused, not a grid of NaN
-            p = run(command, "-m", f"{d}/model.toml", "-q", expect=2)
-            check(f"fe brake: {command} refuses the FE model", "sparse form" in p.stderr, p.stderr.strip()[:200])
+        p = run("study", "-m", f"{d}/model.toml", "-q", expect=2)  # the dense path only: refused, not NaN
+        check("fe brake: study refuses the FE model", "sparse form" in p.stderr, p.stderr.strip()[:200])
         band_eigenvalues(d)
+        branch_of_reduction(d)
         sweep_and_map(d, h["critical_value"])
         check("fe brake: mu0 agrees with the scipy reference to 1e-6",
               abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")

@@ -142,12 +142,14 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
           for (const auto& row : r.eigenvalues) smax = std::max(smax, row[b].real());
           std::string names;
           for (const auto& d : r.branch_dofs[b]) names += (names.empty() ? "" : "+") + d;
+          const double last = std::abs(r.eigenvalues.back()[b].imag()) / (2 * std::numbers::pi);
           std::cout << "  " << std::setw(6) << b + 1 << "  " << std::left << std::setw(18) << names << std::right
                     << std::fixed << std::setprecision(2) << std::setw(12)
-                    << std::abs(r.eigenvalues.front()[b].imag()) / (2 * std::numbers::pi) << std::setw(14)
-                    << std::abs(r.eigenvalues.back()[b].imag()) / (2 * std::numbers::pi) << std::scientific
-                    << std::setprecision(3) << std::setw(16) << smax << (smax > 0 ? "  becomes unstable" : "")
-                    << '\n';
+                    << std::abs(r.eigenvalues.front()[b].imag()) / (2 * std::numbers::pi) << std::setw(14);
+          if (std::isnan(last)) std::cout << "-";  // the branch has no mode at the last value (sparse band)
+          else std::cout << last;
+          std::cout << std::scientific << std::setprecision(3) << std::setw(16) << smax
+                    << (smax > 0 ? "  becomes unstable" : "") << '\n';
         }
         if (!out->empty()) std::cout << "branches written to " << *out << '\n';
       }
@@ -294,7 +296,7 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
           const double s = m.max_real_part(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i));
           f << m.x[i] << ',' << m.y[j] << ',';
           if (std::isnan(s))
-            f << ",,,no-equilibrium\n";
+            f << (sparse ? ",,,failed\n" : ",,,no-equilibrium\n");  // sparse: the equilibrium or the band
           else
             f << s << ',' << m.frequency_hz(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) << ','
               << (s < 0 ? 1 : 0) << ",converged\n";
@@ -318,7 +320,8 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
     }
     if (nm.folds && !nm.folds->ok()) std::cerr << "whirl map: fold of cycles: " << nm.folds->message << '\n';
     if (m.failed_points > 0)
-      std::cerr << "whirl map: warning: " << m.failed_points << " grid points have no equilibrium (empty in --out, null in --json)\n";
+      std::cerr << "whirl map: warning: " << m.failed_points << " grid points have no "
+                << (sparse ? "result (equilibrium or band)" : "equilibrium") << " (empty in --out, null in --json)\n";
     return exit_code(m.status);
   });
 }

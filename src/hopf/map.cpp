@@ -211,7 +211,7 @@ StabilityMap map_on(const Model& model, const MapOptions& options, const BandOpt
   out.status = Status::Converged;
   std::ostringstream os;
   os << options.x_steps * options.y_steps << " grid points, " << out.boundary.size() << " boundary branch(es)";
-  if (failed) os << ", " << failed << " points without equilibrium";
+  if (failed) os << ", " << failed << (band ? " points without equilibrium or band modes" : " points without equilibrium");
   if (band) os << "; the least stable mode in 0-" << band->max_hz << " Hz (sparse path)";
   out.message = os.str();
   return out;

@@ -68,10 +68,7 @@ Json reduction_json(const Reduction& r) {
 /// Half peak-to-peak in the full DOFs of a cycle of the reduction given by its Fourier
 /// coefficients (reduced coordinates first): q = T z is linear, so T maps the coefficients.
 Eigen::VectorXd physical_half_peak_to_peak(const Reduction& r, const Eigen::MatrixXd& coefficients) {
-  const int harmonics = static_cast<int>(coefficients.cols() / 2);
-  const Eigen::MatrixXd y =
-      fourier_to_samples(r.basis * coefficients.topRows(r.size()), std::max(256, 8 * harmonics));
-  return 0.5 * (y.rowwise().maxCoeff() - y.rowwise().minCoeff());
+  return fourier_half_peak_to_peak(r.basis * coefficients.topRows(r.size()), r.basis.rows());
 }
 
 /// "converged", or the first stage of a study point that failed ("hopf not-found", "cycle diverged").

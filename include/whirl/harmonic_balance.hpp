@@ -71,6 +71,10 @@ inline constexpr int kMaxHarmonics = 200;
 /// coefficients is n x (2H+1); requires N >= 2H+1 (throws std::invalid_argument).
 [[nodiscard]] Eigen::MatrixXd fourier_to_samples(const Eigen::MatrixXd& coefficients, int samples);
 
+/// Half peak-to-peak, (max - min) / 2, of the first `states` rows of a cycle given by its
+/// n x (2H+1) coefficients, over max(256, 8H) samples of the period (one per state).
+[[nodiscard]] Eigen::VectorXd fourier_half_peak_to_peak(const Eigen::MatrixXd& coefficients, Eigen::Index states);
+
 /// The real DFT of n x N samples of one period back to n x (2H+1) coefficients
 /// [a_0, a_1, b_1, ..., a_H, b_H]: a_0 = mean, a_k = (2/N) sum y_j cos(2 pi jk/N),
 /// b_k = (2/N) sum y_j sin(2 pi jk/N) (FFTW r2c, the DFT of eq. 64).

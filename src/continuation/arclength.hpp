@@ -15,10 +15,6 @@ namespace whirl::detail {
 Eigen::VectorXd fourier_weights(const HarmonicBalanceProblem& hb, const Eigen::Ref<const Eigen::VectorXd>& z,
                                 const std::vector<int>& groups, double scale_floor);
 
-/// Half peak-to-peak, (max - min) / 2, of the first `states` states over
-/// max(256, 8H) samples of the cycle (one per state).
-Eigen::VectorXd half_peak_to_peak(const Eigen::MatrixXd& coefficients, Eigen::Index states);
-
 /// The state with the largest first-harmonic amplitude (the phase coordinate).
 Eigen::Index largest_first_harmonic(const Eigen::MatrixXd& coefficients);
 

@@ -43,12 +43,6 @@ Eigen::VectorXd fourier_weights(const HarmonicBalanceProblem& hb, const Eigen::R
   return w;
 }
 
-Eigen::VectorXd half_peak_to_peak(const Eigen::MatrixXd& coefficients, Eigen::Index states) {
-  const int harmonics = static_cast<int>(coefficients.cols() / 2);
-  const Eigen::MatrixXd y = fourier_to_samples(coefficients, std::max(256, 8 * harmonics)).topRows(states);
-  return 0.5 * (y.rowwise().maxCoeff() - y.rowwise().minCoeff());
-}
-
 Eigen::Index largest_first_harmonic(const Eigen::MatrixXd& coefficients) {
   Eigen::Index phase = 0;
   (coefficients.col(1).cwiseAbs2() + coefficients.col(2).cwiseAbs2()).maxCoeff(&phase);
@@ -483,7 +477,7 @@ class Continuer {
     bp.period_s = 2 * std::numbers::pi / bp.omega_rad_s;
     bp.coefficients = coefficients(x);
     const Eigen::Index k = fam_.reported_states();
-    bp.half_peak_to_peak = detail::half_peak_to_peak(bp.coefficients, k);
+    bp.half_peak_to_peak = fourier_half_peak_to_peak(bp.coefficients, k);
     bp.mean = bp.coefficients.col(0).head(k);
     bp.tangent_parameter = t.size() == nx_ ? t[nx_ - 1] : 0.0;
     return bp;

@@ -205,7 +205,7 @@ FoldOfCyclesPoint make_point(const FoldSystem& sys, const TwoParameterFamily& fa
   pt.omega_rad_s = x[nz - 1];
   pt.frequency_hz = pt.omega_rad_s / (2 * std::numbers::pi);
   pt.coefficients = sys.hb().unpack_coefficients(x.head(nz));
-  pt.half_peak_to_peak = detail::half_peak_to_peak(pt.coefficients, fam.reported_states());
+  pt.half_peak_to_peak = fourier_half_peak_to_peak(pt.coefficients, fam.reported_states());
   pt.amplitude = sys.amplitude(x);
   pt.newton_iterations = iterations;
   pt.test_function = g_abs;

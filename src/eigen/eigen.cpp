@@ -11,8 +11,8 @@
 #include <numbers>
 #include <numeric>
 #include <sstream>
-#include <tuple>
 #include <stdexcept>
+#include <tuple>
 
 namespace whirl {
 

@@ -280,6 +280,12 @@ int default_time_samples(int harmonics) {
   return n;
 }
 
+Eigen::VectorXd fourier_half_peak_to_peak(const Eigen::MatrixXd& coefficients, Eigen::Index states) {
+  const int harmonics = static_cast<int>(coefficients.cols() / 2);
+  const Eigen::MatrixXd y = fourier_to_samples(coefficients, std::max(256, 8 * harmonics)).topRows(states);
+  return 0.5 * (y.rowwise().maxCoeff() - y.rowwise().minCoeff());
+}
+
 Eigen::MatrixXd fourier_to_samples(const Eigen::MatrixXd& coefficients, int samples) {
   const Eigen::Index cols = coefficients.cols();
   if (cols < 1 || cols % 2 == 0)

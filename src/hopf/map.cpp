@@ -116,10 +116,6 @@ std::vector<BoundaryPoint> trace(Evaluator& ev, const MapOptions& o, double u0, 
   return curve;
 }
 
-}  // namespace
-
-namespace {
-
 StabilityMap map_on(const Model& model, const MapOptions& options, const BandOptions* band) {
   options.validate();
   if (band) band->validate();

@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <utility>
 
 #include "brent.hpp"
 #include "whirl/hopf.hpp"
@@ -28,17 +29,22 @@ struct Tracker {
   const std::function<void(const std::string&)>* stage = nullptr;
   double at = std::numeric_limits<double>::quiet_NaN();  ///< the parameter of the state above
 
-  double operator()(double p) {
-    if (stage && *stage) (*stage)("Hopf: following the critical mode at " + parameter + " = " + std::to_string(p));
+  /// The sparse system and its equilibrium at p (warm-started from `guess`, updated).
+  void settle(double p) {
     at = std::numeric_limits<double>::quiet_NaN();
     model.set(parameter, p);
-    ++evaluations;
     system = model.assemble_sparse();
     EquilibriumOptions eo;
     eo.initial_guess = guess;
     equilibrium = solve_equilibrium(system, eo);
     if (!equilibrium.ok()) throw std::runtime_error("equilibrium at " + parameter + " = " + std::to_string(p) + ": " + equilibrium.message);
     guess = equilibrium.q;
+  }
+
+  double operator()(double p) {
+    if (stage && *stage) (*stage)("Hopf: following the critical mode at " + parameter + " = " + std::to_string(p));
+    ++evaluations;
+    settle(p);
     QuadraticEigenpair next =
         refine_quadratic_eigenpair(system, system.tangent_stiffness(equilibrium.q), pair.value, pair.u);
     if (!next.converged) throw std::runtime_error("the critical eigenvalue could not be followed");
@@ -73,9 +79,9 @@ StabilityResult predict(Reduction& reduction, const std::string& parameter, doub
 
 /// Predictor-corrector bracket of an FE model's crossing: the reduction's crossing p_r in
 /// [a, b] (Brent on its band's largest real part) and its critical eigenvalue; the full
-/// model's eigenpairs near it at p_r (one shift), the one nearest that eigenvalue (a doublet's two modes map onto
-/// the reduction only approximately), followed to p_r -+ d, d doubling from a hundredth of
-/// the range until its real part changes sign. On return [a, b] brackets the crossing of
+/// model's eigenpairs near it at p_r (one shift), the one nearest that eigenvalue (a
+/// doublet's two modes map onto the reduction only approximately), followed to p_r -+ d, d
+/// doubling from a hundredth of the range until its real part changes sign. On return [a, b] brackets the crossing of
 /// `track`'s mode, with its real parts ta, tb (equal signs when none was found).
 void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& track, Model& model,
                      const HopfOptions& options, double lo, double hi, std::optional<Eigen::VectorXd>& guess, double& a,
@@ -87,16 +93,13 @@ void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& tra
   const std::complex<double> target = predicted.modes[predicted.least_stable].eigenvalue;
   // The full model's eigenpairs near the prediction: one shift at its frequency, w/4 left of
   // the axis as in the band (a fifth of the cost of the whole band at 10^4 DOFs).
-  model.set(options.parameter, pr);
-  const SparseSystem system = model.assemble_sparse();
-  EquilibriumOptions eo;
-  eo.initial_guess = guess;
-  const EquilibriumResult eq = solve_equilibrium(system, eo);
-  if (!eq.ok()) throw std::runtime_error("equilibrium at the predicted crossing: " + eq.message);
-  guess = eq.q;
+  track.guess = guess;
+  track.settle(pr);
+  guess = track.guess;
   const double width = 2.0 * std::numbers::pi * band.max_hz / band.shifts;
-  const std::vector<QuadraticEigenpair> near = eigenpairs_near(
-      system, system.tangent_stiffness(eq.q), std::complex<double>(-0.25 * width, target.imag()), band.modes_per_shift);
+  const std::vector<QuadraticEigenpair> near =
+      eigenpairs_near(track.system, track.system.tangent_stiffness(track.equilibrium.q),
+                      std::complex<double>(-0.25 * width, target.imag()), band.modes_per_shift);
   if (near.empty()) throw std::runtime_error("no eigenvalue of the full model near the predicted crossing");
   const QuadraticEigenpair& start = *std::min_element(near.begin(), near.end(), [&](const auto& x, const auto& y) {
     return std::abs(x.value - target) < std::abs(y.value - target);
@@ -224,11 +227,11 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     scan_hi = p0;
   }
   const double h = 1e-6 * std::max(std::abs(p0), 1e-3);
-  const QuadraticEigenpair pair = track.pair;  // the state at p0, kept across the difference
-  const SparseSystem system = track.system;
-  const EquilibriumResult equilibrium = track.equilibrium;
+  QuadraticEigenpair pair = track.pair;  // the state at p0, kept across the difference
+  SparseSystem system = std::move(track.system);
+  EquilibriumResult equilibrium = std::move(track.equilibrium);
   out.transversality = (track(p0 + h) - track(p0 - h)) / (2.0 * h);
-  track.pair = pair, track.system = system, track.equilibrium = equilibrium;
+  track.pair = std::move(pair), track.system = std::move(system), track.equilibrium = std::move(equilibrium);
   model.set(options.parameter, p0);
   out.evaluations += track.evaluations;
   const std::complex<double> lambda = track.pair.value;

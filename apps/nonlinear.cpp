@@ -44,20 +44,13 @@ std::shared_ptr<ReductionOptions> add_reduction_options(CLI::App& sub) {
   return ro;
 }
 
-/// An FE model's reduction and the reduction's Hopf point: within the band when
-/// --band-max-hz is given, else the first one over all of its modes.
-struct ReducedModel {
-  Reduction reduction;
-  HopfResult hopf;
-};
-ReducedModel reduce_with_hopf(const Model& full, const ReductionOptions& ro, const LinearPath& path,
-                              const std::string& parameter) {
-  ReducedModel out{reduce(full, ro), {}};
+/// The reduction's Hopf search: within the band when --band-max-hz is given, else over all
+/// of the reduction's modes.
+HopfOptions reduced_hopf_options(const LinearPath& path, const std::string& parameter) {
   HopfOptions ho;
   ho.parameter = parameter;
   if (path.band_given) ho.max_hz = path.band.max_hz;
-  out.hopf = find_hopf(out.reduction.model, ho);
-  return out;
+  return ho;
 }
 
 Json reduction_json(const Reduction& r) {
@@ -73,6 +66,7 @@ Eigen::VectorXd physical_half_peak_to_peak(const Reduction& r, const Eigen::Matr
 
 /// "converged", or the first stage of a study point that failed ("hopf not-found", "cycle diverged").
 std::string study_point_status(const StudyPoint& p) {
+  if (p.full_hopf && !p.full_hopf->ok()) return "full-hopf " + std::string(to_string(p.full_hopf->status));
   if (!p.hopf.ok()) return "hopf " + std::string(to_string(p.hopf.status));
   if (p.cycle && !p.cycle->ok()) return "cycle " + std::string(to_string(p.cycle->status));
   if (p.reduced && !p.reduced->ok()) return "reduced " + std::string(to_string(p.reduced->status));
@@ -167,9 +161,8 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
 int report_reduced_cycle(const Common& c, const Model& full, const Reduction& reduction, const LimitCycleResult& r) {
   Json physical;
   if (r.ok()) {
-    const Eigen::MatrixXd q = to_full(reduction, r.displacements);
-    const Eigen::VectorXd half = 0.5 * (q.colwise().maxCoeff() - q.colwise().minCoeff()).transpose();
-    physical = {{"half_peak_to_peak", dof_vector(reduction.full_dofs, half)}};
+    physical = {{"half_peak_to_peak",
+                 dof_vector(reduction.full_dofs, full_half_peak_to_peak(reduction, r.displacements))}};
   }
   Json j = to_json(r, reduction.model);
   j["reduction"] = reduction_json(reduction);
@@ -228,9 +221,9 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     options.pade = parse_pade(*pade);
     // An FE model: the cycle of its reduction, from the reduction's Hopf point (within the
     // band when --band-max-hz is given), mapped back to the full DOFs.
-    std::optional<ReducedModel> reduced;
+    std::optional<ReducedHopf> reduced;
     if (full.has_matrices()) {
-      reduced = reduce_with_hopf(full, *ro, *path, options.parameter);
+      reduced = reduce_with_hopf(full, *ro, reduced_hopf_options(*path, options.parameter));
       options.hopf = reduced->hopf;
     }
     const Model& model = reduced ? reduced->reduction.model : full;
@@ -259,9 +252,49 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
   });
 }
 
+/// The study's CSV: one row per value. Failed stages leave their fields empty (never zeros)
+/// and say why in the status column. An FE study adds the full model's Hopf point, and its
+/// amplitudes are those of the full DOFs.
+void write_study_csv(const std::string& path, const StudyResult& r, const std::string& bp) {
+  OutputFile f(path);
+  f << r.parameter << ',' << bp << "0,frequency_hz,transversality";
+  if (r.fe) f << ",full_" << bp << "0,full_frequency_hz";
+  f << ",cycle_" << bp << ",cycle_frequency_hz";
+  for (const auto& d : r.dof_names) f << ",amp_" << d;
+  for (const auto& d : r.dof_names) f << ",reduced_amp_" << d;
+  f << ",status\n";
+  auto amplitudes = [&](const std::optional<LimitCycleResult>& c, const Eigen::VectorXd& full) {
+    const Eigen::VectorXd* a = !(c && c->ok()) ? nullptr : (r.fe ? &full : &c->half_peak_to_peak);
+    for (std::size_t i = 0; i < r.dof_names.size(); ++i) {
+      f << ',';
+      if (a && a->size()) f << (*a)[static_cast<Eigen::Index>(i)];
+    }
+  };
+  auto hopf = [&](const HopfResult& h) {
+    if (h.ok()) f << ',' << h.critical_value << ',' << h.frequency_hz;
+    else f << ",,";
+  };
+  for (const auto& p : r.points) {
+    f << p.value;
+    hopf(p.hopf);
+    f << ',';
+    if (p.hopf.ok()) f << p.hopf.transversality;
+    if (r.fe) hopf(p.full_hopf ? *p.full_hopf : HopfResult{});
+    const bool ok = p.cycle && p.cycle->ok();
+    f << ',';
+    if (ok) f << p.cycle->value << ',' << p.cycle->frequency_hz;
+    else f << ',';
+    amplitudes(p.cycle, p.full_cycle_amplitudes);
+    amplitudes(p.reduced, p.full_reduced_amplitudes);
+    f << ',' << study_point_status(p) << '\n';
+  }
+  f.commit();
+}
+
 void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
   auto* sub = app.add_subcommand("study", "parametric study: Hopf point and limit cycle for each value of a parameter "
-                                          "(paper Table 2, Figs 21-22)");
+                                          "(paper Table 2, Figs 21-22); an FE model is reduced at each value "
+                                          "and its full Hopf point found beside (docs/fe-models.md)");
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
   auto o = std::make_shared<StudyOptions>();
@@ -277,47 +310,28 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   sub->add_flag("--no-cycles", *no_cycles, "Hopf points only (Table 2)");
   sub->add_flag("--no-reduced", *no_reduced, "do not add the reduced chain's cycles for comparison");
   sub->add_option("--out,-o", *out, "CSV: one row per value with the Hopf point and the cycle amplitudes of every DOF");
-  commands.emplace_back(sub, [c, o, method, out, no_cycles, no_reduced] {
+  auto ro = add_reduction_options(*sub);
+  auto path = std::make_shared<LinearPath>();
+  path->add_to(*sub);
+  commands.emplace_back(sub, [c, o, method, out, no_cycles, no_reduced, ro, path] {
     const Model model = c->load();
     StudyOptions options = *o;
     options.cycle.method = parse_limit_cycle_method(*method);
     options.limit_cycles = !*no_cycles;
     options.reduced_too = !*no_reduced;
+    options.fe.enabled = path->sparse(model);
+    options.fe.reduction = *ro;
+    options.fe.band = path->band_for(*c);
+    options.fe.reduced_hopf_in_band = path->band_given;
     Progress progress("study", !c->quiet);
     options.progress = [&](int done, int total) { progress(done, total); };
     const StudyResult r = run_study(model, options);
     progress.finish();
-    if (!out->empty()) {
-      // Failed stages leave their fields empty (never zeros) and say why in the status column.
-      OutputFile f(*out);
-      const std::vector<std::string> dofs = model.assemble().dof_names();
-      f << r.parameter << ',' << options.cycle.parameter << "0,frequency_hz,transversality,cycle_" << options.cycle.parameter
-        << ",cycle_frequency_hz";
-      for (const auto& d : dofs) f << ",amp_" << d;
-      for (const auto& d : dofs) f << ",reduced_amp_" << d;
-      f << ",status\n";
-      auto amplitudes = [&](const std::optional<LimitCycleResult>& c) {
-        for (std::size_t i = 0; i < dofs.size(); ++i) {
-          f << ',';
-          if (c && c->ok()) f << c->half_peak_to_peak[static_cast<Eigen::Index>(i)];
-        }
-      };
-      for (const auto& p : r.points) {
-        f << p.value << ',';
-        if (p.hopf.ok()) f << p.hopf.critical_value << ',' << p.hopf.frequency_hz << ',' << p.hopf.transversality;
-        else f << ",,";
-        const bool ok = p.cycle && p.cycle->ok();
-        f << ',';
-        if (ok) f << p.cycle->value << ',' << p.cycle->frequency_hz;
-        else f << ',';
-        amplitudes(p.cycle);
-        amplitudes(p.reduced);
-        f << ',' << study_point_status(p) << '\n';
-      }
-      f.commit();
-    }
+    if (!out->empty()) write_study_csv(*out, r, options.cycle.parameter);
     if (c->json) {
-      print_json(to_json(r, model));
+      Json j = to_json(r, model);
+      path->annotate(j, model);
+      print_json(j);
     } else {
       std::cout << "model " << model.name() << '\n' << r.report();
     }
@@ -360,8 +374,8 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
     };
     // An FE model: the branch of its reduction, from the reduction's Hopf point, its
     // amplitudes mapped back to the full DOFs.
-    std::optional<ReducedModel> reduced;
-    if (full.has_matrices()) reduced = reduce_with_hopf(full, *ro, *path, options.parameter);
+    std::optional<ReducedHopf> reduced;
+    if (full.has_matrices()) reduced = reduce_with_hopf(full, *ro, reduced_hopf_options(*path, options.parameter));
     const Model& model = reduced ? reduced->reduction.model : full;
     const BranchResult r =
         continue_limit_cycle(model, options, reduced ? std::optional<HopfResult>(reduced->hopf) : std::nullopt);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "whirl/hopf.hpp"
 #include "whirl/model.hpp"
 
 namespace whirl {
@@ -39,5 +40,18 @@ struct Reduction {
 
 /// A reduced displacement history (samples x r) in the full DOFs (samples x n): Z T^T.
 [[nodiscard]] Eigen::MatrixXd to_full(const Reduction& reduction, const Eigen::MatrixXd& reduced);
+
+/// Half peak-to-peak amplitude (m) of every full DOF over a reduced history (samples x r).
+[[nodiscard]] Eigen::VectorXd full_half_peak_to_peak(const Reduction& reduction, const Eigen::MatrixXd& reduced);
+
+/// An FE model's reduction and the reduction's own Hopf point.
+struct ReducedHopf {
+  Reduction reduction;
+  HopfResult hopf;
+};
+/// reduce(model, reduction), then find_hopf on the reduced model with `hopf`: within
+/// hopf.max_hz when set, else over all of the reduction's modes. Throws as reduce().
+[[nodiscard]] ReducedHopf reduce_with_hopf(const Model& model, const ReductionOptions& reduction,
+                                           const HopfOptions& hopf);
 
 }  // namespace whirl

@@ -380,7 +380,12 @@ py::object branch(py::handle m, py::kwargs kw) {
 py::object study(py::handle m, py::kwargs kw) {
   return run_command<StudyOptions>(
       "study", m, kw, study_keywords(), [](StudyOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
-      [](const Model& model, const StudyOptions& o) { return StudyRun(run_study(model, o), model); });
+      [](const Model& model, const StudyOptions& o) {
+        if (model.has_matrices())  // its points are those of reductions, which StudyRun does not carry
+          throw std::invalid_argument("study: an FE model is studied on its reductions by `whirl study` "
+                                      "(docs/fe-models.md); the Python module has no sparse path yet");
+        return StudyRun(run_study(model, o), model);
+      });
 }
 
 py::object report(py::handle m, py::kwargs kw) {

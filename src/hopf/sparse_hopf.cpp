@@ -83,7 +83,7 @@ StabilityResult predict(Reduction& reduction, const std::string& parameter, doub
 /// doublet's two modes map onto the reduction only approximately), followed to p_r -+ d, d
 /// doubling from a hundredth of the range until its real part changes sign. On return [a, b] brackets the crossing of
 /// `track`'s mode, with its real parts ta, tb (equal signs when none was found).
-void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& track, Model& model,
+void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& track,
                      const HopfOptions& options, double lo, double hi, std::optional<Eigen::VectorXd>& guess, double& a,
                      double& b, double& ta, double& tb) {
   int iterations = 0;
@@ -185,7 +185,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     try {
       double ta = 0.0, tb = 0.0;
       if (predictor) {
-        correct_bracket(*predictor, band, track, model, options, lo, hi, guess, a, b, ta, tb);
+        correct_bracket(*predictor, band, track, options, lo, hi, guess, a, b, ta, tb);
         ++out.full_eigen_problems;
       } else {
         const double first = track(fb > 0 ? b : a);

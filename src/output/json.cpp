@@ -378,6 +378,21 @@ Json to_json(const BranchResult& r, const Model& model) {
                          model);
 }
 
+namespace {
+/// An FE study point's own parts: the full model's Hopf point, the reduction's size, and the
+/// cycles' amplitudes in the full DOFs (null without a cycle).
+Json study_fe_json(const StudyPoint& p, const std::vector<std::string>& dofs) {
+  Json full;
+  if (p.full_hopf) full = summary_json(*p.full_hopf);
+  auto amplitudes = [&](const Eigen::VectorXd& a) { return a.size() ? dof_vector(dofs, a) : Json(); };
+  return {{"full_hopf", full},
+          {"reduction_coordinates", p.coordinates},
+          {"physical",
+           {{"cycle_half_peak_to_peak", amplitudes(p.full_cycle_amplitudes)},
+            {"reduced_half_peak_to_peak", amplitudes(p.full_reduced_amplitudes)}}}};
+}
+}  // namespace
+
 Json to_json(const StudyResult& r, const Model& model) {
   Json pts = Json::array();
   for (const auto& p : r.points) {
@@ -389,6 +404,7 @@ Json to_json(const StudyResult& r, const Model& model) {
       j["message"] = p.hopf.message;
     if (p.cycle) j["cycle"] = limit_cycle_body(*p.cycle, model.name());
     if (p.reduced) j["reduced"] = limit_cycle_body(*p.reduced, model.name());
+    if (r.fe) j.update(study_fe_json(p, r.dof_names));
     pts.push_back(j);
   }
   const std::string bifurcation_parameter = r.points.empty() ? std::string() : r.points.front().hopf.parameter;

@@ -106,4 +106,15 @@ Eigen::MatrixXd to_full(const Reduction& reduction, const Eigen::MatrixXd& reduc
   return reduced * reduction.basis.transpose();
 }
 
+Eigen::VectorXd full_half_peak_to_peak(const Reduction& reduction, const Eigen::MatrixXd& reduced) {
+  const Eigen::MatrixXd q = to_full(reduction, reduced);
+  return 0.5 * (q.colwise().maxCoeff() - q.colwise().minCoeff()).transpose();
+}
+
+ReducedHopf reduce_with_hopf(const Model& model, const ReductionOptions& reduction, const HopfOptions& hopf) {
+  ReducedHopf out{reduce(model, reduction), {}};
+  out.hopf = find_hopf(out.reduction.model, hopf);
+  return out;
+}
+
 }  // namespace whirl

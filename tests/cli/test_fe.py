@@ -29,9 +29,9 @@ PYTHON = "/usr/bin/python3"
 failures = []
 
 
-def run(*args, expect=0):
+def run(*args, expect=0):  # expect=None: any exit code
     p = subprocess.run([WHIRL, *args], capture_output=True, text=True, timeout=900)
-    if p.returncode != expect:
+    if expect is not None and p.returncode != expect:
         print(p.stdout[-3000:], p.stderr[-3000:])
         raise SystemExit(f"whirl {' '.join(args)}: exit {p.returncode}, expected {expect}")
     return p
@@ -84,6 +84,15 @@ law = [0.0, 0.0, "k3"]
                   f"{h['critical_value']!r} vs {typed['critical_value']!r}")
             check(f"matrix-market {solver}: frequency to 1e-9",
                   abs(h["frequency_hz"] - typed["frequency_hz"]) <= 1e-9 * typed["frequency_hz"])
+        # study: dense (a diagonal mass) as the typed model; the sparse path would reduce, and a
+        # model with typed elements cannot be reduced: invalid input, said before any point.
+        st = [json.loads(run("study", "-m", m, "-p", "k3", "--values", "0.5", "--no-cycles", "--json", *extra).stdout)
+              for m, extra in (("two-dof-mode-coupling", []), (f"{d}/model.toml", ["--linear-solver", "dense"]))]
+        check("matrix-market: study on the dense path equals the typed model's",
+              abs(st[0]["points"][0]["critical_value"] - st[1]["points"][0]["critical_value"]) <= 1e-10)
+        p = run("study", "-m", f"{d}/model.toml", "-p", "k3", "--values", "0.5", "-q", expect=2)
+        check("matrix-market: study on the sparse path refuses a model it cannot reduce", "reduction" in p.stderr,
+              p.stderr.strip())
         e_typed = json.loads(run("eigen", "-m", "two-dof-mode-coupling", "--json").stdout)["modes"]
         e_fe = json.loads(run("eigen", "-m", f"{d}/model.toml", "--json", "--band-max-hz", "1").stdout)["modes"]
         want = sorted((x["imag_rad_s"], x["real_part"]) for x in e_typed if x["imag_rad_s"] > 0)
@@ -168,6 +177,38 @@ def branch_of_reduction(d):
     check("fe brake: branch CSV has every full DOF, its largest amplitude the JSON's", ok, f"{len(amps)} columns")
 
 
+def study_of_reductions(d, ref):
+    """`study` on an FE model: at each pressure the full model's Hopf point (against the scipy
+    reference at that pressure) and the reduction made there, whose Hopf point and cycle are
+    those `hopf --modes` and `limit-cycle --modes` give at that pressure."""
+    reduced = ["--modes", "10", "-H", "3", "--mu-factor", "1.05"]
+    st = json.loads(run("study", "-m", f"{d}/model.toml", "-p", "P", "--values", "1e6,1.2e6", *reduced, "--no-reduced",
+                        "--json", "-q", expect=3).stdout)  # 1 MPa: the reduction's Hopf point is subcritical
+    ref12 = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--json",
+                                       "--set", "P=1.2e6"], check=True, capture_output=True, text=True,
+                                      timeout=900).stdout)
+    full = [p["full_hopf"]["critical_value"] for p in st["points"]]
+    check("fe brake: study's full Hopf points are the reference's at 1 and 1.2 MPa to 1e-6",
+          st["linear_solver"] == "sparse" and abs(full[0] - ref["mu0"]) <= 1e-6 and abs(full[1] - ref12["mu0"]) <= 1e-6,
+          f"{full} vs {ref['mu0']}, {ref12['mu0']}")
+    for p in st["points"]:
+        at = ["--set", f"P={p['value']}"]
+        h = json.loads(run("hopf", "-m", f"{d}/model.toml", "--modes", "10", *at, "--json", "-q").stdout)
+        c = json.loads(run("limit-cycle", "-m", f"{d}/model.toml", *reduced, *at, "--json", "-q",
+                           expect=None).stdout)
+        check(f"fe brake: study's reduced Hopf point at P = {p['value']} is hopf --modes'",
+              p["reduction_coordinates"] == 11 and abs(p["critical_value"] - h["critical_value"]) <= 1e-12,
+              f"{p['critical_value']} vs {h['critical_value']}")
+        got, want = p["physical"]["cycle_half_peak_to_peak"], (c["physical"] or {}).get("half_peak_to_peak")
+        same = p["cycle"]["status"] == c["status"] and (got is None) == (want is None) and (
+            got is None or (got.keys() == want.keys() and
+                            max(abs(got[k] - want[k]) for k in got) <= 1e-9 * max(got.values())))
+        check(f"fe brake: study's cycle at P = {p['value']} is limit-cycle --modes' in every full DOF", same,
+              f"{p['cycle']['status']} vs {c['status']}")
+    ok = [p for p in st["points"] if p["cycle"]["status"] == "converged"]
+    check("fe brake: study found the cycle at 1.2 MPa", len(ok) == 1 and ok[0]["value"] == 1.2e6)
+
+
 def fe_brake():
     with tempfile.TemporaryDirectory() as d:
         subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d], check=True,
@@ -177,8 +218,7 @@ def fe_brake():
         ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--json"],
                                         check=True, capture_output=True, text=True, timeout=900).stdout)
         check("fe brake: linear_solver sparse", h["linear_solver"] == "sparse" and h["dofs"] == ref["dofs"])
-        p = run("study", "-m", f"{d}/model.toml", "-q", expect=2)  # the dense path only: refused, not NaN
-        check("fe brake: study refuses the FE model", "sparse form" in p.stderr, p.stderr.strip()[:200])
+        study_of_reductions(d, ref)
         band_eigenvalues(d)
         branch_of_reduction(d)
         sweep_and_map(d, h["critical_value"])

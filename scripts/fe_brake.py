@@ -12,9 +12,10 @@ pad 2 (--pads 2) the mirror image under the bottom face (-tp <= z <= 0).  Each p
 back face has its in-plane DOFs (x, y) fixed (caliper abutment); the normal DOF is
 free, the hydraulic pressure pushes it onto the disc.
 
-The mesh is structured (r, theta, z) and built here with numpy (8-node hexahedra
-C3D8): the pad footprint uses the disc's r/theta grid lines, so the pad contact-face
-nodes coincide with disc face nodes (separate node ids, matched with cKDTree).
+The mesh is structured (r, theta, z), made by gmsh (scripts/fe_mesh.py: transfinite
+quadrilateral patches extruded in layers, 8-node hexahedra C3D8): the pad footprint uses
+the disc's r/theta grid lines, so the pad contact-face nodes coincide with disc face nodes
+(separate node ids, matched with cKDTree).
 
 Outputs in --out DIR:
   brake.inp           the CalculiX deck (*FREQUENCY, SOLVER=MATRIXSTORAGE)
@@ -49,6 +50,8 @@ import time
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+import fe_mesh   # scripts/fe_mesh.py: the structured hexahedral mesh, by gmsh
 
 # ---------------------------------------------------------------- default design
 # Disc (steel), pad (friction material); lengths m, moduli Pa, densities kg/m^3.
@@ -118,76 +121,6 @@ def choose_divisions(target, pads, free_disc):
         if best is None or abs(math.log(n / target)) < abs(math.log(best[1] / target)):
             best = (d, n)
     return best
-
-
-class Mesh:
-    def __init__(self):
-        self.xyz = []          # node coordinates, node id = index + 1
-        self.elsets = {}       # name -> list of 8-tuples of node ids
-
-    def add_nodes(self, pts):
-        first = len(self.xyz) + 1
-        self.xyz.extend(pts)
-        return first
-
-
-def build(d, pads, free_disc):
-    g = GEOM
-    r = np.concatenate([np.linspace(g["ri"], g["rp"], d["nr1"] + 1),
-                        np.linspace(g["rp"], g["ro"], d["nr2"] + 1)[1:]])
-    nt = d["nt"]
-    m = max(1, round(nt * g["pad_angle_deg"] / 360.0))   # pad spans m angular cells
-    th = 2 * math.pi * np.arange(nt) / nt - math.pi * m / nt   # pad: cells 0..m-1
-    zd = np.linspace(0.0, g["h"], d["nz"] + 1)
-    mesh = Mesh()
-    nr = len(r)
-    # disc nodes, id(i, j, k) = base + (k * nt + j) * nr + i
-    R, T, Z = np.meshgrid(r, th, zd, indexing="ij")
-    pts = np.stack([R * np.cos(T), R * np.sin(T), Z], -1).transpose(2, 1, 0, 3).reshape(-1, 3)
-    base = mesh.add_nodes(list(pts))
-    did = lambda i, j, k: base + (k * nt + (j % nt)) * nr + i
-    els = []
-    for k in range(d["nz"]):
-        for j in range(nt):
-            for i in range(nr - 1):
-                els.append((did(i, j, k), did(i + 1, j, k), did(i + 1, j + 1, k), did(i, j + 1, k),
-                            did(i, j, k + 1), did(i + 1, j, k + 1), did(i + 1, j + 1, k + 1), did(i, j + 1, k + 1)))
-    mesh.elsets["DISC"] = els
-    info = dict(clamp=[did(0, j, k) for k in range(d["nz"] + 1) for j in range(nt)],
-                pads=[], pad_angle_deg=360.0 * m / nt)
-    if free_disc:
-        return mesh, info
-    i0 = d["nr1"]                         # radial index of r = rp
-    rpad, tpad = r[i0:], 2 * math.pi * np.arange(m + 1) / nt - math.pi * m / nt
-    for p in range(pads):
-        if p == 0:   # top pad: contact face z = h, back face z = h + tp, normal -z
-            zp = np.concatenate([np.linspace(0, g["tl"], d["nzl"] + 1), g["tl"] + np.linspace(0, g["tb"], d["nzb"] + 1)[1:]])
-            zp, kc, kb, nvec, face = g["h"] + zp, 0, d["nzp"], (0, 0, -1), d["nz"]
-            lining = lambda k: k < d["nzl"]
-        else:        # bottom pad: contact face z = 0, back face z = -tp, normal +z
-            zp = np.concatenate([np.linspace(-g["tp"], -g["tl"], d["nzb"] + 1), np.linspace(-g["tl"], 0, d["nzl"] + 1)[1:]])
-            kc, kb, nvec, face = d["nzp"], 0, (0, 0, 1), 0
-            lining = lambda k: k >= d["nzb"]
-        R, T, Z = np.meshgrid(rpad, tpad, zp, indexing="ij")
-        pts = np.stack([R * np.cos(T), R * np.sin(T), Z], -1).transpose(2, 1, 0, 3).reshape(-1, 3)
-        pb = mesh.add_nodes(list(pts))
-        npr = len(rpad)
-        pid = lambda i, j, k, pb=pb: pb + (k * (m + 1) + j) * npr + i
-        lin, bp = [], []
-        for k in range(d["nzp"]):
-            for j in range(m):
-                for i in range(npr - 1):
-                    (lin if lining(k) else bp).append(
-                        (pid(i, j, k), pid(i + 1, j, k), pid(i + 1, j + 1, k), pid(i, j + 1, k),
-                         pid(i, j, k + 1), pid(i + 1, j, k + 1), pid(i + 1, j + 1, k + 1), pid(i, j + 1, k + 1)))
-        mesh.elsets[f"LINING{p + 1}"] = lin
-        mesh.elsets[f"BACKPLATE{p + 1}"] = bp
-        quads = lambda k: [(pid(i, j, k), pid(i + 1, j, k), pid(i + 1, j + 1, k), pid(i, j + 1, k))
-                           for j in range(m) for i in range(npr - 1)]
-        disc_face = [did(i, j % nt, face) for j in range(nt) for i in range(nr)]
-        info["pads"].append(dict(back=quads(kb), contact=quads(kc), normal=np.array(nvec, float),
-                                 disc_face=disc_face))
-    return mesh, info
 
 
 def quad_nodal_areas(xyz, quads):
@@ -346,7 +279,7 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()
     d, n_expect = choose_divisions(a.dofs, a.pads, a.free_disc)
-    mesh, info = build(d, a.pads, a.free_disc)
+    mesh, info = fe_mesh.build(d, GEOM, a.pads, a.free_disc)
     xyz = np.array(mesh.xyz)
     t_mesh = time.time() - t0
     argv = sys.argv[1:]

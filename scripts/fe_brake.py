@@ -15,7 +15,7 @@ free, the hydraulic pressure pushes it onto the disc.
 The mesh is structured (r, theta, z), made by gmsh (scripts/fe_mesh.py: transfinite
 quadrilateral patches extruded in layers, 8-node hexahedra C3D8): the pad footprint uses
 the disc's r/theta grid lines, so the pad contact-face nodes coincide with disc face nodes
-(separate node ids, matched with cKDTree).
+(separate node ids, paired by position by scripts/contact_pairs.py).
 
 Outputs in --out DIR:
   brake.inp           the CalculiX deck (*FREQUENCY, SOLVER=MATRIXSTORAGE)
@@ -49,9 +49,9 @@ import sys
 import time
 
 import numpy as np
-from scipy.spatial import cKDTree
 
-import fe_mesh   # scripts/fe_mesh.py: the structured hexahedral mesh, by gmsh
+import contact_pairs   # scripts/contact_pairs.py: the pairs of the friction interface
+import fe_mesh         # scripts/fe_mesh.py: the structured hexahedral mesh, by gmsh
 
 # ---------------------------------------------------------------- default design
 # Disc (steel), pad (friction material); lengths m, moduli Pa, densities kg/m^3.
@@ -123,23 +123,6 @@ def choose_divisions(target, pads, free_disc):
     return best
 
 
-def quad_nodal_areas(xyz, quads):
-    """Consistent nodal areas int N_i dA of bilinear quads (2x2 Gauss), {node: m^2}."""
-    out = {}
-    gp = np.array([-1, 1]) / math.sqrt(3.0)
-    for q in quads:
-        X = xyz[np.array(q) - 1]
-        for a in gp:
-            for b in gp:
-                N = 0.25 * np.array([(1 - a) * (1 - b), (1 + a) * (1 - b), (1 + a) * (1 + b), (1 - a) * (1 + b)])
-                dNa = 0.25 * np.array([-(1 - b), (1 - b), (1 + b), -(1 + b)])
-                dNb = 0.25 * np.array([-(1 - a), -(1 + a), (1 + a), (1 - a)])
-                J = np.linalg.norm(np.cross(dNa @ X, dNb @ X))
-                for nid, w in zip(q, N * J):
-                    out[nid] = out.get(nid, 0.0) + w
-    return out
-
-
 # ---------------------------------------------------------------- CalculiX deck
 def write_inp(path, mesh, info, free_disc, nmodes=None):
     with open(path, "w") as f:
@@ -156,6 +139,9 @@ def write_inp(path, mesh, info, free_disc, nmodes=None):
         nset(f, "CLAMP", info["clamp"])
         for p, pad in enumerate(info["pads"]):
             nset(f, f"BACK{p + 1}", sorted({n for q in pad["back"] for n in q}))
+            # the friction interface, for scripts/contact_pairs.py (--a PAD1_CONTACT --b DISC_FACE1)
+            nset(f, f"PAD{p + 1}_CONTACT", sorted({n for q in pad["contact"] for n in q}))
+            nset(f, f"DISC_FACE{p + 1}", sorted(pad["disc_face"]))
         f.write("*BOUNDARY\nCLAMP,1,3\n")
         for p in range(len(info["pads"])):
             f.write(f"BACK{p + 1},1,2\n")
@@ -303,30 +289,19 @@ def main():
     if not a.free_disc:
         load = np.zeros(ndofs)
         pairs = []
-        for pad in info["pads"]:
+        for p, pad in enumerate(info["pads"]):
             nz = pad["normal"]
-            for nid, A in quad_nodal_areas(xyz, pad["back"]).items():
+            for nid, A in contact_pairs.quad_nodal_areas(xyz, pad["back"]).items():
                 for k in range(3):
                     if nz[k] != 0:
                         load[row[(nid, k + 1)]] += A * nz[k]     # pushes the pad toward the disc
-            contact = quad_nodal_areas(xyz, pad["contact"])
-            cn = np.array(sorted(contact))
-            df = np.array(pad["disc_face"])
-            dist, idx = cKDTree(xyz[df - 1]).query(xyz[cn - 1])
-            if dist.max() > 1e-9 * GEOM["ro"]:
-                sys.exit("internal error: pad and disc meshes do not match")
-            for na, nb in zip(cn, df[idx]):
-                x, y, _ = xyz[na - 1]
-                th = math.atan2(y, x)
-                pairs.append((na, nb, contact[na], *nz, -math.sin(th), math.cos(th), 0.0))
+            faces = contact_pairs.faces_on(xyz, mesh.elsets[f"LINING{p + 1}"], {n for q in pad["contact"] for n in q})
+            pairs += contact_pairs.pairs(xyz, faces, pad["disc_face"], 1e-9 * GEOM["ro"])   # e_theta about +z
         with open(os.path.join(a.out, "load.mtx"), "w") as f:
             f.write("%%MatrixMarket matrix array real general\n")
             f.write(f"% nodal forces per unit hydraulic pressure (N/Pa), rows in brake.dof order\n{ndofs} 1\n")
             f.writelines(f"{v:.16e}\n" for v in load)
-        with open(os.path.join(a.out, "contact_pairs.csv"), "w") as f:
-            f.write("node_a,node_b,area,nx,ny,nz,tx,ty,tz\n")
-            for p in pairs:
-                f.write("%d,%d,%.16e,%.16g,%.16g,%.16g,%.16e,%.16e,%.16g\n" % p)
+        contact_pairs.write_csv(os.path.join(a.out, "contact_pairs.csv"), pairs)
         model_toml(os.path.join(a.out, "model.toml"), ndofs, argv)
     summary = dict(dofs=ndofs, target=int(a.dofs), divisions=d, nodes=len(xyz),
                    elements=sum(len(e) for e in mesh.elsets.values()),

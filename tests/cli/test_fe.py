@@ -209,10 +209,40 @@ def study_of_reductions(d, ref):
     check("fe brake: study found the cycle at 1.2 MPa", len(ok) == 1 and ok[0]["value"] == 1.2e6)
 
 
+def interface_pairs(d):
+    """scripts/contact_pairs.py on the generator's deck (its node sets of the interface) gives
+    the generator's pairs, and their areas, normals and sliding directions are the geometry's:
+    the pad's footprint of m trapezoidal cells, area (ro^2 - rp^2) m sin(2 pi / nt) / 2."""
+    gen = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d],
+                                    check=True, capture_output=True, text=True, timeout=600).stdout)
+    sys.path.insert(0, f"{SOURCE}/scripts")
+    from fe_brake import GEOM
+    tool = [PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--out", f"{d}/deck_pairs.csv"]
+    subprocess.run([*tool, "--a", "PAD1_CONTACT", "--b", "DISC_FACE1"], check=True, capture_output=True, timeout=600)
+    mine = np.loadtxt(f"{d}/deck_pairs.csv", delimiter=",", skiprows=1)
+    theirs = np.loadtxt(f"{d}/contact_pairs.csv", delimiter=",", skiprows=1)
+    check("contact pairs from the deck's node sets are the generator's",
+          mine.shape == theirs.shape and (mine[:, :2] == theirs[:, :2]).all() and
+          np.abs(mine[:, 2] / theirs[:, 2] - 1).max() <= 1e-10 and np.abs(mine[:, 3:] - theirs[:, 3:]).max() <= 1e-10)
+    nt, m = gen["divisions"]["nt"], round(gen["pad_angle_deg"] * gen["divisions"]["nt"] / 360)
+    exact = 0.5 * (GEOM["ro"] ** 2 - GEOM["rp"] ** 2) * m * math.sin(2 * math.pi / nt)
+    check("contact pairs: the areas sum to the pad's footprint to 1e-12", abs(mine[:, 2].sum() / exact - 1) <= 1e-12,
+          f"{mine[:, 2].sum()} vs {exact}")
+    x = np.loadtxt(f"{d}/brake.inp", delimiter=",", skiprows=2, max_rows=gen["nodes"])[mine[:, 0].astype(int) - 1]
+    radial = x[:, 1:3] / np.linalg.norm(x[:, 1:3], axis=1)[:, None]
+    check("contact pairs: normals -z, sliding along e_theta", np.abs(mine[:, 3:6] - [0, 0, -1]).max() <= 1e-12 and
+          np.abs(mine[:, 6:8] - np.c_[-radial[:, 1], radial[:, 0]]).max() <= 1e-9 and np.abs(mine[:, 8]).max() <= 1e-12)
+    p = subprocess.run([*tool, "--a", "PAD1_CONTACT", "--b", "CLAMP"], capture_output=True, text=True, timeout=600)
+    check("contact pairs: meshes that do not match are refused", p.returncode == 1 and "do not match" in p.stderr,
+          p.stderr.strip())
+    p = subprocess.run([*tool, "--a", "PAD1", "--b", "DISC_FACE1"], capture_output=True, text=True, timeout=600)
+    check("contact pairs: an unknown node set is named", p.returncode == 1 and "no *NSET named PAD1" in p.stderr,
+          p.stderr.strip())
+
+
 def fe_brake():
     with tempfile.TemporaryDirectory() as d:
-        subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d], check=True,
-                       capture_output=True, timeout=600)
+        interface_pairs(d)  # builds the brake
         # The reference's band (fe_brake_reference.py: 500-8000 Hz; no mode below 500 Hz).
         h = json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz", "8000").stdout)
         ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", d, "--json"],

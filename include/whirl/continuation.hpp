@@ -164,6 +164,10 @@ struct ContinuationOptions {
   /// this fraction of the starting one (it has returned to the equilibrium).
   double min_relative_amplitude = 1e-3;
   bool floquet = true;  ///< compute the Floquet multipliers of every point
+  /// With floquet: also along the branch (its stability, its bifurcations, the step control
+  /// on the multipliers); false: only for the cycles at cycle_factors, which is all that
+  /// `limit-cycle` reports (the march then costs a fraction: Floquet dominates it).
+  bool floquet_along = true;
   /// How: Collocation (along the HB cycle, default), Monodromy (integration from
   /// y(0), a check) or Hill (cheap for small n, less robust).
   FloquetMethod floquet_method = FloquetMethod::Collocation;

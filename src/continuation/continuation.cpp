@@ -713,7 +713,7 @@ bool converge_start(Run& run, ParametrizedSystem& family, const BranchStart& sta
   BranchPoint bp = cont.point(nd.x, nd.t);
   bp.newton_iterations = c->iterations;
   bp.relative_residual = c->relative_residual;
-  if (run.o.floquet) cont.floquet(bp, nd.x);
+  if (run.o.floquet && run.o.floquet_along) cont.floquet(bp, nd.x);
   run.nodes.push_back(nd);
   run.out.points.push_back(bp);
   if (run.o.progress) run.o.progress(run.out.points.back());
@@ -784,7 +784,7 @@ void march(Run& run, double lower, double upper) {
     bp.newton_iterations = iterations;
     bp.relative_residual = rel;
     bp.arclength = run.out.points.back().arclength + std::abs(b.dot(nd.x - last.x));
-    if (o.floquet) cont.floquet(bp, nd.x);
+    if (o.floquet && o.floquet_along) cont.floquet(bp, nd.x);
     const std::string coarse = multiplier_step_problem(run.out.points.back(), bp, o.max_multiplier_step);
     if (!coarse.empty() && ds > 2 * o.min_step) {
       if (beyond) run.out.status = Status::MaxIterations;
@@ -881,7 +881,7 @@ BranchCheck check_point(Run& run, ParametrizedSystem& family, double v) {
   const std::vector<BranchPoint>& pts = run.out.points;
   std::size_t k = pts.size();
   for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const bool stable = !run.o.floquet || (pts[i].stable && pts[i + 1].stable);
+    const bool stable = !(run.o.floquet && run.o.floquet_along) || (pts[i].stable && pts[i + 1].stable);
     if ((pts[i].value - v) * (pts[i + 1].value - v) <= 0.0 && stable) {
       k = i;
       break;

@@ -322,6 +322,7 @@ ContinuationOptions branch_options(const LimitCycleOptions& o, int harmonics) {
   co.check_factors.clear();
   co.compare_reduced = false;
   co.cycle_factors = {o.factor};
+  co.floquet_along = false;  // the multipliers of the cycles at o.factor only
   co.start_offset = std::min(co.start_offset, std::max(0.5 * std::abs(o.factor - 1.0), 1e-4));  // start short of p
   co.progress = o.progress;
   return co;

@@ -171,6 +171,38 @@ TEST(Continuation, SubcriticalTwoDofUnstableCycleSeparatesDecayFromSquealInTheIn
   EXPECT_NEAR(grown.frequency_hz, large.frequency_hz, 1e-5 * large.frequency_hz);
 }
 
+// limit-cycle computes the multipliers only at its cycles (floquet_along = false): the
+// cycles, their stability and the fold (found on the tangent) are those of the full run.
+TEST(Continuation, FloquetOnlyAtTheCyclesGivesTheSameCyclesAndFold) {
+  Model model = Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/two-dof-mode-coupling.toml");
+  model.set("k3", -0.5);
+  model.set("k5", 1.0);
+  ContinuationOptions o;
+  o.to_factor = 1.001;
+  o.check_factors.clear();
+  o.compare_reduced = false;
+  o.cycle_factors = {0.98};
+  const BranchResult all = continue_limit_cycle(model, o);
+  o.floquet_along = false;
+  const BranchResult cycles_only = continue_limit_cycle(model, o);
+  ASSERT_TRUE(all.ok() && cycles_only.ok()) << cycles_only.message;
+  for (const auto& p : cycles_only.points) EXPECT_FALSE(p.floquet_computed);
+  ASSERT_EQ(cycles_only.bifurcations.size(), 1u);
+  EXPECT_EQ(cycles_only.bifurcations[0].type, "fold");
+  EXPECT_NEAR(cycles_only.bifurcations[0].value, all.bifurcations[0].value, 1e-4 * all.critical_value);
+  ASSERT_EQ(cycles_only.cycles.size(), all.cycles.size());
+  for (std::size_t k = 0; k < all.cycles.size(); ++k) {
+    const BranchPoint& a = all.cycles[k].cycle;
+    const BranchPoint& b = cycles_only.cycles[k].cycle;
+    ASSERT_TRUE(b.floquet_computed);
+    EXPECT_EQ(a.stable, b.stable);
+    EXPECT_EQ(a.instability, b.instability);
+    for (Eigen::Index i = 0; i < a.half_peak_to_peak.size(); ++i)
+      EXPECT_NEAR(b.half_peak_to_peak[i], a.half_peak_to_peak[i], kExactCycleTol * a.half_peak_to_peak[i]);
+  }
+  EXPECT_LT(cycles_only.floquet_evaluations, all.floquet_evaluations);
+}
+
 TEST(Continuation, HillAndMonodromyGiveTheSameStabilityOnTheBranch) {
   const Model model = Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/two-dof-mode-coupling.toml");
   ContinuationOptions o;

@@ -70,9 +70,10 @@ PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_
 # 3.9 kHz (Hopf mu ~ 0.5); a stronger coupling near 10-11 kHz goes unstable at mu ~ 0.35.
 # The Rayleigh damping (ZETA) sets how far above the coalescence the Hopf points lie.
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
-G_REF = 2.0e-6     # m, interpenetration at which the law carries P_REF
+G_REF = 2.5e-6     # m, interpenetration at which the law carries P_REF
 LAW_SHARE = (0.5, 0.3, 0.2)   # shares of P_REF carried by the K1, K2, K3 terms at G_REF
-ZETA, F1, F2 = 0.006, 1000.0, 8000.0   # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
+ZETA, F1, F2 = 0.02, 1000.0, 8000.0    # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
+MIN_LAYERS = dict(nz=2, nzl=1, nzb=1)   # least elements through the disc, lining, backplate
 
 
 def law_coefficients():
@@ -94,9 +95,9 @@ def divisions(e, g):
     step = 360 // math.gcd(360, round(g["pad_angle_deg"]))
     step *= 2 if step % 2 else 1
     nt = step * max(max(1, 24 // step), round(2 * math.pi * 0.5 * (g["rp"] + g["ro"]) / e / step))
-    nz = max(1, round(g["h"] / e))
-    nzl = max(1, round(g["tl"] / e))
-    nzb = max(1, round(g["tb"] / e))
+    nz = max(MIN_LAYERS["nz"], round(g["h"] / e))
+    nzl = max(MIN_LAYERS["nzl"], round(g["tl"] / e))
+    nzb = max(MIN_LAYERS["nzb"], round(g["tb"] / e))
     return dict(nr1=nr1, nr2=nr2, nt=nt, nz=nz, nzl=nzl, nzb=nzb, nzp=nzl + nzb)
 
 

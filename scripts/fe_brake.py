@@ -70,8 +70,8 @@ PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_
 # 3.9 kHz (Hopf mu ~ 0.5); a stronger coupling near 10-11 kHz goes unstable at mu ~ 0.35.
 # The Rayleigh damping (ZETA) sets how far above the coalescence the Hopf points lie.
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
-G_REF = 2.5e-6     # m, interpenetration at which the law carries P_REF
-LAW_SHARE = (0.5, 0.3, 0.2)   # shares of P_REF carried by the K1, K2, K3 terms at G_REF
+G_REF = 3.0e-6     # m, interpenetration at which the law carries P_REF
+LAW_SHARE = (0.45, 0.05, 0.5)  # shares of P_REF carried by the K1, K2, K3 terms at G_REF
 ZETA, F1, F2 = 0.02, 1000.0, 8000.0    # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
 MIN_LAYERS = dict(nz=2, nzl=1, nzb=1)   # least elements through the disc, lining, backplate
 

@@ -58,17 +58,39 @@ DISC_MAT = dict(E=210e9, nu=0.3, rho=7850.0)
 PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_MAT
 # Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa, g in m): the paper's shape (all K_i > 0,
 # hardening) scaled so that the law carries P_REF at G_REF, the K1/K2/K3 terms carrying
-# LAW_SHARE of it: K1 = 2.5e11 Pa/m, tangent 8.5e11 Pa/m at 2 um, of the order of the
-# lining's E/tl = 3.3e11 Pa/m.  How the design was tuned (fe_brake_reference.py): with a
-# 10 mm lining alone the friction moment (friction at the interface, reaction at the
-# back) opened the leading inner corner (g < 0 at mu ~ 0.45 on finer meshes); the steel
-# backplate, a softer lining (2 GPa instead of 5) and the softer 2 um law keep g > 0 at
-# every pair up to mu = 0.7 on 1e4 DOFs.  Pad angle 40 deg, not 45: a 45 deg pad spans
-# whole half-wavelengths of the 4- and 8-nodal-diameter doublets, which the pad then
-# hardly splits, and they coupled already at mu ~ 0.1-0.2.  With 40 deg the first
-# instability below 8 kHz is the mode coupling of the 4-nodal-diameter doublet near
-# 3.9 kHz (Hopf mu ~ 0.5); a stronger coupling near 10-11 kHz goes unstable at mu ~ 0.35.
-# The Rayleigh damping (ZETA) sets how far above the coalescence the Hopf points lie.
+# LAW_SHARE of it.  The first design (2 um, shares 0.5/0.3/0.2: tangent 8.5e11 Pa/m)
+# kept g > 0 statically up to mu = 0.7 on 1e4 DOFs (steel backplate, 2 GPa lining, pad
+# angle 40 deg, not 45: a 45 deg pad spans whole half-wavelengths of the 4- and
+# 8-nodal-diameter doublets, which the pad then hardly splits).  But over ALL frequencies
+# its first instability at 969 DOFs was a 15.7 kHz coupling at mu = 0.18 whose cycle at
+# 1.05 mu0 opens the contact, and the 4.6 kHz in-band crossing (mu 0.58) was weak.
+#
+# The present design (tuned with scripts/fe_design_scan.py: dense eigenvalues of the
+# whole first-order pencil, every frequency; the criticality from `whirl limit-cycle`)
+# makes the first crossing over all frequencies a usable one on the smallest mesh,
+# for the check of the reduced cycle against the full model's time integration:
+#  * ZETA = 0.02 (was 0.006): the coarse mesh has a dense spectrum of disc/pad modes at
+#    10-20 kHz that couple by friction; 2 % (beta = 7.1e-7 s, 3.3 % at 15 kHz) moves
+#    their Hopf points above mu = 0.35 and spreads them apart.  With 0.6 % the first one
+#    is at mu = 0.18; with 1.5 % the next crossing follows at 1.18 mu0.
+#  * G_REF = 3 um, LAW_SHARE = 0.45/0.05/0.5: the tangent at G_REF is 6.8e11 Pa/m
+#    (lining E/tl = 3.3e11), as with 2.5 um and 0.5/0.3/0.2, so the linear problem is
+#    that one; but the quadratic term pushes this crossing towards subcritical and opens
+#    the contact on the cycle (at 1.05 mu0, 1077 DOFs, reduced chain: least stress
+#    29 kPa with 0.5/0.3/0.2, -407 kPa with 0.7/0.3/0, 206 kPa with 0.45/0.05/0.5; the
+#    full time integration gives 131 kPa of the static 1 MPa).
+#  * MIN_LAYERS nz = 2: at least 2 elements through the disc (1 before; C3D8 locks in
+#    bending with one).  The smallest mesh (--dofs 1000) has 1077 DOFs.
+# At 1077 DOFs (1 pad): first Hopf over all eigenvalues mu0 = 0.3545 at 15.35 kHz, a
+# mode coupling (a disc mode at 15.27 kHz and a pad-borne one at 15.53 kHz coalesce near
+# mu = 0.15-0.2; the merged pair's growth beats the damping at mu0), transversality
+# 1.18e4 1/s, growth 206 1/s at 1.05 mu0 (2.1e-3 omega), no other unstable pair up to
+# 1.2 mu0, supercritical (l1 < 0), the cycle keeps every pair closed.  This crossing is
+# a property of the coarse mesh: at 3647 DOFs the first crossing is 13.5 kHz at mu 0.27.
+# Designs that did not work: G_REF 10-30 um (soft contact: pad-on-contact couplings at
+# 5.7-9.2 kHz, strong but subcritical, l1 > 0 for every share tried, the cubic term
+# making it worse); G_REF 3.5 um (12.9 kHz, subcritical); pad angle 35 deg (mu0 0.25,
+# contact opens); lining 4 GPa (contact opens), 1 GPa (20 kHz crossing, 2:1 resonance).
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
 G_REF = 3.0e-6     # m, interpenetration at which the law carries P_REF
 LAW_SHARE = (0.45, 0.05, 0.5)  # shares of P_REF carried by the K1, K2, K3 terms at G_REF

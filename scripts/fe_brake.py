@@ -70,7 +70,7 @@ PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_
 # makes the first crossing over all frequencies a usable one on the smallest mesh,
 # for the check of the reduced cycle against the full model's time integration:
 #  * ZETA = 0.02 (was 0.006): the coarse mesh has a dense spectrum of disc/pad modes at
-#    10-20 kHz that couple by friction; 2 % (beta = 7.1e-7 s, 3.3 % at 15 kHz) moves
+#    10-20 kHz that couple by friction; 2 % (beta = 7.1e-7 s, 3.4 % at 15 kHz) moves
 #    their Hopf points above mu = 0.35 and spreads them apart.  With 0.6 % the first one
 #    is at mu = 0.18; with 1.5 % the next crossing follows at 1.18 mu0.
 #  * G_REF = 3 um, LAW_SHARE = 0.45/0.05/0.5: the tangent at G_REF is 6.8e11 Pa/m
@@ -87,6 +87,10 @@ PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_
 # 1.18e4 1/s, growth 206 1/s at 1.05 mu0 (2.1e-3 omega), no other unstable pair up to
 # 1.2 mu0, supercritical (l1 < 0), the cycle keeps every pair closed.  This crossing is
 # a property of the coarse mesh: at 3647 DOFs the first crossing is 13.5 kHz at mu 0.27.
+# At mu = 1.05 mu0 = 0.37219 the full model's IDA cycle (`whirl simulate`, 15261 Hz)
+# and the reduced harmonic balance (`whirl limit-cycle --modes 160 --static-modes`, H = 5,
+# at the same absolute mu) agree to 0.83 % on the 19 largest amplitudes; with 80 modes
+# +11 %, with 40 modes +50 % (the reduction's own mu0 is 1.1 % and 9 % low there).
 # Designs that did not work: G_REF 10-30 um (soft contact: pad-on-contact couplings at
 # 5.7-9.2 kHz, strong but subcritical, l1 > 0 for every share tried, the cubic term
 # making it worse); G_REF 3.5 um (12.9 kHz, subcritical); pad angle 35 deg (mu0 0.25,

@@ -89,8 +89,8 @@ PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_
 # a property of the coarse mesh: at 3647 DOFs the first crossing is 13.5 kHz at mu 0.27.
 # At mu = 1.05 mu0 = 0.37219 the full model's IDA cycle (`whirl simulate`, 15261 Hz)
 # and the reduced harmonic balance (`whirl limit-cycle --modes 160 --static-modes`, H = 5,
-# at the same absolute mu) agree to 0.83 % on the 19 largest amplitudes; with 80 modes
-# +11 %, with 40 modes +50 % (the reduction's own mu0 is 1.1 % and 9 % low there).
+# at the same absolute mu) agree to 0.83 % on the 19 largest amplitudes (0.68 % in
+# norm); 80 modes: 10 % in norm, 40 modes: 43 % (their own mu0 is 1.1 % and 9 % low).
 # Designs that did not work: G_REF 10-30 um (soft contact: pad-on-contact couplings at
 # 5.7-9.2 kHz, strong but subcritical, l1 > 0 for every share tried, the cubic term
 # making it worse); G_REF 3.5 um (12.9 kHz, subcritical); pad angle 35 deg (mu0 0.25,

@@ -91,10 +91,11 @@ PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_
 # and the reduced harmonic balance (`whirl limit-cycle --modes 160 --static-modes`, H = 5,
 # at the same absolute mu) agree to 0.83 % on the 19 largest amplitudes (0.68 % in
 # norm); 80 modes: 10 % in norm, 40 modes: 43 % (their own mu0 is 1.1 % and 9 % low).
-# Designs that did not work: G_REF 10-30 um (soft contact: pad-on-contact couplings at
-# 5.7-9.2 kHz, strong but subcritical, l1 > 0 for every share tried, the cubic term
-# making it worse); G_REF 3.5 um (12.9 kHz, subcritical); pad angle 35 deg (mu0 0.25,
-# contact opens); lining 4 GPa (contact opens), 1 GPa (20 kHz crossing, 2:1 resonance).
+# Designs that did not work (969 DOFs, 1 element through the disc, shares 0.5/0.3/0.2):
+# G_REF 10-30 um (soft contact: pad-on-contact couplings at 5.7-9.2 kHz, strong but
+# subcritical, l1 > 0 for every share tried, the cubic term making it worse); G_REF
+# 3.5 um (12.9 kHz first, subcritical); pad angle 35 deg (mu0 0.25, contact opens);
+# lining 4 GPa (contact opens), 1 GPa (a 20 kHz crossing with l1 ~ 0).
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
 G_REF = 3.0e-6     # m, interpenetration at which the law carries P_REF
 LAW_SHARE = (0.45, 0.05, 0.5)  # shares of P_REF carried by the K1, K2, K3 terms at G_REF

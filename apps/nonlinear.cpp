@@ -157,8 +157,26 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
   });
 }
 
-/// The cycle of an FE model's reduction: the reduced report, then the full DOFs' amplitudes.
-int report_reduced_cycle(const Common& c, const Model& full, const Reduction& reduction, const LimitCycleResult& r) {
+/// --out of limit-cycle: one period, a column per DOF.
+void write_period_csv(const std::string& path, const Eigen::VectorXd& times, const std::vector<std::string>& names,
+                      const Eigen::MatrixXd& displacements) {
+  OutputFile f(path);
+  f << "t_s";
+  for (const auto& n : names) f << ',' << n;
+  f << '\n';
+  for (Eigen::Index k = 0; k < times.size(); ++k) {
+    f << times[k];
+    for (Eigen::Index i = 0; i < displacements.cols(); ++i) f << ',' << displacements(k, i);
+    f << '\n';
+  }
+  f.commit();
+}
+
+/// The cycle of an FE model's reduction: the reduced report, then the full DOFs' amplitudes
+/// (and their period in `out`).
+int report_reduced_cycle(const Common& c, const Model& full, const Reduction& reduction, const LimitCycleResult& r,
+                         const std::string& out) {
+  if (!out.empty() && r.ok()) write_period_csv(out, r.times_s, reduction.full_dofs, to_full(reduction, r.displacements));
   Json physical;
   if (r.ok()) {
     physical = {{"half_peak_to_peak",
@@ -210,7 +228,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
   sub->add_option("--invariance-warning", o->invariance_warning,
                   "reduced: relative invariance residual above which the result is flagged")
       ->capture_default_str();
-  sub->add_option("--out,-o", *out, "CSV of one period of every DOF");
+  sub->add_option("--out,-o", *out, "CSV of one period of every DOF (of an FE model: its full DOFs)");
   auto ro = add_reduction_options(*sub);
   auto path = std::make_shared<LinearPath>();
   path->add_to(*sub);
@@ -228,19 +246,8 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     }
     const Model& model = reduced ? reduced->reduction.model : full;
     const LimitCycleResult r = compute_limit_cycle(model, options);
-    if (reduced) return report_reduced_cycle(*c, full, reduced->reduction, r);
-    if (!out->empty() && r.ok()) {
-      OutputFile f(*out);
-      f << "t_s";
-      for (const auto& n : r.dof_names) f << ',' << n;
-      f << '\n';
-      for (Eigen::Index k = 0; k < r.times_s.size(); ++k) {
-        f << r.times_s[k];
-        for (Eigen::Index i = 0; i < r.displacements.cols(); ++i) f << ',' << r.displacements(k, i);
-        f << '\n';
-      }
-      f.commit();
-    }
+    if (reduced) return report_reduced_cycle(*c, full, reduced->reduction, r, *out);
+    if (!out->empty() && r.ok()) write_period_csv(*out, r.times_s, r.dof_names, r.displacements);
     if (c->json)
       print_json(to_json(r, model));
     else

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Finite-element pad-on-disc brake generator for whirl (CalculiX matrices).
 
-    /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/fe2k [--pads 1|2]
+    /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/fe2k [--pads 1|2] [--variant cycle-check]
     /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/disc --free-disc
 
 Geometry (SI units, m): an annular steel disc ri <= r <= ro, 0 <= z <= h, rotating
@@ -60,32 +60,59 @@ GEOM["tp"] = GEOM["tl"] + GEOM["tb"]
 DISC_MAT = dict(E=210e9, nu=0.3, rho=7850.0)
 PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_MAT
 # Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa, g in m): the paper's shape (all K_i > 0,
-# hardening) scaled so that the law carries P_REF at G_REF, the K1/K2/K3 terms carrying
-# LAW_SHARE of it: K1 = 2.5e11 Pa/m, tangent 8.5e11 Pa/m at 2 um, of the order of the
-# lining's E/tl = 3.3e11 Pa/m.  How the design was tuned (fe_brake_reference.py): with a
-# 10 mm lining alone the friction moment (friction at the interface, reaction at the
-# back) opened the leading inner corner (g < 0 at mu ~ 0.45 on finer meshes); the steel
-# backplate, a softer lining (2 GPa instead of 5) and the softer 2 um law keep g > 0 at
-# every pair up to mu = 0.7 on 1e4 DOFs.  Pad angle 40 deg, not 45: a 45 deg pad spans
-# whole half-wavelengths of the 4- and 8-nodal-diameter doublets, which the pad then
-# hardly splits, and they coupled already at mu ~ 0.1-0.2.  With 40 deg the first
-# instability below 8 kHz is the mode coupling of the 4-nodal-diameter doublet near
-# 3.9 kHz (Hopf mu ~ 0.5); a stronger coupling near 10-11 kHz goes unstable at mu ~ 0.35.
-# The Rayleigh damping (ZETA) sets how far above the coalescence the Hopf points lie.
+# hardening) scaled so that the law carries P_REF at the gap g_ref, the K1/K2/K3 terms
+# carrying the shares of it.  Rayleigh damping: the damping ratio zeta at F1 and F2.
+#
+# The default design: the squeal mode coupling in 0-8 kHz.  The law (2 um, shares
+# 0.5/0.3/0.2: tangent 8.5e11 Pa/m, of the order of the lining's E/tl = 3.3e11 Pa/m), the
+# steel backplate and the 2 GPa lining keep g > 0 statically up to mu = 0.7 on 1e4 DOFs.
+# Pad angle 40 deg, not 45: a 45 deg pad spans whole half-wavelengths of the 4- and
+# 8-nodal-diameter doublets, which the pad then hardly splits.  In 0-8 kHz the first
+# crossing is the coupling of a disc doublet near 4-5 kHz (mu0 0.60 at 1077 DOFs, 0.5 on
+# finer meshes; docs/fe-convergence.md).  Over all frequencies the coarse meshes have a
+# dense spectrum of disc/pad modes at 10-20 kHz that couple by friction at lower mu (a
+# 15 kHz one at mu 0.18 on the smallest mesh), whose cycles open the contact: the
+# reduced cycle cannot be checked against the full time integration there.
+#
+# The variant `--variant cycle-check` (tuned with scripts/fe_design_scan.py: dense
+# eigenvalues of the whole first-order pencil, every frequency, and the criticality from
+# `whirl limit-cycle`) makes the first crossing over all frequencies usable on the
+# smallest mesh, for that check (scripts/fe_cycle_check.py):
+#  * zeta = 0.02 (not 0.006): 3.4 % at 15 kHz moves the 10-20 kHz couplings' Hopf points
+#    above mu = 0.35 and spreads them apart (with 1.5 % the next crossing follows at
+#    1.18 mu0); it also damps every crossing below 8 kHz away for mu <= 1.5;
+#  * g_ref = 3 um, shares 0.45/0.05/0.5: the same tangent at g_ref (6.8e11 Pa/m), but a
+#    small quadratic term, which pushed this crossing towards subcritical and opened the
+#    contact on the cycle (least stress at 1.05 mu0 on 1077 DOFs, reduced chain: 29 kPa
+#    with 0.5/0.3/0.2, -407 kPa with 0.7/0.3/0, 206 kPa with 0.45/0.05/0.5).
+# At 1077 DOFs its first Hopf point over all eigenvalues is mu0 = 0.3545 at 15.35 kHz, a
+# mode coupling (a disc mode at 15.27 kHz and a pad-borne one at 15.53 kHz coalesce near
+# mu = 0.15-0.2), transversality 1.18e4 1/s, growth 206 1/s at 1.05 mu0 (2.1e-3 omega), no
+# other unstable pair up to 1.2 mu0, supercritical, every pair closed on the cycle.  The
+# crossing belongs to the coarse mesh: at 3647 DOFs the first one is 13.5 kHz at mu 0.27.
+# Variants that did not work (969 DOFs, 1 element through the disc, shares 0.5/0.3/0.2):
+# g_ref 10-30 um (soft contact: pad-on-contact couplings at 5.7-9.2 kHz, strong but
+# subcritical for every share tried); g_ref 3.5 um (12.9 kHz first, subcritical); pad
+# angle 35 deg (mu0 0.25, contact opens); lining 4 GPa (contact opens), 1 GPa (a 20 kHz
+# crossing with l1 ~ 0).
+#
+# Both: at least 2 elements through the disc (C3D8 locks in bending with one); the
+# smallest mesh (--dofs 1000) has 1077 DOFs.
 P_REF = 1.0e6      # Pa, nominal hydraulic pressure
-G_REF = 2.0e-6     # m, interpenetration at which the law carries P_REF
-LAW_SHARE = (0.5, 0.3, 0.2)   # shares of P_REF carried by the K1, K2, K3 terms at G_REF
-ZETA, F1, F2 = 0.006, 1000.0, 8000.0   # Rayleigh: damping ratio ZETA at F1 and F2 (Hz)
+F1, F2 = 1000.0, 8000.0   # Hz, where the Rayleigh damping has the ratio zeta
+DESIGNS = {"default": dict(g_ref=2.0e-6, shares=(0.5, 0.3, 0.2), zeta=0.006),
+           "cycle-check": dict(g_ref=3.0e-6, shares=(0.45, 0.05, 0.5), zeta=0.02)}
+MIN_LAYERS = dict(nz=2, nzl=1, nzb=1)   # least elements through the disc, lining, backplate
 
 
-def law_coefficients():
-    """K1, K2, K3 such that K_i G_REF^i = share_i P_REF (sum = P_REF)."""
-    return tuple(s * P_REF / G_REF ** (i + 1) for i, s in enumerate(LAW_SHARE))
+def law_coefficients(design):
+    """K1, K2, K3 such that K_i g_ref^i = share_i P_REF (sum = P_REF)."""
+    return tuple(s * P_REF / design["g_ref"] ** (i + 1) for i, s in enumerate(design["shares"]))
 
 
-def rayleigh():
+def rayleigh(design):
     w1, w2 = 2 * math.pi * F1, 2 * math.pi * F2
-    return 2 * ZETA * w1 * w2 / (w1 + w2), 2 * ZETA / (w1 + w2)
+    return 2 * design["zeta"] * w1 * w2 / (w1 + w2), 2 * design["zeta"] / (w1 + w2)
 
 
 # ---------------------------------------------------------------- mesh
@@ -97,9 +124,9 @@ def divisions(e, g):
     step = 360 // math.gcd(360, round(g["pad_angle_deg"]))
     step *= 2 if step % 2 else 1
     nt = step * max(max(1, 24 // step), round(2 * math.pi * 0.5 * (g["rp"] + g["ro"]) / e / step))
-    nz = max(1, round(g["h"] / e))
-    nzl = max(1, round(g["tl"] / e))
-    nzb = max(1, round(g["tb"] / e))
+    nz = max(MIN_LAYERS["nz"], round(g["h"] / e))
+    nzl = max(MIN_LAYERS["nzl"], round(g["tl"] / e))
+    nzb = max(MIN_LAYERS["nzb"], round(g["tb"] / e))
     return dict(nr1=nr1, nr2=nr2, nt=nt, nz=nz, nzl=nzl, nzb=nzb, nzp=nzl + nzb)
 
 
@@ -210,9 +237,10 @@ def parse_dat_frequencies(path):
 
 
 # ---------------------------------------------------------------- whirl files
-def model_toml(path, ndofs, argv):
-    K1, K2, K3 = law_coefficients()
-    alpha, beta = rayleigh()
+def model_toml(path, ndofs, argv, design):
+    K1, K2, K3 = law_coefficients(design)
+    alpha, beta = rayleigh(design)
+    G_REF, LAW_SHARE, ZETA = design["g_ref"], design["shares"], design["zeta"]
     with open(path, "w") as f:
         f.write(f'''# Generated by scripts/fe_brake.py {' '.join(argv)}
 # Contact law N(g) = K1 g + K2 g^2 + K3 g^3 (Pa), g the interpenetration (m).  Shape of
@@ -261,6 +289,9 @@ def main():
     ap.add_argument("--free-disc", action="store_true",
                     help="disc alone (clamped inner edge): CalculiX *FREQUENCY run -> free_disc_frequencies.json, plus the matrices")
     ap.add_argument("--modes", type=int, default=20, help="number of CalculiX eigenfrequencies with --free-disc")
+    ap.add_argument("--variant", choices=sorted(DESIGNS), default="default",
+                    help="contact law and damping: default (the squeal coupling in 0-8 kHz) or cycle-check (the "
+                         "first crossing over all frequencies usable on the smallest mesh; see the file's comments)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()
@@ -302,8 +333,8 @@ def main():
             f.write(f"% nodal forces per unit hydraulic pressure (N/Pa), rows in brake.dof order\n{ndofs} 1\n")
             f.writelines(f"{v:.16e}\n" for v in load)
         contact_pairs.write_csv(os.path.join(a.out, "contact_pairs.csv"), pairs)
-        model_toml(os.path.join(a.out, "model.toml"), ndofs, argv)
-    summary = dict(dofs=ndofs, target=int(a.dofs), divisions=d, nodes=len(xyz),
+        model_toml(os.path.join(a.out, "model.toml"), ndofs, argv, DESIGNS[a.variant])
+    summary = dict(dofs=ndofs, target=int(a.dofs), variant=a.variant, divisions=d, nodes=len(xyz),
                    elements=sum(len(e) for e in mesh.elsets.values()),
                    pad_angle_deg=info["pad_angle_deg"], mesh_s=round(t_mesh, 3),
                    **{k: round(v, 3) for k, v in timing.items()})

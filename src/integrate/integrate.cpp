@@ -556,9 +556,11 @@ bool Run::accept_step(double t, const double* y) {
     if (projected > static_cast<double>(options.max_steps)) {
       status = Status::MaxIterations;
       stopped = true;
-      message = "the step size collapsed: " + std::to_string(steps) + " steps reached only t = " + format_double(t) +
-                " s, a pace that needs about " + format_double(projected) + " steps to t_end_s = " +
-                format_double(options.t_end_s) + " s (max_steps = " + std::to_string(options.max_steps) + ")";
+      message = "the step budget would run out: " + std::to_string(steps) + " steps reached only t = " +
+                format_double(t) + " s, a pace that needs about " + format_double(projected) +
+                " steps to t_end_s = " + format_double(options.t_end_s) + " s (max_steps = " +
+                std::to_string(options.max_steps) +
+                "): the step size collapsed, or t_end_s is long for the model's time scale";
       return false;
     }
   }

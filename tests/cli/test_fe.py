@@ -119,8 +119,9 @@ def reference_band(d, mu):
 
 
 def band_eigenvalues(d):
-    """At mu = 0.55 two modes sit near a coalescence (4639.43 and 4639.68 Hz): the band listed
-    them, and a 7081 Hz mode, twice before (Ritz values of the two shifts 1.5e-8 apart)."""
+    """The band at mu = 0.55 against the reference. On the former 969-DOF mesh two modes sat
+    near a coalescence there (4639.43 and 4639.68 Hz), and the band listed them, and a 7081 Hz
+    mode, twice (Ritz values of the two shifts 1.5e-8 apart)."""
     ref = reference_band(d, 0.55)
     modes = json.loads(run("eigen", "-m", f"{d}/model.toml", "--set", "mu=0.55", "--json", "-q", "--band-max-hz",
                            "8000").stdout)["modes"]
@@ -134,7 +135,8 @@ def band_eigenvalues(d):
 def sweep_and_map(d, mu0):
     """The sparse sweep and map against the reference's band and the Hopf point."""
     ref = reference_band(d, 0.55)
-    sw = json.loads(run("sweep", "-m", f"{d}/model.toml", "--from", "0.55", "--to", "0.6", "--steps", "6", "--json",
+    hi = f"{mu0 + 0.02:.4f}"  # past mu0: the crossing lies in the sweep and the map
+    sw = json.loads(run("sweep", "-m", f"{d}/model.toml", "--from", "0.55", "--to", hi, "--steps", "6", "--json",
                         "-q", "--band-max-hz", "8000").stdout)
     check("fe brake: sweep on the sparse path", sw["linear_solver"] == "sparse" and sw["status"] == "converged",
           sw["message"])
@@ -146,14 +148,14 @@ def sweep_and_map(d, mu0):
     ok = len(crossing) == 1 and all(re is not None and (re > 0) == (mu > mu0)
                                     for mu, re in zip(sw["values"], crossing[0]["real_part"]))
     check("fe brake: one sweep branch crosses, where hopf says", ok, f"{len(crossing)} crossing branch(es)")
-    m = json.loads(run("map", "-m", f"{d}/model.toml", "--x", "mu", "--x-from", "0.55", "--x-to", "0.6",
+    m = json.loads(run("map", "-m", f"{d}/model.toml", "--x", "mu", "--x-from", "0.55", "--x-to", hi,
                        "--x-steps", "2", "--y", "P", "--y-from", "1e6", "--y-to", "1.2e6", "--y-steps", "2",
                        "--no-boundary", "--json", "-q", "--band-max-hz", "8000").stdout)
     top = max(ref, key=lambda l: l.real)
     s = m["max_real_part"][0]
     check("fe brake: the map's sigma_max at (0.55, 1 MPa) is the reference's to 1e-8 |lambda|",
           m["linear_solver"] == "sparse" and abs(s[0] - top.real) <= 1e-8 * abs(top), f"{s[0]} vs {top.real}")
-    check("fe brake: the map is unstable at (0.6, 1 MPa), past mu0", s[1] > 0, str(s))
+    check(f"fe brake: the map is unstable at ({hi}, 1 MPa), past mu0", s[1] > 0, str(s))
 
 
 def branch_of_reduction(d):
@@ -200,6 +202,8 @@ def study_of_reductions(d, ref):
               p["reduction_coordinates"] == 11 and abs(p["critical_value"] - h["critical_value"]) <= 1e-12,
               f"{p['critical_value']} vs {h['critical_value']}")
         got, want = p["physical"]["cycle_half_peak_to_peak"], (c["physical"] or {}).get("half_peak_to_peak")
+        if got is not None and "largest" in got:  # over 1000 DOFs: the 20 largest entries and max_abs
+            got, want = got["largest"] | {"max": got["max_abs"]}, want["largest"] | {"max": want["max_abs"]}
         same = p["cycle"]["status"] == c["status"] and (got is None) == (want is None) and (
             got is None or (got.keys() == want.keys() and
                             max(abs(got[k] - want[k]) for k in got) <= 1e-9 * max(got.values())))

@@ -613,7 +613,7 @@ TEST(IntegrateFailure, CollapsedStepSizeStopsOnceTheBudgetIsProjectedToRunOut) {
   const auto r = whirl::integrate(oscillator(), Eigen::Vector2d(1.0, 0.0), o);
   EXPECT_EQ(r.status, Status::MaxIterations) << r.message;
   EXPECT_EQ(r.steps, 10'000);
-  EXPECT_NE(r.message.find("step size collapsed"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("step budget would run out"), std::string::npos) << r.message;
   o.max_steps = 20'000'000;  // a budget that suffices: the same pace is left alone
   o.t_end_s = 5.0;
   EXPECT_EQ(whirl::integrate(oscillator(), Eigen::Vector2d(1.0, 0.0), o).steps, 50'000);

@@ -88,8 +88,9 @@ PAD_MAT = dict(E=2e9, nu=0.25, rho=2500.0)      # lining; the backplate is DISC_
 # At 1077 DOFs its first Hopf point over all eigenvalues is mu0 = 0.3545 at 15.35 kHz, a
 # mode coupling (a disc mode at 15.27 kHz and a pad-borne one at 15.53 kHz coalesce near
 # mu = 0.15-0.2), transversality 1.18e4 1/s, growth 206 1/s at 1.05 mu0 (2.1e-3 omega), no
-# other unstable pair up to 1.2 mu0, supercritical, every pair closed on the cycle.  The
-# crossing belongs to the coarse mesh: at 3647 DOFs the first one is 13.5 kHz at mu 0.27.
+# other unstable pair up to 1.2 mu0 (the next: 13.3 kHz at 1.24 mu0), supercritical, every
+# pair closed on the cycle.  The crossing belongs to the coarse mesh, not the brake: in
+# 0-20 kHz the first one is 13.5 kHz at mu 0.270 on 3647 DOFs, 12.4 kHz at 0.348 on 9449.
 # Variants that did not work (969 DOFs, 1 element through the disc, shares 0.5/0.3/0.2):
 # g_ref 10-30 um (soft contact: pad-on-contact couplings at 5.7-9.2 kHz, strong but
 # subcritical for every share tried); g_ref 3.5 um (12.9 kHz first, subcritical); pad

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "normal_forms.hpp"
 #include "whirl/continuation.hpp"
@@ -135,7 +136,9 @@ double final_amplitude(const StateSpaceSystem& sys, const Eigen::VectorXd& y0, I
 // k3 < 0 < k5: a subcritical Hopf point. Just below mu0 the stable equilibrium, a
 // small unstable cycle and a large stable one coexist; the unstable cycle separates
 // the motions that decay from those that grow onto the large cycle.
-TEST(Continuation, SubcriticalTwoDofUnstableCycleSeparatesDecayFromSquealInTheIntegration) {
+/// The two-DOF model with k3 < 0 < k5 (a subcritical Hopf point, a fold below it) and the
+/// options of a branch past the fold that solves the cycles at 0.98 mu0.
+std::pair<Model, ContinuationOptions> subcritical_two_dof() {
   Model model = Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/two-dof-mode-coupling.toml");
   model.set("k3", -0.5);
   model.set("k5", 1.0);
@@ -144,6 +147,11 @@ TEST(Continuation, SubcriticalTwoDofUnstableCycleSeparatesDecayFromSquealInTheIn
   o.check_factors.clear();
   o.compare_reduced = false;
   o.cycle_factors = {0.98};
+  return {model, o};
+}
+
+TEST(Continuation, SubcriticalTwoDofUnstableCycleSeparatesDecayFromSquealInTheIntegration) {
+  auto [model, o] = subcritical_two_dof();
   const BranchResult r = continue_limit_cycle(model, o);
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_EQ(r.criticality, "subcritical");
@@ -174,14 +182,7 @@ TEST(Continuation, SubcriticalTwoDofUnstableCycleSeparatesDecayFromSquealInTheIn
 // limit-cycle computes the multipliers only at its cycles (floquet_along = false): the
 // cycles, their stability and the fold (found on the tangent) are those of the full run.
 TEST(Continuation, FloquetOnlyAtTheCyclesGivesTheSameCyclesAndFold) {
-  Model model = Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/two-dof-mode-coupling.toml");
-  model.set("k3", -0.5);
-  model.set("k5", 1.0);
-  ContinuationOptions o;
-  o.to_factor = 1.001;
-  o.check_factors.clear();
-  o.compare_reduced = false;
-  o.cycle_factors = {0.98};
+  auto [model, o] = subcritical_two_dof();
   const BranchResult all = continue_limit_cycle(model, o);
   o.floquet_along = false;
   const BranchResult cycles_only = continue_limit_cycle(model, o);

@@ -40,8 +40,9 @@ StudyPoint lumped_point(const Model& m, const StudyOptions& options) {
   return p;
 }
 
-/// An FE model: the full model's sparse Hopf point, then the reduction made at this value,
-/// its Hopf point and cycles, the amplitudes mapped to the full DOFs.
+/// An FE model: the reduction made at this value and its Hopf point, the full model's sparse
+/// Hopf point (which reports its failures as a status), then the reduction's cycles with the
+/// amplitudes mapped to the full DOFs.
 StudyPoint fe_point(const Model& m, const StudyOptions& options) {
   StudyPoint p;
   HopfOptions ho;

@@ -196,8 +196,15 @@ def study_of_reductions(d, ref):
     for p in st["points"]:
         at = ["--set", f"P={p['value']}"]
         h = json.loads(run("hopf", "-m", f"{d}/model.toml", "--modes", "10", *at, "--json", "-q").stdout)
-        c = json.loads(run("limit-cycle", "-m", f"{d}/model.toml", *reduced, *at, "--json", "-q",
+        csv = f"{d}/cycle_{p['value']:g}.csv"
+        c = json.loads(run("limit-cycle", "-m", f"{d}/model.toml", *reduced, *at, "--json", "-q", "-o", csv,
                            expect=None).stdout)
+        if c["status"] == "converged":  # --out: one period of every full DOF (it was not written for FE models)
+            x = np.loadtxt(csv, delimiter=",", skiprows=1)[:, 1:]
+            half = 0.5 * (x.max(axis=0) - x.min(axis=0))
+            big = c["physical"]["half_peak_to_peak"]["max_abs"]
+            check(f"fe brake: limit-cycle --out at P = {p['value']} has every full DOF, its largest the JSON's",
+                  x.shape[1] == c["dofs"] and abs(half.max() - big) <= 1e-9 * big, f"{x.shape[1]} columns")
         check(f"fe brake: study's reduced Hopf point at P = {p['value']} is hopf --modes'",
               p["reduction_coordinates"] == 11 and abs(p["critical_value"] - h["critical_value"]) <= 1e-12,
               f"{p['critical_value']} vs {h['critical_value']}")

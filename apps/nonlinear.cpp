@@ -66,11 +66,8 @@ Eigen::VectorXd physical_half_peak_to_peak(const Reduction& r, const Eigen::Matr
 
 /// "converged", or the first stage of a study point that failed ("hopf not-found", "cycle diverged").
 std::string study_point_status(const StudyPoint& p) {
-  if (p.full_hopf && !p.full_hopf->ok()) return "full-hopf " + std::string(to_string(p.full_hopf->status));
-  if (!p.hopf.ok()) return "hopf " + std::string(to_string(p.hopf.status));
-  if (p.cycle && !p.cycle->ok()) return "cycle " + std::string(to_string(p.cycle->status));
-  if (p.reduced && !p.reduced->ok()) return "reduced " + std::string(to_string(p.reduced->status));
-  return "converged";
+  const auto [stage, status] = p.first_failure();
+  return stage.empty() ? "converged" : stage + " " + std::string(to_string(status));
 }
 
 void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
@@ -346,6 +343,27 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   });
 }
 
+/// The branch's CSV: one row per point, its amplitudes in the DOFs `names` (the full ones of
+/// an FE model's reduction).
+void write_branch_csv(const std::string& path, const BranchResult& r, const std::vector<std::string>& names,
+                      const std::vector<Eigen::VectorXd>& amplitudes) {
+  OutputFile f(path);
+  f << r.parameter << ",factor,frequency_hz,stable,unstable_multipliers,instability,max_nontrivial_modulus,trivial_error";
+  for (const auto& d : names) f << ",amp_" << d;
+  f << '\n';
+  for (std::size_t k = 0; k < r.points.size(); ++k) {
+    const BranchPoint& p = r.points[k];
+    double m = 0.0;
+    for (Eigen::Index i = 0; i < p.floquet_moduli.size(); ++i)
+      if (i != p.trivial_index) m = std::max(m, p.floquet_moduli[i]);
+    f << p.value << ',' << p.value / r.critical_value << ',' << p.frequency_hz << ',' << (p.stable ? 1 : 0) << ','
+      << p.unstable_count << ',' << p.instability << ',' << m << ',' << p.trivial_error;
+    for (Eigen::Index i = 0; i < amplitudes[k].size(); ++i) f << ',' << amplitudes[k][i];
+    f << '\n';
+  }
+  f.commit();
+}
+
 void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
   auto* sub = app.add_subcommand("branch", "continue the limit cycle from the Hopf point (full-system HB, "
                                            "pseudo-arclength) with Floquet stability and its bifurcations");
@@ -390,30 +408,14 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
     for (const auto& p : r.points)
       amplitudes.push_back(reduced ? physical_half_peak_to_peak(reduced->reduction, p.coefficients) : p.half_peak_to_peak);
     const std::vector<std::string>& names = reduced ? reduced->reduction.full_dofs : r.dof_names;
-    if (!out->empty()) {
-      OutputFile f(*out);
-      f << r.parameter << ",factor,frequency_hz,stable,unstable_multipliers,instability,max_nontrivial_modulus,trivial_error";
-      for (const auto& d : names) f << ",amp_" << d;
-      f << '\n';
-      for (std::size_t k = 0; k < r.points.size(); ++k) {
-        const BranchPoint& p = r.points[k];
-        double m = 0.0;
-        for (Eigen::Index i = 0; i < p.floquet_moduli.size(); ++i)
-          if (i != p.trivial_index) m = std::max(m, p.floquet_moduli[i]);
-        f << p.value << ',' << p.value / r.critical_value << ',' << p.frequency_hz << ',' << (p.stable ? 1 : 0) << ','
-          << p.unstable_count << ',' << p.instability << ',' << m << ',' << p.trivial_error;
-        for (Eigen::Index i = 0; i < amplitudes[k].size(); ++i) f << ',' << amplitudes[k][i];
-        f << '\n';
-      }
-      f.commit();
-    }
+    if (!out->empty()) write_branch_csv(*out, r, names, amplitudes);
     Json j = to_json(r, model);
     if (reduced) {
       Json largest = Json::array();  // per branch point: the full DOF of largest amplitude
       for (const auto& a : amplitudes) {
         Eigen::Index i = 0;
-        const double v = a.size() ? a.maxCoeff(&i) : 0.0;
-        largest.push_back({{"dof", a.size() ? names[static_cast<std::size_t>(i)] : ""}, {"half_peak_to_peak", v}});
+        const double v = a.maxCoeff(&i);
+        largest.push_back({{"dof", names[static_cast<std::size_t>(i)]}, {"half_peak_to_peak", v}});
       }
       j["reduction"] = reduction_json(reduced->reduction);
       j["physical"] = {{"largest_half_peak_to_peak", largest}};

@@ -9,6 +9,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "whirl/hopf.hpp"
@@ -55,6 +56,9 @@ struct StudyPoint {
   Eigen::Index coordinates = 0;             ///< of the reduction
   /// Half peak-to-peak amplitudes (m) of `cycle` and `reduced` in the full DOFs (empty without).
   Eigen::VectorXd full_cycle_amplitudes, full_reduced_amplitudes;
+  /// The first stage that failed, in the order full-hopf, hopf, cycle, reduced, with its
+  /// status; {"", Converged} when none did.
+  [[nodiscard]] std::pair<std::string, Status> first_failure() const;
 };
 
 struct StudyResult {

@@ -146,6 +146,19 @@ Json branch_checks(const BranchResult& r) {
   return checks;
 }
 
+/// An FE study point's own parts: the full model's Hopf point, the reduction's size, and the
+/// cycles' amplitudes in the full DOFs (null without a cycle).
+Json study_fe_json(const StudyPoint& p, const std::vector<std::string>& dofs) {
+  Json full;
+  if (p.full_hopf) full = summary_json(*p.full_hopf);
+  auto amplitudes = [&](const Eigen::VectorXd& a) { return a.size() ? dof_vector(dofs, a) : Json(); };
+  return {{"full_hopf", full},
+          {"reduction_coordinates", p.coordinates},
+          {"physical",
+           {{"cycle_half_peak_to_peak", amplitudes(p.full_cycle_amplitudes)},
+            {"reduced_half_peak_to_peak", amplitudes(p.full_reduced_amplitudes)}}}};
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------ provenance
@@ -377,21 +390,6 @@ Json to_json(const BranchResult& r, const Model& model) {
                           {"max_trivial_error", r.max_trivial_error}, {"timings", timings_json(r.timings_s)}},
                          model);
 }
-
-namespace {
-/// An FE study point's own parts: the full model's Hopf point, the reduction's size, and the
-/// cycles' amplitudes in the full DOFs (null without a cycle).
-Json study_fe_json(const StudyPoint& p, const std::vector<std::string>& dofs) {
-  Json full;
-  if (p.full_hopf) full = summary_json(*p.full_hopf);
-  auto amplitudes = [&](const Eigen::VectorXd& a) { return a.size() ? dof_vector(dofs, a) : Json(); };
-  return {{"full_hopf", full},
-          {"reduction_coordinates", p.coordinates},
-          {"physical",
-           {{"cycle_half_peak_to_peak", amplitudes(p.full_cycle_amplitudes)},
-            {"reduced_half_peak_to_peak", amplitudes(p.full_reduced_amplitudes)}}}};
-}
-}  // namespace
 
 Json to_json(const StudyResult& r, const Model& model) {
   Json pts = Json::array();

@@ -72,15 +72,15 @@ StudyPoint fe_point(const Model& m, const StudyOptions& options) {
   return p;
 }
 
-/// The first failed stage of a point, Converged when none failed.
-Status point_status(const StudyPoint& p) {
-  for (const HopfResult* h : {p.full_hopf ? &*p.full_hopf : nullptr, &p.hopf})
-    if (h && !h->ok()) return h->status;
-  if (p.cycle && !p.cycle->ok()) return p.cycle->status;
-  return Status::Converged;
-}
-
 }  // namespace
+
+std::pair<std::string, Status> StudyPoint::first_failure() const {
+  if (full_hopf && !full_hopf->ok()) return {"full-hopf", full_hopf->status};
+  if (!hopf.ok()) return {"hopf", hopf.status};
+  if (cycle && !cycle->ok()) return {"cycle", cycle->status};
+  if (reduced && !reduced->ok()) return {"reduced", reduced->status};
+  return {"", Status::Converged};
+}
 
 StudyResult run_study(const Model& model, const StudyOptions& options) {
   options.validate();
@@ -100,7 +100,9 @@ StudyResult run_study(const Model& model, const StudyOptions& options) {
     m.set(options.parameter, v);
     StudyPoint p = out.fe ? fe_point(m, options) : lumped_point(m, options);
     p.value = v;
-    if (out.status == Status::Converged) out.status = point_status(p);
+    // The paper's chain beside a cycle is a comparison: its failure is the point's, not the study's.
+    if (const auto [stage, status] = p.first_failure(); out.status == Status::Converged && stage != "reduced")
+      out.status = status;
     out.points.push_back(std::move(p));
     if (options.progress) options.progress(++done, total);
   }

@@ -24,10 +24,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(Threads REQUIRED)
 # Finite-element models (docs/fe-models.md): shift-invert Arnoldi (Spectra, header-only) and
-# sparse LU (UMFPACK of SuiteSparse 5, which has no CMake config: found by path).
+# sparse LU and Cholesky (UMFPACK and CHOLMOD of SuiteSparse 5, which has no CMake config:
+# found by path).
 find_package(Spectra CONFIG REQUIRED)
 find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(UMFPACK_LIBRARY umfpack REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
 # Warnings and sanitizers live on an interface target, never as global flags.
 add_library(whirl_warnings INTERFACE)

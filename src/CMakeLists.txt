@@ -13,7 +13,7 @@ target_link_libraries(whirl
           SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial
           SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
           SUNDIALS::ida SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu Threads::Threads
-          $<BUILD_INTERFACE:Spectra::Spectra> ${UMFPACK_LIBRARY})
+          $<BUILD_INTERFACE:Spectra::Spectra> ${UMFPACK_LIBRARY} ${CHOLMOD_LIBRARY})
 target_include_directories(whirl PRIVATE ${UMFPACK_INCLUDE_DIR})
 target_compile_definitions(whirl PRIVATE
   WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -21,7 +21,8 @@ namespace whirl {
 
 /// The band searched: eigenvalues with 0 <= Im(lambda) / (2 pi) <= max_hz, by shifts at
 /// i 2 pi (k + 1/2) max_hz / shifts, each asked for the modes_per_shift nearest (doubled,
-/// up to 8 times as many, until the shift's share of the band is covered).
+/// up to 8 times as many, until the shift's share of the band is covered; a shift starts
+/// from the count that covered the one below it).
 struct BandOptions {
   double max_hz = 10000.0;
   int shifts = 4;

@@ -6,7 +6,7 @@
 
 #include <Eigen/QR>
 #include <Eigen/UmfPackSupport>
-#include <Spectra/GenEigsComplexShiftSolver.h>
+#include <Spectra/GenEigsBase.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -36,7 +36,7 @@ using ComplexSparse = Eigen::SparseMatrix<Complex>;
 class QuadraticPencil {
  public:
   QuadraticPencil(const SparseSystem& s, const SparseMatrix& tangent)
-      : M_(s.mass.cast<Complex>()), C_(s.damping.cast<Complex>()), K_(tangent.cast<Complex>()),
+      : M_(s.mass), C_(s.damping), K_(tangent),
         norm_M_(M_.cwiseAbs().sum()), norm_C_(C_.cwiseAbs().sum()), norm_K_(K_.cwiseAbs().sum()) {
     // No iterative refinement in the solves: Arnoldi needs no more than the LU's accuracy, and
     // the eigenpair Newton corrects its own errors (refinement tripled the cost of a solve).
@@ -46,14 +46,19 @@ class QuadraticPencil {
     lu_.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
   }
 
-  /// Factorise Q(s); false if singular.
+  /// Factorise Q(s); false if singular. The LU of the last s is kept: a shift whose Arnoldi
+  /// is asked again for more eigenvalues reuses it.
   bool factorise(Complex s) {
-    Q_ = (s * s) * M_ + s * C_ + K_;  // a member: Eigen's UmfPackLU solves with a reference to it
+    if (factorised_ && s == factorised_at_) return lu_.info() == Eigen::Success;
+    // A member: Eigen's UmfPackLU solves with a reference to it.
+    Q_ = (s * s) * M_.cast<Complex>() + s * C_.cast<Complex>() + K_.cast<Complex>();
     Q_.makeCompressed();
     ++factorisations_;
     if (!analysed_) lu_.analyzePattern(Q_);
     analysed_ = true;
     lu_.factorize(Q_);
+    factorised_ = true;
+    factorised_at_ = s;
     return lu_.info() == Eigen::Success;
   }
   [[nodiscard]] Eigen::VectorXcd solve(const Eigen::VectorXcd& b) const {
@@ -62,13 +67,14 @@ class QuadraticPencil {
   }
   [[nodiscard]] int factorisations() const { return factorisations_; }
   [[nodiscard]] long solves() const { return solves_; }
-  /// Q(s) u and Q'(s) u = (2 s M + C) u.
+  /// Q(s) u and Q'(s) u = (2 s M + C) u (real matrices times complex vectors: half the work
+  /// of complex ones).
   [[nodiscard]] Eigen::VectorXcd apply(Complex s, const Eigen::VectorXcd& u) const {
     return (s * s) * (M_ * u) + s * (C_ * u) + K_ * u;
   }
   [[nodiscard]] Eigen::VectorXcd slope(Complex s, const Eigen::VectorXcd& u) const { return 2.0 * s * (M_ * u) + C_ * u; }
-  [[nodiscard]] const ComplexSparse& mass() const { return M_; }
-  [[nodiscard]] const ComplexSparse& damping() const { return C_; }
+  [[nodiscard]] const SparseMatrix& mass() const { return M_; }
+  [[nodiscard]] const SparseMatrix& damping() const { return C_; }
   /// |Q(s) u| / ((|K_t| + |s| |C| + |s|^2 |M|) |u|), entry-wise 1-norms.
   [[nodiscard]] double residual(Complex s, const Eigen::VectorXcd& u) const {
     const double a = std::abs(s);
@@ -76,10 +82,13 @@ class QuadraticPencil {
   }
 
  private:
-  ComplexSparse M_, C_, K_, Q_;
+  const SparseMatrix &M_, &C_;  // the system's, which outlives the pencil
+  SparseMatrix K_;
+  ComplexSparse Q_;
   double norm_M_, norm_C_, norm_K_;  // entry-wise 1-norms, for the residuals
   Eigen::UmfPackLU<ComplexSparse> lu_;
-  bool analysed_ = false;
+  bool analysed_ = false, factorised_ = false;
+  Complex factorised_at_;
   int factorisations_ = 0;
   mutable long solves_ = 0;
 };
@@ -98,16 +107,54 @@ class ShiftInvert {
     if (!pencil_.factorise(sigma_)) throw std::runtime_error("the shift is an eigenvalue (singular Q(sigma))");
   }
   void perform_op(const double* x_in, double* y_out) const {
-    const Eigen::VectorXcd u = Eigen::Map<const Eigen::VectorXd>(x_in, n_).cast<Complex>();
-    const Eigen::VectorXcd v = Eigen::Map<const Eigen::VectorXd>(x_in + n_, n_).cast<Complex>();
-    const Eigen::VectorXcd w = pencil_.solve(-(pencil_.mass() * v + pencil_.damping() * u + sigma_ * (pencil_.mass() * u)));
+    const Eigen::Map<const Eigen::VectorXd> u(x_in, n_), v(x_in + n_, n_);
+    const Eigen::VectorXd a = pencil_.mass() * v + pencil_.damping() * u;  // x is real: real products
+    const Eigen::VectorXd b = pencil_.mass() * u;
+    const Eigen::VectorXcd w = pencil_.solve(-(a.cast<Complex>() + sigma_ * b.cast<Complex>()));
     Eigen::Map<Eigen::VectorXd>(y_out, n_) = w.real();
-    Eigen::Map<Eigen::VectorXd>(y_out + n_, n_) = (u + sigma_ * w).real();
+    Eigen::Map<Eigen::VectorXd>(y_out + n_, n_) = u + (sigma_ * w).real();
   }
 
  private:
   QuadraticPencil& pencil_;
   Eigen::Index n_;
+  Complex sigma_;
+};
+
+/// Spectra's GenEigsComplexShiftSolver, but with the two eigenvalues lambda of a Ritz value nu
+/// told apart by the quadratic residual |Q(lambda) u| of its Ritz vector: Spectra's own test
+/// factorises the operator again at a random real shift, which doubled the band's LUs and
+/// left the pencil factorised at that shift.
+class BandArnoldi : public Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBOp> {
+  using Base = Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBOp>;
+  using Complex = std::complex<double>;  // Spectra's base has a private one
+
+ public:
+  BandArnoldi(ShiftInvert& op, const QuadraticPencil& pencil, Eigen::Index nev, Eigen::Index ncv, Complex sigma)
+      : Base(op, Spectra::IdentityBOp(), nev, ncv), pencil_(pencil), sigma_(sigma) {
+    op.set_shift(sigma.real(), sigma.imag());
+  }
+
+ private:
+  // nu = (1/(lambda - sigma) + 1/(lambda - conj sigma)) / 2 has the two roots
+  // lambda = Re sigma + (1 +- sqrt(1 - 4 nu^2 (Im sigma)^2)) / (2 nu).
+  void sort_ritzpair(Spectra::SortRule rule) override {
+    const Eigen::Index n = m_n / 2;
+    for (Eigen::Index i = 0; i < m_nev; ++i) {
+      const Complex nu = m_ritz_val[i];
+      const Complex mid = sigma_.real() + 0.5 / nu;
+      const Complex half = 0.5 * std::sqrt(1.0 - 4.0 * sigma_.imag() * sigma_.imag() * nu * nu) / nu;
+      const Eigen::VectorXcd y = m_fac.matrix_V() * m_ritz_vec.col(i).real() +
+                                 Complex(0.0, 1.0) * (m_fac.matrix_V() * m_ritz_vec.col(i).imag());
+      const Eigen::VectorXcd u = y.head(n);
+      const Complex lambda = pencil_.residual(mid + half, u) <= pencil_.residual(mid - half, u) ? mid + half : mid - half;
+      m_ritz_val[i] = lambda;
+      if (std::abs(lambda.imag()) > std::numeric_limits<double>::epsilon()) m_ritz_val[++i] = std::conj(lambda);  // its pair
+    }
+    Base::sort_ritzpair(rule);
+  }
+
+  const QuadraticPencil& pencil_;
   Complex sigma_;
 };
 
@@ -158,7 +205,7 @@ std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index
   ShiftInvert op(pencil, n);
   const Eigen::Index nev = std::min<Eigen::Index>(count, 2 * n - 3);
   const Eigen::Index ncv = std::min<Eigen::Index>(std::max<Eigen::Index>(2 * nev + 1, 20), 2 * n);
-  Spectra::GenEigsComplexShiftSolver<ShiftInvert> eigs(op, nev, ncv, sigma.real(), sigma.imag());
+  BandArnoldi eigs(op, pencil, nev, ncv, sigma);
   eigs.init();
   eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
   std::vector<QuadraticEigenpair> out;
@@ -233,7 +280,7 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
   QuadraticPencil pencil(system, system.tangent_stiffness(equilibrium.q));
   const double width = 2.0 * std::numbers::pi * band.max_hz / band.shifts;  // rad/s per shift
   std::vector<QuadraticEigenpair> found;
-  int incomplete = 0, failed = 0;
+  int incomplete = 0, failed = 0, first_count = band.modes_per_shift;
   for (int k = 0; k < band.shifts; ++k) {
     // Spectra's operator has nu = (lambda - Re sigma) / ((lambda - sigma)(lambda - conj sigma)):
     // zero at lambda = Re sigma. A shift on the axis would never see the slow modes near
@@ -247,10 +294,14 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
     bool complete = false;
     std::vector<QuadraticEigenpair> near;
     // The shift's share of the band: |Im - sigma| <= width / 2 within the same distance of the axis.
-    for (int count = band.modes_per_shift; count <= 8 * band.modes_per_shift; count *= 2) {
+    int count = first_count;
+    for (;; count *= 2) {
       near = near_shift(pencil, n, sigma, count, width, complete);
-      if (complete || count >= 2 * n - 3) break;
+      if (complete || count >= 2 * n - 3 || 2 * count > 8 * band.modes_per_shift) break;
     }
+    // The next shift, further up the band where the modes are denser, starts from the count
+    // that covered this one: each doubling restarts Arnoldi (half the solves of the band).
+    if (complete) first_count = count;
     if (near.empty()) ++failed;
     else if (!complete) ++incomplete;
     for (auto& e : near)
@@ -268,9 +319,13 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
   os << r.message << " (" << r.modes.size() << " modes in 0-" << band.max_hz << " Hz, " << band.shifts
      << " shift(s) of shift-invert Arnoldi, " << pencil.factorisations() << " sparse LUs and " << pencil.solves()
      << " solves";
-  if (incomplete + failed) os << "; warning: " << incomplete + failed << " shift(s) did not cover their share of the band";
   os << ")";
   r.message = os.str();
+  if (incomplete + failed) {  // an eigenvalue of the band may be missing: its stability is not known
+    r.status = Status::MaxIterations;
+    r.message = std::to_string(incomplete + failed) + " shift(s) did not cover their share of the band with " +
+                std::to_string(8 * band.modes_per_shift) + " eigenvalues (more shifts would): " + r.message;
+  }
   if (r.modes.empty()) {
     r.status = Status::NotFound;
     r.message = "no eigenvalue found in 0-" + std::to_string(band.max_hz) + " Hz";

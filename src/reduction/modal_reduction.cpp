@@ -1,12 +1,12 @@
 // Modal reduction of a sparse model (docs/fe-models.md "Reduction"): normal modes by
-// Spectra's shift-invert Lanczos on (K_s, M), the static shape, optional static residual
-// modes of the contact pairs, mass-orthonormalised by Gram-Schmidt.
+// Spectra's shift-invert Lanczos on (K_s, M) with CHOLMOD's Cholesky of K_s, the static
+// shape, optional static residual modes of the contact pairs, mass-orthonormalised by
+// Gram-Schmidt.
 
 #include "whirl/modal_reduction.hpp"
 
-#include <Eigen/UmfPackSupport>
+#include <Eigen/CholmodSupport>
 #include <Spectra/MatOp/SparseSymMatProd.h>
-#include <Spectra/MatOp/SymShiftInvert.h>
 #include <Spectra/SymGEigsShiftSolver.h>
 #include <cmath>
 #include <numbers>
@@ -23,16 +23,40 @@ void ReductionOptions::validate() const {
 
 namespace {
 
-/// The lowest `count` eigenpairs of K phi = omega^2 M phi (K symmetric positive definite).
-std::pair<Eigen::VectorXd, Eigen::MatrixXd> lowest_modes(const SparseMatrix& K, const SparseMatrix& M, int count) {
-  using Op = Spectra::SymShiftInvert<double, Eigen::Sparse, Eigen::Sparse>;
+/// (K - sigma M)^-1 x for Spectra's shift-invert Lanczos, by CHOLMOD's supernodal Cholesky:
+/// K - sigma M is symmetric positive definite for the shift sigma = 0 used here. The factor
+/// then also gives the static residual modes K^-1 f.
+class CholeskyShiftInvert {
+ public:
+  using Scalar = double;
+  CholeskyShiftInvert(const SparseMatrix& K, const SparseMatrix& M) : K_(K), M_(M) {}
+  [[nodiscard]] Eigen::Index rows() const { return K_.rows(); }
+  [[nodiscard]] Eigen::Index cols() const { return K_.cols(); }
+  void set_shift(double sigma) {
+    llt_.compute(K_ - sigma * M_);
+    if (llt_.info() != Eigen::Success)
+      throw std::runtime_error("reduction: the symmetric tangent stiffness is not positive definite (a rigid-body "
+                               "mode, or a negative stiffness): its normal modes cannot be computed");
+  }
+  void perform_op(const double* x_in, double* y_out) const {
+    Eigen::Map<Eigen::VectorXd>(y_out, K_.rows()) = llt_.solve(Eigen::Map<const Eigen::VectorXd>(x_in, K_.rows()));
+  }
+  [[nodiscard]] Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const { return llt_.solve(b); }
+
+ private:
+  const SparseMatrix &K_, &M_;
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt_;
+};
+
+/// The lowest `count` eigenpairs of K phi = omega^2 M phi (K symmetric positive definite);
+/// `op` is left factorised at the shift 0.
+std::pair<Eigen::VectorXd, Eigen::MatrixXd> lowest_modes(CholeskyShiftInvert& op, const SparseMatrix& M, int count) {
   using BOp = Spectra::SparseSymMatProd<double>;
-  Op op(K, M);
   BOp bop(M);
-  const Eigen::Index n = K.rows();
+  const Eigen::Index n = op.rows();
   const Eigen::Index nev = std::min<Eigen::Index>(count, n - 1);
   const Eigen::Index ncv = std::min<Eigen::Index>(std::max<Eigen::Index>(2 * nev + 1, 20), n);
-  Spectra::SymGEigsShiftSolver<Op, BOp, Spectra::GEigsMode::ShiftInvert> eigs(op, bop, nev, ncv, 0.0);
+  Spectra::SymGEigsShiftSolver<CholeskyShiftInvert, BOp, Spectra::GEigsMode::ShiftInvert> eigs(op, bop, nev, ncv, 0.0);
   eigs.init();
   eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
   if (eigs.info() != Spectra::CompInfo::Successful)
@@ -65,7 +89,8 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
   const SparseMatrix Kt = s.tangent_stiffness(eq.q);
   const SparseMatrix Ks = 0.5 * (Kt + SparseMatrix(Kt.transpose()));
   Reduction out;
-  const auto [values, vectors] = lowest_modes(Ks, s.mass, options.modes);
+  CholeskyShiftInvert op(Ks, s.mass);
+  const auto [values, vectors] = lowest_modes(op, s.mass, options.modes);
   std::vector<Eigen::VectorXd> candidates;
   for (Eigen::Index k = values.size() - 1; k >= 0; --k) {  // Spectra lists the largest 1/(lambda - 0) first
     candidates.push_back(vectors.col(k));
@@ -73,15 +98,18 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
   }
   out.modes = static_cast<int>(values.size());
   candidates.push_back(eq.q);  // the static shape: the reduced equilibrium is then the full one
-  if (options.static_modes) {
-    Eigen::UmfPackLU<SparseMatrix> lu(Ks);
-    if (lu.info() != Eigen::Success) throw std::runtime_error("reduction: the symmetric tangent stiffness is singular");
+  if (options.static_modes) {  // K_s^-1 of each contact point's gap direction, in one solve
+    Eigen::Index points = 0;
+    for (const auto& el : s.elements) points += static_cast<Eigen::Index>(el.points.size());
+    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(s.size(), points);
+    Eigen::Index k = 0;
     for (const auto& el : s.elements)
       for (const auto& p : el.points) {
-        Eigen::VectorXd f = Eigen::VectorXd::Zero(s.size());
-        for (const auto& [i, v] : p.b) f[i] += v;
-        candidates.push_back(lu.solve(f));
+        for (const auto& [i, v] : p.b) F(i, k) += v;
+        ++k;
       }
+    const Eigen::MatrixXd X = op.solve(F);
+    for (Eigen::Index k = 0; k < X.cols(); ++k) candidates.push_back(X.col(k));
   }
   Eigen::MatrixXd T(s.size(), static_cast<Eigen::Index>(candidates.size()));
   Eigen::Index used = 0;

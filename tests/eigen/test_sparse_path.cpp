@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <complex>
+#include <regex>
 #include <string>
 
 #include "whirl/eigen.hpp"
@@ -48,6 +49,39 @@ TEST(SparsePath, BandEigenvaluesEqualDense) {
     EXPECT_LE(best, 1e-8 * std::abs(d.eigenvalue)) << "mode at " << d.frequency_hz << " Hz not found";
   }
   EXPECT_NEAR(sparse.max_real_part, dense.max_real_part, 1e-9 * std::abs(dense.modes[dense.least_stable].eigenvalue));
+}
+
+// A shift whose Arnoldi is asked again for more eigenvalues (modes_per_shift doubled until
+// its share of the band is covered) keeps its LU: one sparse LU per shift. The message's
+// count is the pencil's own count of factorisations.
+TEST(SparsePath, BandFactorisesOncePerShift) {
+  whirl::Model model = brake();
+  model.set("mu", 0.45);
+  whirl::BandOptions band;
+  band.max_hz = 2000.0;
+  band.shifts = 2;
+  band.modes_per_shift = 3;  // too few for a shift's share: the count is doubled
+  const whirl::StabilityResult sparse = whirl::analyse_stability_sparse(model, band);
+  ASSERT_EQ(sparse.status, whirl::Status::Converged) << sparse.message;
+  EXPECT_EQ(sparse.unstable_modes, 1);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(sparse.message, m, std::regex(R"((\d+) sparse LUs and (\d+) solves)"))) << sparse.message;
+  EXPECT_EQ(std::stoi(m[1]), band.shifts) << sparse.message;
+}
+
+// A shift that cannot cover its share of the band even with 8 modes_per_shift eigenvalues
+// may have missed one: at mu = 0.45 (one unstable pair, BandEigenvaluesEqualDense) two
+// shifts of at most 8 miss it. The band is then not "stable": its status says it is incomplete.
+TEST(SparsePath, AnUncoveredBandIsNotConverged) {
+  whirl::Model model = brake();
+  model.set("mu", 0.45);
+  whirl::BandOptions band;
+  band.max_hz = 2000.0;
+  band.shifts = 2;
+  band.modes_per_shift = 1;
+  const whirl::StabilityResult sparse = whirl::analyse_stability_sparse(model, band);
+  EXPECT_EQ(sparse.status, whirl::Status::MaxIterations);
+  EXPECT_NE(sparse.message.find("did not cover their share of the band"), std::string::npos) << sparse.message;
 }
 
 TEST(SparsePath, HopfPointEqualsDense) {

@@ -1,24 +1,46 @@
 #!/usr/bin/python3
-"""Node-to-node contact pairs of a meshed friction interface, for whirl's [[contact_pairs]].
+"""Contact pairs of a meshed friction interface, for whirl's [[contact_pairs]].
 
     /usr/bin/python3 scripts/contact_pairs.py DECK.inp --a PAD_FACE --b DISC_FACE --out pairs.csv
-                     [--axis 0,0,1] [--origin 0,0,0] [--direction X,Y,Z] [--tolerance 1e-6]
+                     [--surface [--outside 0.05]] [--axis 0,0,1] [--origin 0,0,0]
+                     [--direction X,Y,Z] [--tolerance 1e-6]
 
-DECK.inp is an Abaqus/CalculiX input deck (*NODE, *ELEMENT of 8-node hexahedra C3D8 or
-C3D8R, *NSET lists or GENERATE ranges). --a names the node set of body a's contact face
-(the pad), --b that of body b's (the disc); every node of a must have a node of b within
---tolerance (m): the meshes must match on the interface (node-to-surface pairing is not
-done). Per pair the CSV row gives (docs/fe-models.md "Contact on a meshed interface"):
+DECK.inp is an Abaqus/CalculiX input deck (*NODE, *ELEMENT of 8-node hexahedra C3D8,
+C3D8R or C3D8I, *NSET lists or GENERATE ranges). --a names the node set of body a's
+contact face (the pad), --b that of body b's (the disc). The faces of a body are the
+element faces whose four nodes are all in its set.
+
+Node to node (the default): every node of a must have a node of b within --tolerance (m),
+the meshes must match on the interface. Per pair the CSV row gives (docs/fe-models.md
+"Contact on a meshed interface"):
 
   node_a, node_b   the node ids
   area             a's tributary area: the integral of the node's bilinear shape function
-                   over a's faces (the element faces whose four nodes are all in --a), m^2
+                   over a's faces, m^2
   nx, ny, nz       the unit normal from a toward b: the area-weighted mean of those faces'
                    outward normals at the node
   tx, ty, tz       the sliding direction of b under a (the friction force on a is mu N t):
                    --direction, or the velocity direction of b rotating about --axis
                    through --origin (axis x (x - origin)), in either case projected onto
                    the tangent plane and normalised.
+
+Node to surface (--surface; the meshes need not match): each node of a is projected
+normally onto b's faces. The face whose bilinear (Q4) surface contains the projection is
+found by a Newton iteration in its parametric coordinates (xi, eta), and the row gives the
+face's four nodes with their shape-function weights N_i(xi, eta) (>= 0, sum 1):
+
+  node_a, node_b1, w1, ..., node_b4, w4, area, nx, ny, nz, tx, ty, tz
+
+so that whirl's gap is g = n . (u_a - sum_i w_i u_bi) and the forces on b are spread with
+the same weights. The area is a's tributary area as above; the normal is b's face's outward
+normal at the projection, reversed (from a toward b): the projection is along it, so the
+gap is the distance measured along it, and a rigid motion of b changes every gap by n . d
+whatever a's mesh. The sliding direction is as above, at a's node. A node whose projection
+falls outside every face of b, or that lies off their surface, by more than --outside
+times the face's size (the square root of its area) is an error listing every such node.
+Within it (the curved rim of a disc, meshed with other vertices by each body) a foot
+outside the face is moved onto its boundary, the nearest point, so the weights stay in
+[0, 1]. The gap starts at zero whatever that distance: the interface is taken as closed.
 
 scripts/fe_brake.py makes its brake's pairs with the same functions.
 """
@@ -31,24 +53,7 @@ from scipy.spatial import cKDTree
 
 HEX_FACES = ((0, 1, 2, 3), (4, 7, 6, 5), (0, 4, 5, 1), (1, 5, 6, 2), (2, 6, 7, 3), (3, 7, 4, 0))
 CSV_HEADER = "node_a,node_b,area,nx,ny,nz,tx,ty,tz\n"
-
-
-def quad_nodal_areas(xyz, quads):
-    """Consistent nodal areas int N_i dA of bilinear quads (2x2 Gauss), {node: m^2};
-    xyz[node id - 1] are the coordinates."""
-    out = {}
-    gp = np.array([-1, 1]) / math.sqrt(3.0)
-    for q in quads:
-        X = xyz[np.array(q) - 1]
-        for a in gp:
-            for b in gp:
-                N = 0.25 * np.array([(1 - a) * (1 - b), (1 + a) * (1 - b), (1 + a) * (1 + b), (1 - a) * (1 + b)])
-                dNa = 0.25 * np.array([-(1 - b), (1 - b), (1 + b), -(1 + b)])
-                dNb = 0.25 * np.array([-(1 - a), -(1 + a), (1 + a), (1 - a)])
-                J = np.linalg.norm(np.cross(dNa @ X, dNb @ X))
-                for nid, w in zip(q, N * J):
-                    out[nid] = out.get(nid, 0.0) + w
-    return out
+SURFACE_HEADER = "node_a,node_b1,w1,node_b2,w2,node_b3,w3,node_b4,w4,area,nx,ny,nz,tx,ty,tz\n"
 
 
 def faces_on(xyz, hexahedra, nodes):
@@ -67,11 +72,43 @@ def faces_on(xyz, hexahedra, nodes):
     return out
 
 
+def quad_shape(xi, eta):
+    """Bilinear shape functions of a quadrilateral (corners (-1,-1), (1,-1), (1,1), (-1,1))
+    and their derivatives in xi and eta."""
+    N = 0.25 * np.array([(1 - xi) * (1 - eta), (1 + xi) * (1 - eta), (1 + xi) * (1 + eta), (1 - xi) * (1 + eta)])
+    dNa = 0.25 * np.array([-(1 - eta), (1 - eta), (1 + eta), -(1 + eta)])
+    dNb = 0.25 * np.array([-(1 - xi), -(1 + xi), (1 + xi), (1 - xi)])
+    return N, dNa, dNb
+
+
+def quad_nodal_areas(xyz, quads):
+    """Consistent nodal areas int N_i dA of bilinear quads (2x2 Gauss), {node: m^2};
+    xyz[node id - 1] are the coordinates."""
+    out = {}
+    gp = np.array([-1, 1]) / math.sqrt(3.0)
+    for q in quads:
+        X = xyz[np.array(q) - 1]
+        for a in gp:
+            for b in gp:
+                N, dNa, dNb = quad_shape(a, b)
+                J = np.linalg.norm(np.cross(dNa @ X, dNb @ X))
+                for nid, w in zip(q, N * J):
+                    out[nid] = out.get(nid, 0.0) + w
+    return out
+
+
+def sliding(x, n, axis, origin, direction, node):
+    """The unit sliding direction at the point x of node `node`, in the plane normal to n."""
+    t = np.array(direction, float) if direction is not None else np.cross(axis, x - np.array(origin))
+    t = t - np.dot(t, n) * n
+    if not np.linalg.norm(t) > 1e-12 * max(1.0, np.linalg.norm(x)):
+        raise ValueError(f"node {node}: the sliding direction is normal to the interface or zero (on the axis?)")
+    return t / np.linalg.norm(t)
+
+
 def pairs(xyz, faces_a, nodes_b, tolerance, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0), direction=None):
     """Rows (node_a, node_b, area, n, t) of the interface; faces_a from faces_on."""
-    if not faces_a:
-        raise ValueError("no element face has all its nodes in body a's node set")
-    area = quad_nodal_areas(xyz, [q for q, _ in faces_a])
+    area = a_areas(xyz, faces_a)
     normal = {}
     for q, v in faces_a:
         for n in q:
@@ -82,23 +119,85 @@ def pairs(xyz, faces_a, nodes_b, tolerance, axis=(0.0, 0.0, 1.0), origin=(0.0, 0
     if dist.max() > tolerance:
         k = int(np.argmax(dist))
         raise ValueError(f"node {a[k]} of body a has no node of body b within {tolerance:g} m (nearest: node "
-                         f"{b[idx[k]]}, {dist[k]:.3g} m): the meshes do not match on the interface")
+                         f"{b[idx[k]]}, {dist[k]:.3g} m): the meshes do not match on the interface "
+                         "(--surface pairs a node with a face)")
     rows = []
     for na, nb in zip(a, b[idx]):
         n = normal[na] / np.linalg.norm(normal[na])
-        t = np.array(direction, float) if direction is not None else np.cross(axis, xyz[na - 1] - np.array(origin))
-        t = t - np.dot(t, n) * n
-        if not np.linalg.norm(t) > 1e-12 * max(1.0, np.linalg.norm(xyz[na - 1])):
-            raise ValueError(f"node {na}: the sliding direction is normal to the interface or zero (on the axis?)")
-        rows.append((int(na), int(nb), area[na], *n, *(t / np.linalg.norm(t))))
+        rows.append((int(na), int(nb), area[na], *n, *sliding(xyz[na - 1], n, axis, origin, direction, na)))
+    return rows
+
+
+def a_areas(xyz, faces_a):
+    """The tributary areas of body a's nodes, {node: m^2}."""
+    if not faces_a:
+        raise ValueError("no element face has all its nodes in body a's node set")
+    return quad_nodal_areas(xyz, [q for q, _ in faces_a])
+
+
+def project(X, p, iterations=30):
+    """(xi, eta) of the normal projection of the point p onto the bilinear face X (4 x 3):
+    Newton's method on F = ((x - p) . x_xi, (x - p) . x_eta) = 0, from the face's centre.
+    None if it does not converge."""
+    xi = np.zeros(2)
+    xab = 0.25 * np.array([1.0, -1.0, 1.0, -1.0]) @ X    # d^2 x / dxi deta (x_xixi = x_etaeta = 0)
+    for _ in range(iterations):
+        N, dNa, dNb = quad_shape(*xi)
+        r, xa, xb = N @ X - p, dNa @ X, dNb @ X
+        J = np.array([[xa @ xa, xa @ xb + r @ xab], [xa @ xb + r @ xab, xb @ xb]])
+        step = np.linalg.solve(J, [r @ xa, r @ xb])
+        xi -= step
+        if np.abs(step).max() < 1e-14 and np.abs(xi).max() < 1e3:
+            return xi
+    return None
+
+
+def surface_pairs(xyz, faces_a, faces_b, outside=0.05, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0),
+                  direction=None, candidates=16):
+    """Node-to-surface rows (node_a, [(node_b_i, w_i)] * 4, area, n, t); faces from faces_on."""
+    area = a_areas(xyz, faces_a)
+    if not faces_b:
+        raise ValueError("no element face has all its nodes in body b's node set")
+    quads = np.array([q for q, _ in faces_b])
+    outward = np.array([v for _, v in faces_b])
+    size = np.sqrt(np.linalg.norm(outward, axis=1))
+    _, near = cKDTree(xyz[quads - 1].mean(axis=1)).query(xyz[np.array(sorted(area)) - 1], k=min(candidates, len(quads)))
+    rows, missed = [], []
+    for na, faces in zip(sorted(area), near):
+        p = xyz[na - 1]
+        best = None
+        for f in np.atleast_1d(faces):
+            X = xyz[quads[f] - 1]
+            xi = project(X, p)
+            if xi is None:
+                continue
+            xi = np.clip(np.where(np.abs(np.abs(xi) - 1.0) < 1e-10, np.sign(xi), xi), -1.0, 1.0)
+            N, dNa, dNb = quad_shape(*xi)
+            dist = np.linalg.norm(p - N @ X)       # to the foot, or to the nearest boundary point outside the face
+            if best is None or dist < best[0]:
+                best = (dist, f, N, dNa, dNb)
+        if best is None or best[0] > outside * size[best[1]]:
+            missed.append((na, best[0] / size[best[1]] if best else math.inf))
+            continue
+        _, f, N, dNa, dNb = best
+        X = xyz[quads[f] - 1]
+        m = np.cross(dNa @ X, dNb @ X)
+        n = -m / np.linalg.norm(m) * np.sign(m @ outward[f])     # b's inward normal: from a toward b
+        rows.append((int(na), *[x for pair in zip(map(int, quads[f]), N) for x in pair], area[na], *n,
+                     *sliding(p, n, axis, origin, direction, na)))
+    if missed:
+        raise ValueError(f"{len(missed)} node(s) of body a lie on no face of body b (farther than --outside "
+                         f"{outside:g} face sizes from every face): " +
+                         ", ".join(f"{n} ({o:.3g} face sizes)" for n, o in missed))
     return rows
 
 
 def write_csv(path, rows):
+    """The CSV of pairs or surface_pairs rows (the header by the row's length)."""
     with open(path, "w") as f:
-        f.write(CSV_HEADER)
+        f.write(CSV_HEADER if not rows or len(rows[0]) == 9 else SURFACE_HEADER)
         for r in rows:
-            f.write("%d,%d,%.16e,%.16e,%.16e,%.16e,%.16e,%.16e,%.16e\n" % r)
+            f.write(",".join("%d" % x if isinstance(x, int) else "%.16e" % x for x in r) + "\n")
 
 
 def read_inp(path):
@@ -167,19 +266,28 @@ def main():
     ap.add_argument("--axis", type=vector, default=[0.0, 0.0, 1.0], help="rotation axis of body b (default 0,0,1)")
     ap.add_argument("--origin", type=vector, default=[0.0, 0.0, 0.0], help="a point of the axis (m)")
     ap.add_argument("--direction", type=vector, help="a fixed sliding direction instead of the rotation")
-    ap.add_argument("--tolerance", type=float, default=1e-6, help="largest distance of paired nodes (m)")
+    ap.add_argument("--tolerance", type=float, default=1e-6, help="largest distance of paired nodes (m), node to node")
+    ap.add_argument("--surface", action="store_true",
+                    help="pair each node of a with a point of a face of b (node to surface: the meshes need not match)")
+    ap.add_argument("--outside", type=float, default=0.05,
+                    help="with --surface: how far a node may lie from the nearest face of b (outside it, or off "
+                         "its surface), in face sizes (default 0.05)")
     a = ap.parse_args()
     try:
         xyz, nsets, hexes = read_inp(a.deck)
         for s in (a.a, a.b):
             if s.upper() not in nsets:
                 raise ValueError(f"{a.deck}: no *NSET named {s} (sets: {', '.join(sorted(nsets)) or 'none'})")
-        rows = pairs(xyz, faces_on(xyz, hexes, nsets[a.a.upper()]), nsets[a.b.upper()], a.tolerance, a.axis,
-                     a.origin, a.direction)
+        faces_a = faces_on(xyz, hexes, nsets[a.a.upper()])
+        if a.surface:
+            rows = surface_pairs(xyz, faces_a, faces_on(xyz, hexes, nsets[a.b.upper()]), a.outside, a.axis, a.origin,
+                                 a.direction)
+        else:
+            rows = pairs(xyz, faces_a, nsets[a.b.upper()], a.tolerance, a.axis, a.origin, a.direction)
     except (OSError, ValueError) as e:
         sys.exit(f"contact_pairs.py: {e}")
     write_csv(a.out, rows)
-    print(f"{len(rows)} pairs, total area {sum(r[2] for r in rows):.6g} m^2 -> {a.out}")
+    print(f"{len(rows)} pairs, total area {sum(r[-7] for r in rows):.6g} m^2 -> {a.out}")
 
 
 if __name__ == "__main__":

@@ -15,13 +15,17 @@ free, the hydraulic pressure pushes it onto the disc.
 The mesh is structured (r, theta, z), made by gmsh (scripts/fe_mesh.py: transfinite
 quadrilateral patches extruded in layers, 8-node hexahedra C3D8): the pad footprint uses
 the disc's r/theta grid lines, so the pad contact-face nodes coincide with disc face nodes
-(separate node ids, paired by position by scripts/contact_pairs.py).
+(separate node ids, paired by position by scripts/contact_pairs.py).  With
+--pad-mesh-ratio R (not 1) the pad has round(R x) of the x radial and angular cells the
+disc has under it: its contact-face nodes do not coincide with the disc's, and each is
+paired with the disc face it lies on (node to surface, contact_pairs.surface_pairs).
 
 Outputs in --out DIR:
   brake.inp           the CalculiX deck (*FREQUENCY, SOLVER=MATRIXSTORAGE)
   brake.sti/.mas/.dof stiffness, mass, DOF list written by CalculiX (kept)
   load.mtx            consistent nodal forces per unit pressure (N/Pa), .dof order
-  contact_pairs.csv   node_a (pad), node_b (disc), area (m^2), n (pad -> disc), t (e_theta)
+  contact_pairs.csv   node_a (pad), node_b (disc), area (m^2), n (pad -> disc), t (e_theta);
+                      with --pad-mesh-ratio: node_a, the disc face's 4 nodes and weights, area, n, t
   model.toml          the whirl model file
 With --free-disc instead: the disc alone, a normal *FREQUENCY run (CalculiX's own
 eigenfrequencies -> free_disc_frequencies.json) plus the MATRIXSTORAGE run.
@@ -131,12 +135,27 @@ def divisions(e, g):
     return dict(nr1=nr1, nr2=nr2, nt=nt, nz=nz, nzl=nzl, nzb=nzb, nzp=nzl + nzb)
 
 
+def pad_cells(d):
+    """The pad's angular cells on the disc's grid: the pad spans m of the disc's nt."""
+    return max(1, round(d["nt"] * GEOM["pad_angle_deg"] / 360.0))
+
+
+def pad_divisions(d, ratio):
+    """d with the pad's own radial and angular cell counts (pad_nr, pad_nt), ratio times the
+    disc's under the pad (at least 1 each), for a pad mesh that does not match the disc's."""
+    d = dict(d)
+    d["pad_nr"] = max(1, round(ratio * d["nr2"]))
+    d["pad_nt"] = max(1, round(ratio * pad_cells(d)))
+    if (d["pad_nr"], d["pad_nt"]) == (d["nr2"], pad_cells(d)):
+        sys.exit(f"--pad-mesh-ratio {ratio:g} gives the disc's own {d['nr2']} x {pad_cells(d)} cells under the pad")
+    return d
+
+
 def count_dofs(d, pads, free_disc):
     nr = d["nr1"] + d["nr2"]
     n = 3 * nr * d["nt"] * (d["nz"] + 1)            # disc, inner ring clamped
     if not free_disc:
-        m = max(1, round(d["nt"] * GEOM["pad_angle_deg"] / 360.0))
-        per = (d["nr2"] + 1) * (m + 1)
+        per = (d.get("pad_nr", d["nr2"]) + 1) * (d.get("pad_nt", pad_cells(d)) + 1)
         n += pads * (3 * per * d["nzp"] + per)      # back face: only z free
     return n
 
@@ -293,10 +312,18 @@ def main():
     ap.add_argument("--variant", choices=sorted(DESIGNS), default="default",
                     help="contact law and damping: default (the squeal coupling in 0-8 kHz) or cycle-check (the "
                          "first crossing over all frequencies usable on the smallest mesh; see the file's comments)")
+    ap.add_argument("--pad-mesh-ratio", type=float, default=1.0,
+                    help="the pad's in-plane cells per disc cell under it (default 1: the meshes match on the "
+                         "interface, node-to-node pairs); e.g. 1.5: a non-matching pad mesh, node-to-surface pairs")
     a = ap.parse_args()
+    if not a.pad_mesh_ratio > 0:
+        sys.exit("--pad-mesh-ratio must be positive")
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()
     d, n_expect = choose_divisions(a.dofs, a.pads, a.free_disc)
+    if a.pad_mesh_ratio != 1.0 and not a.free_disc:
+        d = pad_divisions(d, a.pad_mesh_ratio)
+        n_expect = count_dofs(d, a.pads, a.free_disc)
     mesh, info = fe_mesh.build(d, GEOM, a.pads, a.free_disc)
     xyz = np.array(mesh.xyz)
     t_mesh = time.time() - t0
@@ -328,7 +355,11 @@ def main():
                     if nz[k] != 0:
                         load[row[(nid, k + 1)]] += A * nz[k]     # pushes the pad toward the disc
             faces = contact_pairs.faces_on(xyz, mesh.elsets[f"LINING{p + 1}"], {n for q in pad["contact"] for n in q})
-            pairs += contact_pairs.pairs(xyz, faces, pad["disc_face"], 1e-9 * GEOM["ro"])   # e_theta about +z
+            if a.pad_mesh_ratio == 1.0:
+                pairs += contact_pairs.pairs(xyz, faces, pad["disc_face"], 1e-9 * GEOM["ro"])   # e_theta about +z
+            else:
+                pairs += contact_pairs.surface_pairs(xyz, faces, contact_pairs.faces_on(xyz, mesh.elsets["DISC"],
+                                                                                        pad["disc_face"]))
         with open(os.path.join(a.out, "load.mtx"), "w") as f:
             f.write("%%MatrixMarket matrix array real general\n")
             f.write(f"% nodal forces per unit hydraulic pressure (N/Pa), rows in brake.dof order\n{ndofs} 1\n")
@@ -341,7 +372,7 @@ def main():
                    **{k: round(v, 3) for k, v in timing.items()})
     if not a.free_disc:
         summary["contact_pairs"] = len(pairs)
-        summary["pad_area_m2"] = float(sum(p[2] for p in pairs))
+        summary["pad_area_m2"] = float(sum(p[-7] for p in pairs))
     print(json.dumps(summary))
 
 

@@ -7,7 +7,9 @@ no arc exceeds 180 degrees), each patch transfinite and recombined into quadrila
 extruded in z in layers into 8-node hexahedra (gmsh type 5, CalculiX C3D8: nodes 1-4 on one
 face counter-clockwise, 5-8 above them). The disc and every pad are separate gmsh models, so
 that a pad's contact-face nodes coincide with the disc's face nodes in position but are
-distinct nodes (fe_brake.py pairs them by position).
+distinct nodes (fe_brake.py pairs them by position). With d["pad_nr"], d["pad_nt"] (fe_brake.py
+--pad-mesh-ratio) the pad has its own numbers of radial and angular cells instead of the
+disc's, and its contact-face nodes do not coincide with the disc's (paired node to surface).
 """
 import math
 
@@ -128,8 +130,9 @@ def build(d, g, pads, free_disc):
         for p in range(pads):
             z0, sign = (g["h"], 1.0) if p == 0 else (0.0, -1.0)   # the contact face, the pad's side
 
-            def pad():
-                s = _patches([g["rp"], g["ro"]], [d["nr2"]], th_edges[:2], [m], z0, False)
+            def pad():   # the disc's r/theta cells, or d["pad_nr"] x d["pad_nt"] (a non-matching mesh)
+                s = _patches([g["rp"], g["ro"]], [d.get("pad_nr", d["nr2"])], th_edges[:2], [d.get("pad_nt", m)], z0,
+                             False)
                 top, lining = _extrude(s, sign * g["tl"], d["nzl"])
                 return lining, _extrude(top, sign * g["tb"], d["nzb"])[1]
             tags, xyz, (lining, backplate) = _mesh_model(f"pad{p + 1}", pad)

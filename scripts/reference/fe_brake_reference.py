@@ -11,7 +11,8 @@ contact_pairs.csv, and uses scipy.sparse only (no whirl code).
 Model (SI units): M q'' + C q' + K q = P f + F_c(q; mu),  C = alpha M + beta K.
 Per contact pair (a pad node, b disc node): g = n . (u_a - u_b),
 N(g) = K1 g + K2 g^2 + K3 g^3 (Pa); force area N(g) (-n + mu t) on a and the
-opposite on b.  With D (pairs x dofs, g = D q) and V (dofs x pairs, column p =
+opposite on b.  A node-to-surface pair (--pad-mesh-ratio) has disc nodes b_i with
+weights w_i instead of b: g = n . (u_a - sum w_i u_bi), force -w_i times a's on b_i.  With D (pairs x dofs, g = D q) and V (dofs x pairs, column p =
 (-n + mu t) on a, (n - mu t) on b): F_c = V (area N(D q)), dF_c/dq = V diag(area N') D.
 
 1. equilibrium: Newton on K q - P f - F_c(q) = 0 from q = 0 (splu of the
@@ -72,13 +73,15 @@ class Brake:
         row = {k: i for i, k in enumerate(dofs)}
         cp = self.model["contact_pairs"][0]
         c = np.loadtxt(os.path.join(d, cp["file"]), delimiter=",", skiprows=1, ndmin=2)
-        self.area = c[:, 2]
-        na, nb, nv, tv = c[:, 0].astype(int), c[:, 1].astype(int), c[:, 3:6], c[:, 6:9]
+        # node to node: node_a, node_b, area, n, t; node to surface: node_a, 4 x (node_b_i, w_i), area, n, t
+        b = c[:, 1:-7].reshape(len(c), -1, 2) if c.shape[1] == 16 else np.c_[c[:, 1], np.ones(len(c))][:, None, :]
+        self.area = c[:, -7]
+        na, nv, tv = c[:, 0].astype(int), c[:, -6:-3], c[:, -3:]
         self.npairs = len(c)
         Di, Dj, Dv, Ni, Nj, Nv, Ti, Tj, Tv = ([] for _ in range(9))
         for p in range(self.npairs):
             for k in range(3):
-                for node, sgn in ((na[p], 1.0), (nb[p], -1.0)):
+                for node, sgn in ((na[p], 1.0), *((int(nb), -w) for nb, w in b[p])):
                     r = row.get((node, k + 1))
                     if r is None:
                         continue          # fixed DOF: no displacement, force goes to the support

@@ -2,6 +2,7 @@
 
 #include "matrix_files.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -162,9 +163,16 @@ std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file
   std::ifstream in = open(file);
   std::string line;
   int line_no = 1;
-  const std::string header = "node_a,node_b,area,nx,ny,nz,tx,ty,tz";
-  if (!std::getline(in, line) || line.substr(0, line.find_last_not_of(" \r") + 1) != header)
-    fail(file, 1, "the first line must be the header '" + header + "'");
+  // The node-to-node header and the node-to-surface one (up to four face nodes and weights).
+  const std::string node_header = "node_a,node_b,area,nx,ny,nz,tx,ty,tz";
+  const std::string surface_header = "node_a,node_b1,w1,node_b2,w2,node_b3,w3,node_b4,w4,area,nx,ny,nz,tx,ty,tz";
+  if (!std::getline(in, line)) line.clear();
+  line = line.substr(0, line.find_last_not_of(" \r") + 1);
+  if (line != node_header && line != surface_header)
+    fail(file, 1, "the first line must be the header '" + node_header + "' (node-to-node) or '" + surface_header +
+                      "' (node-to-surface)");
+  const bool surface = line == surface_header;
+  const std::size_t columns = surface ? 16 : 9, slots = surface ? 4 : 1, geometry = columns - 7;  // area's column
   std::vector<ContactPairRow> out;
   while (std::getline(in, line)) {
     ++line_no;
@@ -172,28 +180,50 @@ std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (cells.size() != 9) fail(file, line_no, "expected 9 comma-separated values, got " + std::to_string(cells.size()));
-    double v[9];
-    for (int k = 0; k < 9; ++k) {
+    if (cells.size() != columns)
+      fail(file, line_no, "expected " + std::to_string(columns) + " comma-separated values, got " +
+                              std::to_string(cells.size()));
+    std::vector<double> v(columns);
+    for (std::size_t k = 0; k < columns; ++k) {
       std::size_t used = 0;
       try {
-        v[k] = std::stod(cells[static_cast<std::size_t>(k)], &used);
+        v[k] = std::stod(cells[k], &used);
       } catch (const std::exception&) {
         used = 0;
       }
-      if (used == 0 || cells[static_cast<std::size_t>(k)].find_first_not_of(" \r", used) != std::string::npos ||
-          !std::isfinite(v[k]))
-        fail(file, line_no, "value " + std::to_string(k + 1) + " ('" + cells[static_cast<std::size_t>(k)] + "') is not a finite number");
+      if (used == 0 || cells[k].find_first_not_of(" \r", used) != std::string::npos || !std::isfinite(v[k]))
+        fail(file, line_no, "value " + std::to_string(k + 1) + " ('" + cells[k] + "') is not a finite number");
     }
+    // A node id: a whole number, positive (0 only in an unused slot of the surface format).
+    auto node = [&](double x, bool may_be_zero) {
+      const bool whole = x >= 0.0 && x < 1e15 && std::floor(x) == x;
+      if (!whole || (x == 0.0 && !may_be_zero))
+        fail(file, line_no, "node ids must be positive integers (an unused slot of a face: node 0, weight 0)");
+      return static_cast<long>(x);
+    };
     ContactPairRow r;
-    r.node_a = static_cast<long>(v[0]);
-    r.node_b = static_cast<long>(v[1]);
-    if (static_cast<double>(r.node_a) != v[0] || static_cast<double>(r.node_b) != v[1] || r.node_a < 1 || r.node_b < 1 || r.node_a == r.node_b)
-      fail(file, line_no, "node ids must be two different positive integers");
-    r.area = v[2];
+    r.node_a = node(v[0], false);
+    double sum = 0.0;
+    for (std::size_t s = 0; s < slots; ++s) {
+      const long id = node(v[1 + (surface ? 2 * s : 0)], surface);
+      const double w = surface ? v[2 + 2 * s] : 1.0;
+      if (!(w >= -1e-9 && w <= 1.0 + 1e-9))
+        fail(file, line_no, "weight " + std::to_string(s + 1) + " is outside [0, 1]");
+      if (id == 0) {
+        if (w != 0.0) fail(file, line_no, "an unused slot (node 0) must have weight 0");
+        continue;
+      }
+      if (id == r.node_a || std::any_of(r.b.begin(), r.b.end(), [&](const auto& e) { return e.first == id; }))
+        fail(file, line_no, "node " + std::to_string(id) + " appears twice in the pair");
+      r.b.emplace_back(id, w);
+      sum += w;
+    }
+    if (r.b.empty()) fail(file, line_no, "the pair has no node on body b");
+    if (std::abs(sum - 1.0) > 1e-9) fail(file, line_no, "the weights must sum to 1");
+    r.area = v[geometry];
     if (!(r.area > 0.0)) fail(file, line_no, "the area must be positive");
-    r.normal = {v[3], v[4], v[5]};
-    r.sliding = {v[6], v[7], v[8]};
+    r.normal = {v[geometry + 1], v[geometry + 2], v[geometry + 3]};
+    r.sliding = {v[geometry + 4], v[geometry + 5], v[geometry + 6]};
     if (std::abs(r.normal.norm() - 1.0) > 1e-6) fail(file, line_no, "the normal must be a unit vector");
     if (r.sliding.norm() > 1e-12 && std::abs(r.sliding.norm() - 1.0) > 1e-6)
       fail(file, line_no, "the sliding direction must be a unit vector (or zero)");

@@ -6,6 +6,7 @@
 #include <Eigen/SparseCore>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace whirl::detail {
@@ -28,9 +29,15 @@ struct DofLabel {
 };
 [[nodiscard]] std::vector<DofLabel> read_calculix_dofs(const std::filesystem::path& file);
 
-/// One row of a contact-pair CSV (header `node_a,node_b,area,nx,ny,nz,tx,ty,tz`).
+/// One row of a contact-pair CSV. Two headers (docs/fe-models.md "Contact on a meshed interface"):
+///   node-to-node     `node_a,node_b,area,nx,ny,nz,tx,ty,tz`: b = {(node_b, 1)};
+///   node-to-surface  `node_a,node_b1,w1,node_b2,w2,node_b3,w3,node_b4,w4,area,nx,ny,nz,tx,ty,tz`:
+///                    the point of a face of body b, sum_i w_i x_bi (an unused slot is node 0,
+///                    weight 0), so that g = n . (u_a - sum_i w_i u_bi).
+/// `b` holds the used slots (node, weight); the weights sum to 1.
 struct ContactPairRow {
-  long node_a = 0, node_b = 0;
+  long node_a = 0;
+  std::vector<std::pair<long, double>> b;
   double area = 0.0;
   Eigen::Vector3d normal, sliding;
   int line = 0;

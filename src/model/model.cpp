@@ -69,8 +69,9 @@ struct MatrixDef {
   Expression alpha, beta, friction, load_scale;
 };
 
-/// [[contact_pairs]]: node-to-node contact on a meshed interface; per pair the gap
-/// g = a . q (a = n on node_a, -n on node_b) and the force area N(g) (normal + mu friction).
+/// [[contact_pairs]]: contact on a meshed interface; per pair the gap g = a . q (a = n on
+/// node_a, -w_i n on the nodes b_i of body b: one node of weight 1, or a face's nodes with
+/// their shape-function weights) and the force area N(g) (normal + mu friction).
 struct PairContactDef {
   std::string name;
   int line = 0;
@@ -78,7 +79,7 @@ struct PairContactDef {
   Expression friction, unilateral;
   struct Pair {
     double area = 0.0;
-    SparseVector gap, normal, friction;  // a; -a; t on node_a and -t on node_b
+    SparseVector gap, normal, friction;  // a; -a; t on node_a and -w_i t on the nodes b_i
   };
   std::vector<Pair> pairs;
 };
@@ -320,21 +321,27 @@ void parse_contact_pairs(const Reader& rd, const toml::table& t, Model::Definiti
   for (const auto& r : detail::read_contact_pairs(file)) {
     PairContactDef::Pair p;
     p.area = r.area;
+    // node a with weight 1, the nodes of b with minus their weights: g = n . (u_a - sum_i w_i u_bi)
+    std::vector<std::pair<long, double>> nodes{{r.node_a, 1.0}};
+    for (const auto& [node, w] : r.b) nodes.emplace_back(node, -w);
     bool any = false;
     for (int d = 0; d < 3; ++d)
-      for (const auto& [node, sign] : {std::pair{r.node_a, 1.0}, std::pair{r.node_b, -1.0}}) {
+      for (const auto& [node, sign] : nodes) {
         const auto it = row.find({node, d + 1});
         if (it == row.end()) continue;
         any = true;
-        if (r.normal[d] != 0.0) {
+        if (r.normal[d] != 0.0 && sign != 0.0) {
           p.gap.emplace_back(it->second, sign * r.normal[d]);
           p.normal.emplace_back(it->second, -sign * r.normal[d]);
         }
-        if (r.sliding[d] != 0.0) p.friction.emplace_back(it->second, sign * r.sliding[d]);
+        if (r.sliding[d] != 0.0 && sign != 0.0) p.friction.emplace_back(it->second, sign * r.sliding[d]);
       }
-    if (!any)
-      throw ModelError(file.string() + ":" + std::to_string(r.line) + ": nodes " + std::to_string(r.node_a) + " and " +
-                       std::to_string(r.node_b) + " have no DOF in the [matrices] DOF file");
+    if (!any) {
+      std::string list;
+      for (const auto& [node, w] : nodes) list += (list.empty() ? "" : ", ") + std::to_string(node);
+      throw ModelError(file.string() + ":" + std::to_string(r.line) + ": the pair's nodes (" + list +
+                       ") have no DOF in the [matrices] DOF file");
+    }
     c.pairs.push_back(std::move(p));
   }
   def.pair_contacts.push_back(std::move(c));

@@ -10,7 +10,7 @@ foreach(check errors hopf_reference simulate_vs_hb json trust)
 endforeach()
 # Finite-element models (docs/fe-models.md): Matrix Market files written by scipy, and the
 # generator's smallest FE brake (gmsh + CalculiX) against the scipy reference and CalculiX.
-foreach(check matrix_market fe_brake)
+foreach(check matrix_market fe_brake surface_pairs)
   add_test(NAME fe_${check}
            COMMAND ${WHIRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fe.py ${check} $<TARGET_FILE:whirl_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -251,6 +251,126 @@ def interface_pairs(d):
           p.stderr.strip())
 
 
+def read_pairs(path):
+    """(node_a, b nodes (pairs x 4), weights (pairs x 4), area, n, t) of a contact-pair CSV
+    of either header; a node-to-node pair is one node of weight 1."""
+    c = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    if c.shape[1] == 9:
+        b, w = np.c_[c[:, 1], np.zeros((len(c), 3))], np.c_[np.ones(len(c)), np.zeros((len(c), 3))]
+    else:
+        b, w = c[:, 1:9:2], c[:, 2:9:2]
+    return c[:, 0].astype(int), b.astype(int), w, c[:, -7], c[:, -6:-3], c[:, -3:]
+
+
+def gaps(pairs, u):
+    """g = n . (u_a - sum_i w_i u_bi) of every pair for nodal displacements u[node id - 1]
+    (an unused slot, node 0, has weight 0)."""
+    a, b, w, _, n, _ = pairs
+    return np.einsum("pk,pk->p", n, u[a - 1] - np.einsum("pi,pik->pk", w, u[b - 1]))
+
+
+def deck_xyz(d, nodes):
+    return np.loadtxt(f"{d}/brake.inp", delimiter=",", skiprows=2, max_rows=nodes)[:, 1:]
+
+
+def surface_pairs():
+    """Node-to-surface pairs (scripts/contact_pairs.py --surface; fe_brake.py --pad-mesh-ratio)
+    against references that do not use the projection: on the matching mesh they are the
+    node-to-node pairs; on a non-matching one a rigid translation of the disc changes every
+    gap by -n . d and a linear displacement field of the disc is interpolated exactly at the
+    pad node's foot on the disc's face (the plane z = h), the areas sum to the pad's
+    footprint; whirl's Hopf point on it is the scipy reference's, and is compared with the
+    matching mesh's."""
+    sys.path.insert(0, f"{SOURCE}/scripts")
+    from fe_brake import GEOM
+    rng = np.random.default_rng(7)
+    with tempfile.TemporaryDirectory() as t:
+        def brake(d, *extra):
+            return json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d,
+                                              *extra], check=True, capture_output=True, text=True, timeout=600).stdout)
+
+        def tool(d, *extra, out="deck.csv"):
+            return subprocess.run([PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--a",
+                                   "PAD1_CONTACT", "--out", f"{d}/{out}", *extra], capture_output=True, text=True,
+                                  timeout=600)
+        match, other = f"{t}/matching", f"{t}/nonmatching"
+        gen = brake(match)
+        for extra, out in (([], "node.csv"), (["--surface"], "surface.csv")):
+            tool(match, "--b", "DISC_FACE1", *extra, out=out).check_returncode()
+        node, surf = read_pairs(f"{match}/node.csv"), read_pairs(f"{match}/surface.csv")
+        onehot = surf[1] == node[1][:, :1]
+        check("surface pairs, matching mesh: weight 1 on the coincident node, 0 elsewhere",
+              (surf[0] == node[0]).all() and (onehot.sum(axis=1) == 1).all() and
+              np.abs(surf[2] - onehot).max() <= 1e-12)
+        u = rng.standard_normal((gen["nodes"], 3))
+        check("surface pairs, matching mesh: the gaps, areas, normals and sliding directions of node-to-node to 1e-12",
+              np.abs(gaps(surf, u) - gaps(node, u)).max() <= 1e-12 * np.abs(u).max() and
+              np.abs(surf[3] / node[3] - 1).max() <= 1e-12 and np.abs(surf[4] - node[4]).max() <= 1e-12 and
+              np.abs(surf[5] - node[5]).max() <= 1e-12)
+
+        nm = brake(other, "--pad-mesh-ratio", "1.5")
+        p = tool(other, "--b", "DISC_FACE1")
+        check("non-matching mesh: node-to-node pairing refuses it", p.returncode == 1 and "do not match" in p.stderr,
+              p.stderr.strip())
+        tool(other, "--b", "DISC_FACE1", "--surface").check_returncode()
+        pairs = read_pairs(f"{other}/deck.csv")
+        a, b, w, area, n, tang = pairs
+        gen_pairs = read_pairs(f"{other}/contact_pairs.csv")  # the generator's, from its unrounded coordinates
+        check("non-matching mesh: the generator's pairs are those from the deck",
+              all((x == y).all() for x, y in zip(pairs[:2], gen_pairs[:2])) and
+              max(np.abs(x - y).max() for x, y in zip(pairs[2:], gen_pairs[2:])) <= 1e-9)
+        check("non-matching mesh: weights in [0, 1], summing to 1", w.min() >= 0 and w.max() <= 1 and
+              np.abs(w.sum(axis=1) - 1).max() <= 1e-14)
+        xyz = deck_xyz(other, nm["nodes"])
+        disc = np.unique(b[w > 0])
+        d = rng.standard_normal(3)
+        u = np.zeros((nm["nodes"], 3))
+        u[disc - 1] = d
+        check("non-matching mesh: a rigid translation d of the disc changes every gap by -n . d to 1e-12",
+              np.abs(gaps(pairs, u) + n @ d).max() <= 1e-12 * np.linalg.norm(d))
+        # u = A x + c on the disc, interpolated at the foot (x_a, y_a, h) of each pad node; the
+        # nodes on the outer rim between two disc nodes lie outside the disc's chord of the rim
+        # (by at most its sagitta ro (1 - cos(pi / nt))) and are moved onto it.
+        A, c = rng.standard_normal((3, 3)), rng.standard_normal(3)
+        u[:] = xyz @ A.T + c
+        foot = np.c_[xyz[a - 1, :2], np.full(len(a), GEOM["h"])]
+        err = np.linalg.norm(np.einsum("pi,pik->pk", w, u[b - 1]) - (foot @ A.T + c), axis=1) / np.linalg.norm(A, 2)
+        nt = nm["divisions"]["nt"]
+        r, th = np.hypot(*xyz[a - 1, :2].T), np.arctan2(xyz[a - 1, 1], xyz[a - 1, 0]) * nt / (2 * np.pi)
+        rim = (np.abs(r - GEOM["ro"]) < 1e-9) & (np.abs(th - np.round(th)) > 1e-6)
+        check("non-matching mesh: a linear field of the disc is interpolated exactly at the feet inside its faces",
+              rim.sum() > 0 and (~rim).sum() > rim.sum() and err[~rim].max() <= 1e-12 * GEOM["ro"] and
+              err[rim].max() <= GEOM["ro"] * (1 - math.cos(math.pi / nt)), f"{(~rim).sum()} inside, {rim.sum()} on the rim")
+        p = tool(other, "--b", "DISC_FACE1", "--surface", "--outside", "1e-6")
+        listed = sorted(int(x.split()[0]) for x in p.stderr.split(": ")[-1].split(", "))
+        check("non-matching mesh: --outside 1e-6 refuses the rim nodes, listing every one",
+              p.returncode == 1 and listed == sorted(a[rim]), p.stderr.strip())
+        p = tool(other, "--b", "CLAMP", "--surface")
+        check("non-matching mesh: nodes that project onto no face are an error listing them",
+              p.returncode == 1 and f"{len(a)} node(s) of body a lie on no face" in p.stderr, p.stderr[:200])
+        pad_nt = nm["divisions"]["pad_nt"]
+        m = round(nm["pad_angle_deg"] * nt / 360)
+        exact = 0.5 * (GEOM["ro"] ** 2 - GEOM["rp"] ** 2) * pad_nt * math.sin(2 * math.pi * m / nt / pad_nt)
+        radial = xyz[a - 1, :2] / r[:, None]
+        check("non-matching mesh: areas sum to the pad's footprint to 1e-12, normals -z, sliding e_theta",
+              abs(area.sum() / exact - 1) <= 1e-12 and np.abs(n - [0, 0, -1]).max() <= 1e-12 and
+              np.abs(tang[:, :2] - np.c_[-radial[:, 1], radial[:, 0]]).max() <= 1e-9, f"{area.sum()} vs {exact}")
+
+        h = [json.loads(run("hopf", "-m", f"{x}/model.toml", "--json", "-q", "--band-max-hz", "8000").stdout)
+             for x in (match, other)]
+        ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", other, "--json"],
+                                        check=True, capture_output=True, text=True, timeout=900).stdout)
+        check("non-matching brake: hopf on the sparse path, mu0 the scipy reference's to 1e-6",
+              h[1]["linear_solver"] == "sparse" and h[1]["dofs"] == nm["dofs"] and
+              abs(h[1]["critical_value"] - ref["mu0"]) <= 1e-6, f"{h[1]['critical_value']} vs {ref['mu0']}")
+        mu, f = [x["critical_value"] for x in h], [x["frequency_hz"] for x in h]
+        print(f"     matching mesh ({gen['dofs']} DOFs): mu0 {mu[0]:.6f} at {f[0]:.2f} Hz; non-matching pad "
+              f"({nm['dofs']} DOFs): mu0 {mu[1]:.6f} at {f[1]:.2f} Hz ({mu[1] / mu[0] - 1:+.2%}, {f[1] / f[0] - 1:+.2%})")
+        check("non-matching brake: the matching mesh's mode, frequency within 1 %", abs(f[1] / f[0] - 1) <= 0.01)
+        MU_TOLERANCE
+        check("non-matching brake: mu0 near the matching mesh's", abs(mu[1] / mu[0] - 1) <= MU_TOLERANCE)
+
+
 def fe_brake():
     with tempfile.TemporaryDirectory() as d:
         interface_pairs(d)  # builds the brake
@@ -286,6 +406,6 @@ def fe_brake():
         check("free disc: every CalculiX frequency is one of whirl's to 2e-6", worst <= 2e-6, f"worst {worst:.2e}")
 
 
-{"matrix_market": matrix_market, "fe_brake": fe_brake}[CHECK]()
+{"matrix_market": matrix_market, "fe_brake": fe_brake, "surface_pairs": surface_pairs}[CHECK]()
 if failures:
     raise SystemExit(f"{len(failures)} check(s) failed: {failures}")

@@ -1,0 +1,221 @@
+// [[contact_pairs]] files (docs/fe-models.md "Contact on a meshed interface"): the
+// node-to-surface CSV, whose second side is a point of a face of body b (its nodes and
+// shape-function weights), assembles to the gap and force vectors computed here by hand,
+// g = n . (u_a - sum_i w_i u_bi) and the forces on the b nodes with the same weights; the
+// node-to-node CSV is its one-node case; every malformed row is a ModelError naming the
+// file, the line and the problem.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <string>
+
+#include "whirl/model.hpp"
+#include "whirl/sparse_system.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kNodes = 5;  // node 1 on body a, nodes 2-5 a face of body b; DOFs node.1-3 in node order
+constexpr double kArea = 2.5e-4, kMu = 0.4, kK1 = 3.0e11, kK2 = 2.0e16, kK3 = 5.0e20;
+const Eigen::Vector3d kNormal(0.0, 0.6, 0.8), kSliding(1.0, 0.0, 0.0);
+constexpr std::array<double, 4> kWeights{0.1, 0.2, 0.3, 0.4};
+
+/// A model of kNodes nodes (identity M and K, Matrix Market) with one [[contact_pairs]] file
+/// whose text is `csv`, in a fresh folder.
+class PairModel {
+ public:
+  explicit PairModel(const std::string& csv) {
+    dir_ = fs::temp_directory_path() /
+           ("whirl-test-pairs-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
+            std::to_string(counter_++));
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "identity.mtx") << "%%MatrixMarket matrix coordinate real symmetric\n"
+                                         << 3 * kNodes << ' ' << 3 * kNodes << ' ' << 3 * kNodes << '\n';
+    std::ofstream mtx(dir_ / "identity.mtx", std::ios::app);
+    for (int i = 1; i <= 3 * kNodes; ++i) mtx << i << ' ' << i << " 1.0\n";
+    mtx.close();
+    std::ofstream dofs(dir_ / "model.dof");
+    for (int n = 1; n <= kNodes; ++n)
+      for (int d = 1; d <= 3; ++d) dofs << n << '.' << d << '\n';
+    dofs.close();
+    std::ofstream(dir_ / "pairs.csv") << csv;
+    std::ofstream(dir_ / "model.toml") << "[parameters]\nmu = " << kMu << "\nK1 = " << kK1 << "\nK2 = " << kK2
+                                       << "\nK3 = " << kK3
+                                       << "\n[matrices]\nformat = \"matrix-market\"\ndofs = \"model.dof\"\n"
+                                          "mass = \"identity.mtx\"\nstiffness = \"identity.mtx\"\n"
+                                          "[[contact_pairs]]\nname = \"pad-disc\"\nfile = \"pairs.csv\"\n"
+                                          "law = [\"K1\", \"K2\", \"K3\"]\nfriction = \"mu\"\n";
+  }
+  ~PairModel() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  PairModel(const PairModel&) = delete;
+  PairModel& operator=(const PairModel&) = delete;
+
+  [[nodiscard]] whirl::Model load() const { return whirl::Model::from_file((dir_ / "model.toml").string()); }
+
+ private:
+  static inline int counter_ = 0;
+  fs::path dir_;
+};
+
+const char* kSurfaceHeader = "node_a,node_b1,w1,node_b2,w2,node_b3,w3,node_b4,w4,area,nx,ny,nz,tx,ty,tz\n";
+const char* kNodeHeader = "node_a,node_b,area,nx,ny,nz,tx,ty,tz\n";
+
+std::string number(double x) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.17g", x);
+  return s;
+}
+
+std::string geometry() {
+  std::string s = number(kArea);
+  for (int d = 0; d < 3; ++d) s += "," + number(kNormal[d]);
+  for (int d = 0; d < 3; ++d) s += "," + number(kSliding[d]);
+  return s;
+}
+
+/// The surface row of node 1 against the face 2-5 with the weights `w` (slot nodes `b`).
+std::string surface_row(std::array<long, 4> b = {2, 3, 4, 5}, std::array<std::string, 4> w = {"0.1", "0.2", "0.3", "0.4"},
+                        const std::string& a = "1") {
+  std::string s = a;
+  for (int i = 0; i < 4; ++i) s += "," + std::to_string(b[i]) + "," + w[i];
+  return s + "," + geometry() + "\n";
+}
+
+/// Row of DOF (node, direction).
+Eigen::Index row(int node, int direction) { return 3 * (node - 1) + direction - 1; }
+
+/// The hand computation: the gap vector a (n on node 1, -w_i n on node i + 2) and the force
+/// vector b = -a + mu (t on node 1, -w_i t on node i + 2), dense.
+void hand_vectors(Eigen::VectorXd& a, Eigen::VectorXd& b) {
+  a = Eigen::VectorXd::Zero(3 * kNodes);
+  Eigen::VectorXd t = Eigen::VectorXd::Zero(3 * kNodes);
+  for (int d = 0; d < 3; ++d) {
+    a[row(1, d + 1)] = kNormal[d];
+    t[row(1, d + 1)] = kSliding[d];
+    for (int i = 0; i < 4; ++i) {
+      a[row(i + 2, d + 1)] = -kWeights[static_cast<std::size_t>(i)] * kNormal[d];
+      t[row(i + 2, d + 1)] = -kWeights[static_cast<std::size_t>(i)] * kSliding[d];
+    }
+  }
+  b = -a + kMu * t;
+}
+
+Eigen::VectorXd dense(const whirl::SparseVector& v, Eigen::Index n) {
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
+  for (const auto& [i, x] : v) out[i] += x;
+  return out;
+}
+
+double law(double g) { return kK1 * g + kK2 * g * g + kK3 * g * g * g; }
+double slope(double g) { return kK1 + 2 * kK2 * g + 3 * kK3 * g * g; }
+
+TEST(SurfacePairs, AssembleToTheHandComputedGapForceAndTangent) {
+  const PairModel files(std::string(kSurfaceHeader) + "# one node of the pad on a disc face\n" + surface_row());
+  const whirl::Model model = files.load();
+  const whirl::SparseSystem s = model.assemble_sparse();
+  Eigen::VectorXd a, b;
+  hand_vectors(a, b);
+  ASSERT_EQ(s.elements.size(), 1u);
+  ASSERT_EQ(s.elements[0].points.size(), 1u);
+  const whirl::ForcePoint& p = s.elements[0].points[0];
+  EXPECT_EQ(p.weight, kArea);
+  EXPECT_LE((dense(p.a, 15) - a).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LE((dense(p.b, 15) - b).cwiseAbs().maxCoeff(), 1e-15);
+
+  // A displacement of a few micrometres: the gap, the force and the tangent stiffness.
+  Eigen::VectorXd q(15);
+  for (Eigen::Index i = 0; i < 15; ++i) q[i] = 1e-6 * std::sin(1.0 + 2.3 * static_cast<double>(i));
+  const double g = a.dot(q);
+  ASSERT_GT(std::abs(g), 1e-7);
+  const Eigen::VectorXd f = s.nonlinear_force(q), want = kArea * law(g) * b;
+  EXPECT_LE((f - want).cwiseAbs().maxCoeff(), 1e-12 * want.cwiseAbs().maxCoeff());
+  const Eigen::MatrixXd Kt = Eigen::MatrixXd(s.tangent_stiffness(q));
+  const Eigen::MatrixXd Kt_hand = Eigen::MatrixXd::Identity(15, 15) - kArea * slope(g) * b * a.transpose();
+  EXPECT_LE((Kt - Kt_hand).cwiseAbs().maxCoeff(), 1e-12 * Kt_hand.cwiseAbs().maxCoeff());
+  // the same on the dense path
+  const whirl::MechanicalSystem m = model.assemble();
+  EXPECT_LE((m.tangent_stiffness(q) - Kt_hand).cwiseAbs().maxCoeff(), 1e-12 * Kt_hand.cwiseAbs().maxCoeff());
+}
+
+TEST(SurfacePairs, ARigidTranslationOfBodyBChangesTheGapByNDotD) {
+  const PairModel files(std::string(kSurfaceHeader) + surface_row());
+  const whirl::SparseSystem s = files.load().assemble_sparse();
+  const Eigen::VectorXd a = dense(s.elements[0].points[0].a, 15);
+  const Eigen::Vector3d d(0.3, -1.1, 0.7);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(15);
+  for (int n = 2; n <= kNodes; ++n)
+    for (int k = 0; k < 3; ++k) q[row(n, k + 1)] = d[k];
+  EXPECT_NEAR(a.dot(q), -kNormal.dot(d), 1e-15);
+}
+
+TEST(SurfacePairs, OneNodeOfWeightOneIsTheNodeToNodePair) {
+  const PairModel surface(std::string(kSurfaceHeader) + surface_row({3, 0, 0, 0}, {"1", "0", "0", "0"}));
+  const PairModel node(std::string(kNodeHeader) + "1,3," + geometry() + "\n");
+  const whirl::SparseSystem s = surface.load().assemble_sparse(), n = node.load().assemble_sparse();
+  const auto& ps = s.elements[0].points[0];
+  const auto& pn = n.elements[0].points[0];
+  EXPECT_EQ(ps.weight, pn.weight);
+  EXPECT_EQ(dense(ps.a, 15), dense(pn.a, 15));
+  EXPECT_EQ(dense(ps.b, 15), dense(pn.b, 15));
+}
+
+/// Loading the model with `csv` throws a ModelError with every fragment.
+void expect_csv_error(const std::string& csv, std::initializer_list<std::string> fragments) {
+  const PairModel files(csv);
+  try {
+    (void)files.load();
+    ADD_FAILURE() << "accepted: " << csv;
+  } catch (const whirl::ModelError& e) {
+    const std::string what = e.what();
+    for (const auto& f : fragments) EXPECT_NE(what.find(f), std::string::npos) << "'" << f << "' not in: " << what;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+  }
+}
+
+TEST(SurfacePairs, EveryMalformedRowIsAnErrorNamingFileAndLine) {
+  const std::string h = kSurfaceHeader;
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"nan", "0.2", "0.3", "0.5"}),
+                   {"pairs.csv:2", "value 3 ('nan') is not a finite number"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"inf", "0.2", "0.3", "0.5"}), {"pairs.csv:2", "not a finite number"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"1.5", "-0.5", "0", "0"}), {"pairs.csv:2", "weight 1", "outside [0, 1]"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.5", "0.6", "-0.1", "0"}), {"pairs.csv:2", "weight 3", "outside [0, 1]"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.3"}), {"pairs.csv:2", "sum to 1"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.400001"}), {"pairs.csv:2", "sum to 1"});
+  expect_csv_error(h + surface_row() + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.4"}, "1.5"),
+                   {"pairs.csv:3", "positive integers"});
+  expect_csv_error(h + surface_row({2, -3, 4, 5}), {"pairs.csv:2", "positive integers"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.4"}, "0"), {"pairs.csv:2", "positive integers"});
+  expect_csv_error(h + surface_row({2, 3, 2, 5}), {"pairs.csv:2", "node 2 appears twice"});
+  expect_csv_error(h + surface_row({2, 3, 4, 1}), {"pairs.csv:2", "node 1 appears twice"});
+  expect_csv_error(h + surface_row({2, 3, 4, 0}), {"pairs.csv:2", "unused slot (node 0) must have weight 0"});
+  expect_csv_error(h + surface_row({0, 0, 0, 0}, {"0", "0", "0", "0"}), {"pairs.csv:2", "no node on body b"});
+  expect_csv_error(h + "1,2,1,3,0,4,0,5,0\n", {"pairs.csv:2", "expected 16 comma-separated values, got 9"});
+  expect_csv_error(std::string(kNodeHeader) + "1,1," + geometry() + "\n", {"pairs.csv:2", "node 1 appears twice"});
+  expect_csv_error(std::string(kNodeHeader) + surface_row(), {"pairs.csv:2", "expected 9 comma-separated values, got 16"});
+  // node 6 has no DOF in the DOF file: a pair whose nodes have none at all is an error
+  expect_csv_error(std::string(kNodeHeader) + "6,7," + geometry() + "\n", {"pairs.csv:2", "(6, 7)", "no DOF"});
+  for (const std::string header : {"node_a,node_b1,w1,area,nx,ny,nz,tx,ty,tz\n", "\n", ""})
+    expect_csv_error(header + surface_row(), {"pairs.csv:1", "node_a,node_b,area,nx,ny,nz,tx,ty,tz",
+                                              "node_a,node_b1,w1,node_b2,w2,node_b3,w3,node_b4,w4,area,nx,ny,nz,tx,ty,tz"});
+}
+
+TEST(SurfacePairs, WeightsWithinTheToleranceAreAccepted) {
+  // -1e-10 and a sum 1 + 5e-10: inside the 1e-9 the reader allows (round-off of a projection)
+  const PairModel files(std::string(kSurfaceHeader) + surface_row({2, 3, 4, 5}, {"-1e-10", "0.5", "0.5", "6e-10"}));
+  const whirl::SparseSystem s = files.load().assemble_sparse();
+  EXPECT_NEAR(dense(s.elements[0].points[0].a, 15)[row(2, 3)], 1e-10 * kNormal[2], 1e-25);
+}
+
+}  // namespace

@@ -9,7 +9,8 @@ foreach(check errors hopf_reference simulate_vs_hb json trust)
   set_tests_properties(cli_${check} PROPERTIES TIMEOUT 600)
 endforeach()
 # Finite-element models (docs/fe-models.md): Matrix Market files written by scipy, and the
-# generator's smallest FE brake (gmsh + CalculiX) against the scipy reference and CalculiX.
+# generator's smallest FE brake (gmsh + CalculiX) against the scipy reference and CalculiX, and
+# its node-to-surface pairs on a non-matching pad mesh (surface_pairs).
 foreach(check matrix_market fe_brake surface_pairs)
   add_test(NAME fe_${check}
            COMMAND ${WHIRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fe.py ${check} $<TARGET_FILE:whirl_cli>

@@ -12,6 +12,9 @@ usage: test_fe.py CHECK WHIRL_BINARY SOURCE_DIR
                  scripts/reference/fe_brake_reference.py, `branch` follows the reduction's
                  cycles in the full DOFs, and the free disc's frequencies from whirl's matrices agree with CalculiX's
                  own *FREQUENCY step.
+  surface_pairs  node-to-surface pairs (contact_pairs.py --surface, fe_brake.py --pad-mesh-ratio): the
+                 node-to-node pairs on the matching mesh, rigid and linear fields of the disc on a
+                 non-matching one, and the non-matching brake's Hopf point against the scipy reference.
 """
 import json
 import math
@@ -316,9 +319,10 @@ def surface_pairs():
         pairs = read_pairs(f"{other}/deck.csv")
         a, b, w, area, n, tang = pairs
         gen_pairs = read_pairs(f"{other}/contact_pairs.csv")  # the generator's, from its unrounded coordinates
-        check("non-matching mesh: the generator's pairs are those from the deck",
-              all((x == y).all() for x, y in zip(pairs[:2], gen_pairs[:2])) and
-              max(np.abs(x - y).max() for x, y in zip(pairs[2:], gen_pairs[2:])) <= 1e-9)
+        u = rng.standard_normal((nm["nodes"], 3))  # a node on a face's edge may take either face
+        check("non-matching mesh: the generator's pairs are those from the deck (gaps of a random field)",
+              (pairs[0] == gen_pairs[0]).all() and np.abs(gaps(pairs, u) - gaps(gen_pairs, u)).max() <= 1e-9 and
+              max(np.abs(x - y).max() for x, y in zip(pairs[3:], gen_pairs[3:])) <= 1e-9)
         check("non-matching mesh: weights in [0, 1], summing to 1", w.min() >= 0 and w.max() <= 1 and
               np.abs(w.sum(axis=1) - 1).max() <= 1e-14)
         xyz = deck_xyz(other, nm["nodes"])
@@ -356,19 +360,28 @@ def surface_pairs():
               abs(area.sum() / exact - 1) <= 1e-12 and np.abs(n - [0, 0, -1]).max() <= 1e-12 and
               np.abs(tang[:, :2] - np.c_[-radial[:, 1], radial[:, 0]]).max() <= 1e-9, f"{area.sum()} vs {exact}")
 
+        # End to end. On the 1.5 pad (3 x 6 cells for the disc's 2 x 4 under it) against the scipy
+        # reference, which reads the same CSV. For the comparison with the matching mesh's mu0 the
+        # 1.25 pad (2 x 5: the same radial cells, non-matching in angle), the least change of the
+        # pad's own discretisation: mu0 falls as the pad is refined (docs/fe-models.md, "The FE
+        # brake generator"), so the 1.5 pad's is reported, not bounded.
+        near = f"{t}/near"
+        brake(near, "--pad-mesh-ratio", "1.25")
         h = [json.loads(run("hopf", "-m", f"{x}/model.toml", "--json", "-q", "--band-max-hz", "8000").stdout)
-             for x in (match, other)]
+             for x in (match, near, other)]
         ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", other, "--json"],
                                         check=True, capture_output=True, text=True, timeout=900).stdout)
         check("non-matching brake: hopf on the sparse path, mu0 the scipy reference's to 1e-6",
-              h[1]["linear_solver"] == "sparse" and h[1]["dofs"] == nm["dofs"] and
-              abs(h[1]["critical_value"] - ref["mu0"]) <= 1e-6, f"{h[1]['critical_value']} vs {ref['mu0']}")
+              h[2]["linear_solver"] == "sparse" and h[2]["dofs"] == nm["dofs"] and h[2]["status"] == "converged" and
+              abs(h[2]["critical_value"] - ref["mu0"]) <= 1e-6, f"{h[2]['critical_value']} vs {ref['mu0']}")
         mu, f = [x["critical_value"] for x in h], [x["frequency_hz"] for x in h]
-        print(f"     matching mesh ({gen['dofs']} DOFs): mu0 {mu[0]:.6f} at {f[0]:.2f} Hz; non-matching pad "
-              f"({nm['dofs']} DOFs): mu0 {mu[1]:.6f} at {f[1]:.2f} Hz ({mu[1] / mu[0] - 1:+.2%}, {f[1] / f[0] - 1:+.2%})")
-        check("non-matching brake: the matching mesh's mode, frequency within 1 %", abs(f[1] / f[0] - 1) <= 0.01)
-        MU_TOLERANCE
-        check("non-matching brake: mu0 near the matching mesh's", abs(mu[1] / mu[0] - 1) <= MU_TOLERANCE)
+        for k, name in ((1, "1.25"), (2, "1.5")):
+            print(f"     pad mesh ratio {name} ({h[k]['dofs']} DOFs): mu0 {mu[k]:.6f} at {f[k]:.2f} Hz; matching mesh "
+                  f"({h[0]['dofs']} DOFs): mu0 {mu[0]:.6f} at {f[0]:.2f} Hz ({mu[k] / mu[0] - 1:+.2%}, "
+                  f"{f[k] / f[0] - 1:+.2%})")
+            check(f"non-matching brake ({name}): the matching mesh's mode, frequency within 1 %",
+                  h[k]["status"] == "converged" and abs(f[k] / f[0] - 1) <= 0.01)
+        check("non-matching brake (1.25): mu0 within 5 % of the matching mesh's", abs(mu[1] / mu[0] - 1) <= 0.05)
 
 
 def fe_brake():

@@ -79,8 +79,8 @@ std::string number(double x) {
 
 std::string geometry() {
   std::string s = number(kArea);
-  for (int d = 0; d < 3; ++d) s += "," + number(kNormal[d]);
-  for (int d = 0; d < 3; ++d) s += "," + number(kSliding[d]);
+  for (const Eigen::Vector3d& v : {kNormal, kSliding})
+    for (int d = 0; d < 3; ++d) s.append(",").append(number(v[d]));
   return s;
 }
 
@@ -88,8 +88,8 @@ std::string geometry() {
 std::string surface_row(std::array<long, 4> b = {2, 3, 4, 5}, std::array<std::string, 4> w = {"0.1", "0.2", "0.3", "0.4"},
                         const std::string& a = "1") {
   std::string s = a;
-  for (int i = 0; i < 4; ++i) s += "," + std::to_string(b[i]) + "," + w[i];
-  return s + "," + geometry() + "\n";
+  for (std::size_t i = 0; i < 4; ++i) s.append(",").append(std::to_string(b[i])).append(",").append(w[i]);
+  return s.append(",").append(geometry()).append("\n");
 }
 
 /// Row of DOF (node, direction).

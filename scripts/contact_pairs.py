@@ -31,16 +31,17 @@ face's four nodes with their shape-function weights N_i(xi, eta) (>= 0, sum 1):
 
   node_a, node_b1, w1, ..., node_b4, w4, area, nx, ny, nz, tx, ty, tz
 
-so that whirl's gap is g = n . (u_a - sum_i w_i u_bi) and the forces on b are spread with
-the same weights. The area is a's tributary area as above; the normal is b's face's outward
-normal at the projection, reversed (from a toward b): the projection is along it, so the
-gap is the distance measured along it, and a rigid motion of b changes every gap by n . d
-whatever a's mesh. The sliding direction is as above, at a's node. A node whose projection
-falls outside every face of b, or that lies off their surface, by more than --outside
-times the face's size (the square root of its area) is an error listing every such node.
-Within it (the curved rim of a disc, meshed with other vertices by each body) a foot
-outside the face is moved onto its boundary, the nearest point, so the weights stay in
-[0, 1]. The gap starts at zero whatever that distance: the interface is taken as closed.
+so that whirl's gap is g = n . (u_a - sum_i w_i u_bi) and the forces on b are spread
+with the same weights. The area is a's tributary area as above; the normal is b's face's
+outward normal at the projection, reversed (from a toward b): the projection is along
+it, so a motion of b along its own surface leaves the gap unchanged (a's normal, on a
+face not parallel to b's, would read that sliding as a change of gap). The sliding
+direction is as above, at a's node. A node whose projection falls outside every face of
+b, or that lies off their surface, by more than --outside times the face's size (the
+square root of its area) is an error listing every such node. Within it (the curved rim
+of a disc, meshed with other vertices by each body) a foot outside the face is moved
+onto its boundary, the nearest point, so the weights stay in [0, 1]. The gap is zero in
+the undeformed geometry whatever that distance, as node to node.
 
 scripts/fe_brake.py makes its brake's pairs with the same functions.
 """

@@ -2,6 +2,7 @@
 """Finite-element pad-on-disc brake generator for whirl (CalculiX matrices).
 
     /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/fe2k [--pads 1|2] [--variant cycle-check]
+                     [--pad-mesh-ratio 1.5]
     /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/disc --free-disc
 
 Geometry (SI units, m): an annular steel disc ri <= r <= ro, 0 <= z <= h, rotating

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <random>
 #include <string>
 
 #include "whirl/model.hpp"
@@ -62,6 +63,7 @@ class PairModel {
   PairModel& operator=(const PairModel&) = delete;
 
   [[nodiscard]] whirl::Model load() const { return whirl::Model::from_file((dir_ / "model.toml").string()); }
+  void rewrite(const std::string& csv) const { std::ofstream(dir_ / "pairs.csv", std::ios::binary) << csv; }
 
  private:
   static inline int counter_ = 0;
@@ -216,6 +218,45 @@ TEST(SurfacePairs, WeightsWithinTheToleranceAreAccepted) {
   const PairModel files(std::string(kSurfaceHeader) + surface_row({2, 3, 4, 5}, {"-1e-10", "0.5", "0.5", "6e-10"}));
   const whirl::SparseSystem s = files.load().assemble_sparse();
   EXPECT_NEAR(dense(s.elements[0].points[0].a, 15)[row(2, 3)], 1e-10 * kNormal[2], 1e-25);
+}
+
+TEST(SurfacePairs, MutatedFilesLoadOrEndInACleanError) {
+  // The model reader's fuzzer sees only the model text, not the files it names: seeded
+  // mutations of a valid CSV of each header here, each either read or a ModelError (an
+  // input error) whose message names the file, never another exception or a crash.
+  std::string valid = kSurfaceHeader, node_valid = kNodeHeader;
+  valid.append(surface_row()).append(surface_row({5, 4, 0, 0}, {"0.25", "0.75", "0", "0"})).append("# a comment\n");
+  valid.append(surface_row({2, 3, 4, 5}, {"1", "0", "0", "0"}));
+  for (const char* nodes : {"1,2,", "3,4,"}) node_valid.append(nodes).append(geometry()).append("\n");
+  const PairModel files(valid);
+  std::mt19937 rng(20261224);
+  const std::string alphabet = "0123456789,.-+eEnaif \t\r\n#x";
+  int read = 0, refused = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::string text = trial % 2 ? valid : node_valid;
+    for (int k = 0, edits = 1 + static_cast<int>(rng() % 4); k < edits; ++k) {
+      const std::size_t at = rng() % text.size();
+      const char c = rng() % 8 ? alphabet[rng() % alphabet.size()] : static_cast<char>(rng() % 256);
+      switch (rng() % 3) {
+        case 0: text[at] = c; break;
+        case 1: text.erase(at, 1 + rng() % 3); break;
+        default: text.insert(at, 1, c);
+      }
+      if (text.empty()) text.push_back(',');
+    }
+    files.rewrite(text);
+    try {
+      const whirl::Model model = files.load();
+      (void)model.assemble_sparse();
+      ++read;
+    } catch (const std::exception& e) {
+      ASSERT_TRUE(whirl::is_input_error(e)) << "not an input error: " << e.what() << "\non:\n" << text;
+      EXPECT_NE(std::string(e.what()).find("pairs.csv"), std::string::npos) << e.what();
+      ++refused;
+    }
+  }
+  EXPECT_GT(read, 0);
+  EXPECT_GT(refused, 200);
 }
 
 }  // namespace

@@ -319,10 +319,12 @@ def main():
     a = ap.parse_args()
     if not a.pad_mesh_ratio > 0:
         sys.exit("--pad-mesh-ratio must be positive")
+    if a.free_disc and a.pad_mesh_ratio != 1.0:
+        sys.exit("--pad-mesh-ratio needs a pad (not --free-disc)")
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()
     d, n_expect = choose_divisions(a.dofs, a.pads, a.free_disc)
-    if a.pad_mesh_ratio != 1.0 and not a.free_disc:
+    if a.pad_mesh_ratio != 1.0:
         d = pad_divisions(d, a.pad_mesh_ratio)
         n_expect = count_dofs(d, a.pads, a.free_disc)
     mesh, info = fe_mesh.build(d, GEOM, a.pads, a.free_disc)

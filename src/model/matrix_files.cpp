@@ -208,7 +208,7 @@ std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file
       const long id = node(v[1 + (surface ? 2 * s : 0)], surface);
       const double w = surface ? v[2 + 2 * s] : 1.0;
       if (!(w >= -1e-9 && w <= 1.0 + 1e-9))
-        fail(file, line_no, "weight " + std::to_string(s + 1) + " is outside [0, 1]");
+        fail(file, line_no, "weight " + std::to_string(s + 1) + " ('" + cells[2 + 2 * s] + "') is outside [0, 1]");
       if (id == 0) {
         if (w != 0.0) fail(file, line_no, "an unused slot (node 0) must have weight 0");
         continue;
@@ -219,7 +219,12 @@ std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file
       sum += w;
     }
     if (r.b.empty()) fail(file, line_no, "the pair has no node on body b");
-    if (std::abs(sum - 1.0) > 1e-9) fail(file, line_no, "the weights must sum to 1");
+    if (std::abs(sum - 1.0) > 1e-9) {
+      std::ostringstream os;
+      os.precision(17);
+      os << "the weights must sum to 1 (to 1e-9), they sum to " << sum;
+      fail(file, line_no, os.str());
+    }
     r.area = v[geometry];
     if (!(r.area > 0.0)) fail(file, line_no, "the area must be positive");
     r.normal = {v[geometry + 1], v[geometry + 2], v[geometry + 3]};

@@ -296,6 +296,19 @@ def surface_pairs():
             return subprocess.run([PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--a",
                                    "PAD1_CONTACT", "--out", f"{d}/{out}", *extra], capture_output=True, text=True,
                                   timeout=600)
+        # The projection on warped faces: p = x(xi0, eta0) + s n(xi0, eta0) has its foot at
+        # (xi0, eta0), where p - x is normal to both tangents, by construction.
+        from contact_pairs import project, quad_shape
+        worst = 0.0
+        for _ in range(50):
+            X = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]) + 0.3 * rng.standard_normal((4, 3))
+            xi0 = rng.uniform(-0.9, 0.9, 2)
+            N, dNa, dNb = quad_shape(*xi0)
+            normal = np.cross(dNa @ X, dNb @ X)
+            p = N @ X + 0.05 * rng.standard_normal() * normal / np.linalg.norm(normal)
+            worst = max(worst, np.abs(project(X, p) - xi0).max())
+        check("surface pairs: the Newton projection finds the foot on warped faces to 1e-12", worst <= 1e-12,
+              f"worst {worst:.1e}")
         match, other = f"{t}/matching", f"{t}/nonmatching"
         gen = brake(match)
         for extra, out in (([], "node.csv"), (["--surface"], "surface.csv")):

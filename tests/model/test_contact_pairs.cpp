@@ -191,9 +191,9 @@ TEST(SurfacePairs, EveryMalformedRowIsAnErrorNamingFileAndLine) {
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"nan", "0.2", "0.3", "0.5"}),
                    {"pairs.csv:2", "value 3 ('nan') is not a finite number"});
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"inf", "0.2", "0.3", "0.5"}), {"pairs.csv:2", "not a finite number"});
-  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"1.5", "-0.5", "0", "0"}), {"pairs.csv:2", "weight 1", "outside [0, 1]"});
-  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.5", "0.6", "-0.1", "0"}), {"pairs.csv:2", "weight 3", "outside [0, 1]"});
-  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.3"}), {"pairs.csv:2", "sum to 1"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"1.5", "-0.5", "0", "0"}), {"pairs.csv:2", "weight 1 ('1.5') is outside [0, 1]"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.5", "0.6", "-0.1", "0"}), {"pairs.csv:2", "weight 3 ('-0.1') is outside [0, 1]"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.3"}), {"pairs.csv:2", "sum to 1 (to 1e-9), they sum to 0.9"});
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.400001"}), {"pairs.csv:2", "sum to 1"});
   expect_csv_error(h + surface_row() + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.4"}, "1.5"),
                    {"pairs.csv:3", "positive integers"});

@@ -40,8 +40,8 @@ direction is as above, at a's node. A node whose projection falls outside every 
 b, or that lies off their surface, by more than --outside times the face's size (the
 square root of its area) is an error listing every such node. Within it (the curved rim
 of a disc, meshed with other vertices by each body) a foot outside the face is moved
-onto its boundary, the nearest point, so the weights stay in [0, 1]. The gap is zero in
-the undeformed geometry whatever that distance, as node to node.
+onto its boundary (xi, eta clamped to [-1, 1]), so the weights stay in [0, 1]. The gap
+is zero in the undeformed geometry whatever that distance, as node to node.
 
 scripts/fe_brake.py makes its brake's pairs with the same functions.
 """

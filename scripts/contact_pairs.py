@@ -107,6 +107,13 @@ def sliding(x, n, axis, origin, direction, node):
     return t / np.linalg.norm(t)
 
 
+def a_areas(xyz, faces_a):
+    """The tributary areas of body a's nodes, {node: m^2}."""
+    if not faces_a:
+        raise ValueError("no element face has all its nodes in body a's node set")
+    return quad_nodal_areas(xyz, [q for q, _ in faces_a])
+
+
 def pairs(xyz, faces_a, nodes_b, tolerance, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0), direction=None):
     """Rows (node_a, node_b, area, n, t) of the interface; faces_a from faces_on."""
     area = a_areas(xyz, faces_a)
@@ -129,24 +136,20 @@ def pairs(xyz, faces_a, nodes_b, tolerance, axis=(0.0, 0.0, 1.0), origin=(0.0, 0
     return rows
 
 
-def a_areas(xyz, faces_a):
-    """The tributary areas of body a's nodes, {node: m^2}."""
-    if not faces_a:
-        raise ValueError("no element face has all its nodes in body a's node set")
-    return quad_nodal_areas(xyz, [q for q, _ in faces_a])
-
-
 def project(X, p, iterations=30):
     """(xi, eta) of the normal projection of the point p onto the bilinear face X (4 x 3):
     Newton's method on F = ((x - p) . x_xi, (x - p) . x_eta) = 0, from the face's centre.
-    None if it does not converge."""
+    None if it does not converge (or the face is degenerate)."""
     xi = np.zeros(2)
     xab = 0.25 * np.array([1.0, -1.0, 1.0, -1.0]) @ X    # d^2 x / dxi deta (x_xixi = x_etaeta = 0)
     for _ in range(iterations):
         N, dNa, dNb = quad_shape(*xi)
         r, xa, xb = N @ X - p, dNa @ X, dNb @ X
         J = np.array([[xa @ xa, xa @ xb + r @ xab], [xa @ xb + r @ xab, xb @ xb]])
-        step = np.linalg.solve(J, [r @ xa, r @ xb])
+        try:
+            step = np.linalg.solve(J, [r @ xa, r @ xb])
+        except np.linalg.LinAlgError:     # a degenerate face
+            return None
         xi -= step
         if np.abs(step).max() < 1e-14 and np.abs(xi).max() < 1e3:
             return xi

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "whirl/commands.hpp"
 #include "whirl/json.hpp"
 #include "whirl/model.hpp"
 #include "whirl/sparse_eigen.hpp"
@@ -42,20 +43,13 @@ struct Common {
   [[nodiscard]] Model load() const;
 };
 
-/// --linear-solver and the band of the sparse eigen-solver (docs/fe-models.md "Sparse path").
-struct LinearPath {
-  std::string solver = "auto";
-  BandOptions band;
-  bool band_given = false;  ///< --band-max-hz on the command line (a reduction's Hopf search then keeps to it)
+/// --linear-solver, --band-max-hz and --band-shifts: the library's LinearPath
+/// (whirl/commands.hpp, docs/fe-models.md "Sparse path").
+struct PathOptions {
+  LinearPath path;
   void add_to(CLI::App& app);
-  /// "sparse" or "dense"; auto: sparse for a model with [matrices], dense for a lumped one.
-  [[nodiscard]] bool sparse(const Model& model) const;
-  /// Adds "dofs" and "linear_solver" to a command's JSON object.
-  void annotate(Json& j, const Model& model) const;
-  /// The band, telling its stages on stderr unless `quiet`.
-  [[nodiscard]] BandOptions band_for(const Common& common) const;
-  /// "path: sparse (1086 DOFs, UMFPACK + Spectra, band 0-10000 Hz)" for the text reports.
-  [[nodiscard]] std::string describe(const Model& model) const;
+  /// The path with the band's stages told on stderr unless `quiet`.
+  [[nodiscard]] LinearPath staged(const Common& common) const;
 };
 
 /// Print a JSON document (one object on stdout); EnvironmentError when stdout cannot take it.

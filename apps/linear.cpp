@@ -26,27 +26,17 @@ void add_equilibrium(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
   auto* sub = app.add_subcommand("equilibrium", "static equilibrium under the static loads (docs/method.md section 2)");
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   commands.emplace_back(sub, [c, path] {
     const Model model = c->load();
-    if (path->sparse(model)) {
-      const SparseSystem s = model.assemble_sparse();
-      const EquilibriumResult eq = solve_equilibrium(s);
-      Json j = to_json(eq, s, model);
-      path->annotate(j, model);
-      if (c->json) print_json(j);
-      else std::cout << "model " << model.name() << '\n' << path->describe(model) << '\n' << j.dump(2) << '\n';
-      if (!eq.ok()) std::cerr << "whirl equilibrium: " << eq.message << '\n';
-      return exit_code(eq.status);
-    }
-    const MechanicalSystem s = model.assemble();
-    const EquilibriumResult eq = solve_equilibrium(s);
+    const EquilibriumOnPath eq = run_equilibrium(model, path->path);
     if (c->json) {
-      Json j = to_json(eq, s, model);
-      path->annotate(j, model);
-      print_json(j);
+      print_json(to_json(eq, model));
+    } else if (eq.sparse) {
+      std::cout << "model " << model.name() << '\n' << path->path.describe(model) << '\n' << to_json(eq, model).dump(2) << '\n';
     } else {
+      const MechanicalSystem& s = *eq.dense;
       std::cout << "model " << model.name() << '\n' << eq.report(s);
       if (s.has_contact())
         std::cout << "  contact stress over the annulus: min " << s.min_contact_stress(eq.q) << " Pa, mean "
@@ -63,29 +53,15 @@ void add_eigen(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   c->add_to(*sub);
   auto count = std::make_shared<std::size_t>(0);
   sub->add_option("--modes", *count, "print only the N lowest modes (0: all)");
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   commands.emplace_back(sub, [c, count, path] {
     const Model model = c->load();
-    if (path->sparse(model)) {
-      const SparseSystem s = model.assemble_sparse();
-      const StabilityResult r = analyse_stability(s, solve_equilibrium(s), path->band_for(*c));
-      Json j = to_json(r, s, model);
-      path->annotate(j, model);
-      if (c->json) print_json(j);
-      else std::cout << "model " << model.name() << '\n' << path->describe(model) << '\n' << r.report(*count);
-      if (r.status != Status::Converged) std::cerr << "whirl eigen: " << r.message << '\n';
-      return exit_code(r.status);
-    }
-    const OperatingPoint op = linearise(model);
-    const StabilityResult r = analyse_stability(op);
-    if (c->json) {
-      Json j = to_json(r, op, model);
-      path->annotate(j, model);
-      print_json(j);
-    } else {
-      std::cout << "model " << model.name() << '\n' << r.report(*count);
-    }
+    const EigenOnPath r = run_eigen(model, path->staged(*c));
+    if (c->json) print_json(to_json(r, model));
+    else if (r.sparse) std::cout << "model " << model.name() << '\n' << path->path.describe(model) << '\n' << r.report(*count);
+    else std::cout << "model " << model.name() << '\n' << r.report(*count);
+    if (r.sparse && r.status != Status::Converged) std::cerr << "whirl eigen: " << r.message << '\n';
     return exit_code(r.status);
   });
 }
@@ -103,14 +79,14 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   sub->add_option("--to", o->to, "last value")->capture_default_str();
   sub->add_option("--steps", o->steps, "number of values")->capture_default_str();
   sub->add_option("--out,-o", *out, "CSV file: one row per (value, branch): real part, imaginary part, frequency");
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   commands.emplace_back(sub, [c, o, out, path] {
     const Model model = c->load();
     Progress progress("sweep", !c->quiet);
     SweepOptions options = *o;
     options.progress = [&](int done, int total) { progress(done, total); };
-    const SweepResult r = path->sparse(model) ? sweep(model, options, path->band) : sweep(model, options);
+    const OnPath<SweepResult> r = run_sweep(model, options, path->path);
     progress.finish();
     if (!out->empty()) {
       OutputFile f(*out);
@@ -128,11 +104,9 @@ void add_sweep(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
       f.commit();
     }
     if (c->json) {
-      Json j = to_json(r, model);
-      path->annotate(j, model);
-      print_json(j);
+      print_json(to_json(r, model));
     } else {
-      if (path->sparse(model)) std::cout << path->describe(model) << '\n';
+      if (r.path.sparse) std::cout << path->path.describe(model) << '\n';
       std::cout << r.message << '\n';
       if (r.status == Status::Converged) {
         std::cout << "  branch  dominant DOFs      " << std::setw(12) << "f(first) Hz" << std::setw(14)
@@ -169,7 +143,7 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
   auto* f = sub->add_option("--from", *from, "start of the search range (default: 0.05 for mu, value/2 otherwise)");
   auto* t = sub->add_option("--to", *to, "end of the search range (default: 1.5 for mu, 2 value otherwise)");
   sub->add_option("--scan-steps", o->scan_steps, "bracketing scan points")->capture_default_str();
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   auto ro = std::make_shared<ReductionOptions>();
   auto* modes = sub->add_option("--modes", ro->modes,
@@ -181,25 +155,10 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
     HopfOptions options = *o;
     if (f->count()) options.from = *from;
     if (t->count()) options.to = *to;
-    std::optional<Reduction> reduction;
-    if (modes->count()) {
-      reduction = reduce(full, *ro);
-      if (path->band_given) options.max_hz = path->band.max_hz;  // the reduction's modes within the band
-    }
-    const Model& model = reduction ? reduction->model : full;
-    const HopfResult h = !reduction && path->sparse(model) ? find_hopf(model, options, path->band_for(*c)) : find_hopf(model, options);
-    if (c->json) {
-      Json j = to_json(h, model);
-      path->annotate(j, full);
-      if (reduction) {
-        j["linear_solver"] = "dense";
-        j["reduction"] = {{"modes", reduction->modes}, {"static_modes", reduction->static_modes},
-                          {"coordinates", reduction->size()}};
-      }
-      print_json(j);
-    } else {
-      if (h.ok()) std::cout << "model " << model.name() << '\n' << path->describe(model) << '\n' << h.report();
-    }
+    const HopfOnPath h = run_hopf(full, options, path->staged(*c), modes->count() ? std::optional(*ro) : std::nullopt);
+    const Model& model = h.reduction ? h.reduction->model : full;
+    if (c->json) print_json(to_json(h, full));
+    else if (h.ok()) std::cout << "model " << model.name() << '\n' << path->path.describe(model) << '\n' << h.report();
     if (!h.ok()) std::cerr << "whirl hopf: " << h.message << '\n';
     return exit_code(h.status);
   });
@@ -268,23 +227,19 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
                 "point, docs/method.md) and the bistable region");
   sub->add_option("--harmonics", o->harmonics, "H of the harmonic balance of the fold of cycles")
       ->capture_default_str();
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   commands.emplace_back(sub, [c, o, out, boundary, path] {
     const Model model = c->load();
     Progress progress("map", !c->quiet);
     MapOptions options = *o;
     options.progress = [&](int done, int total) { progress(done, total); };
-    const bool sparse = path->sparse(model);
-    if (sparse && options.nonlinear)
-      throw std::invalid_argument("--nonlinear needs the dense path: the fold of cycles is a harmonic balance of the "
-                                  "whole model (docs/fe-models.md)");
-    const NonlinearMap nm = sparse ? NonlinearMap{stability_map(model, options, path->band), {}}
-                                   : map_with_folds(model, options, [&](double q, double p) {
-                                       if (!c->quiet)
-                                         std::cerr << "fold of cycles: " << options.y_parameter << " = " << q << ", "
-                                                   << options.x_parameter << " = " << p << '\n';
-                                     });
+    const OnPath<NonlinearMap> nm = run_map(model, options, path->path, [&](double q, double p) {
+      if (!c->quiet)
+        std::cerr << "fold of cycles: " << options.y_parameter << " = " << q << ", " << options.x_parameter << " = "
+                  << p << '\n';
+    });
+    const bool sparse = nm.path.sparse;
     const StabilityMap& m = nm.map;
     progress.finish();
     if (!out->empty()) {
@@ -311,11 +266,9 @@ void add_map(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands)
       f.commit();
     }
     if (c->json) {
-      Json j = to_json(nm, model);
-      path->annotate(j, model);
-      print_json(j);
+      print_json(to_json(nm, model));
     } else {
-      if (sparse) std::cout << path->describe(model) << '\n';
+      if (sparse) std::cout << path->path.describe(model) << '\n';
       std::cout << m.report() << (nm.folds ? nm.folds->report() : "");
     }
     if (nm.folds && !nm.folds->ok()) std::cerr << "whirl map: fold of cycles: " << nm.folds->message << '\n';

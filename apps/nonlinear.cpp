@@ -17,51 +17,12 @@
 namespace whirl::cli {
 namespace {
 
-/// --dofs "xs,xr" -> indices (all DOFs when empty).
-std::vector<Eigen::Index> dof_selection(const std::vector<std::string>& names, const std::vector<std::string>& all) {
-  std::vector<Eigen::Index> out;
-  if (names.empty()) {
-    for (std::size_t i = 0; i < all.size(); ++i) out.push_back(static_cast<Eigen::Index>(i));
-    return out;
-  }
-  for (const auto& n : names) {
-    const auto it = std::find(all.begin(), all.end(), n);
-    if (it == all.end()) {
-      std::string list;
-      for (const auto& a : all) list += (list.empty() ? "" : ", ") + a;
-      throw std::invalid_argument("unknown DOF '" + n + "' (DOFs: " + list + ")");
-    }
-    out.push_back(it - all.begin());
-  }
-  return out;
-}
-
 /// --modes and --static-modes of the commands that reduce an FE model first.
 std::shared_ptr<ReductionOptions> add_reduction_options(CLI::App& sub) {
   auto ro = std::make_shared<ReductionOptions>();
   sub.add_option("--modes", ro->modes, "FE model: normal modes of the reduction (docs/fe-models.md)")->capture_default_str();
   sub.add_flag("--static-modes", ro->static_modes, "FE model: add the contact pairs' static residual modes");
   return ro;
-}
-
-/// The reduction's Hopf search: within the band when --band-max-hz is given, else over all
-/// of the reduction's modes.
-HopfOptions reduced_hopf_options(const LinearPath& path, const std::string& parameter) {
-  HopfOptions ho;
-  ho.parameter = parameter;
-  if (path.band_given) ho.max_hz = path.band.max_hz;
-  return ho;
-}
-
-Json reduction_json(const Reduction& r) {
-  return {{"modes", r.modes}, {"static_modes", r.static_modes}, {"coordinates", r.size()},
-          {"mode_frequencies_hz", r.mode_frequencies_hz}};
-}
-
-/// Half peak-to-peak in the full DOFs of a cycle of the reduction given by its Fourier
-/// coefficients (reduced coordinates first): q = T z is linear, so T maps the coefficients.
-Eigen::VectorXd physical_half_peak_to_peak(const Reduction& r, const Eigen::MatrixXd& coefficients) {
-  return fourier_half_peak_to_peak(r.basis * coefficients.topRows(r.size()), r.basis.rows());
 }
 
 /// "converged", or the first stage of a study point that failed ("hopf not-found", "cycle diverged").
@@ -74,7 +35,7 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
   auto* sub = app.add_subcommand("simulate", "integrate the full non-linear model to a settled limit cycle (the reference)");
   auto c = std::make_shared<Common>();
   c->add_to(*sub);
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   auto o = std::make_shared<SimulationOptions>();
   auto factor = std::make_shared<double>(1.1);
@@ -110,19 +71,14 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
   sub->add_flag("--run-to-end", *run_to_end, "do not stop once settled");
   commands.emplace_back(sub, [c, path, o, factor, method, out, dofs, run_to_end, f, tend] {
     const Model model = c->load();
-    const bool sparse = path->sparse(model);
+    const bool sparse = path->path.sparse(model);
     SimulationOptions options = *o;
     if (f->count()) options.factor = *factor;
-    options.integration.method = sparse ? IntegrationMethod::Implicit : parse_integration_method(*method);
-    if (sparse && !dofs->empty()) {
-      std::vector<std::string> names;
-      for (const auto& d : model.dofs()) names.push_back(d.name);
-      options.record_dofs = dof_selection(*dofs, names);
-    }
+    if (!sparse) options.integration.method = parse_integration_method(*method);  // sparse: always IDA
     options.integration.stop_when_settled = !(*run_to_end || tend->count());
     Progress progress("simulate", !c->quiet);
     options.integration.progress = [&](double t, double t_end) { progress(t, t_end); };
-    const SimulationResult r = sparse ? simulate_sparse(model, options, path->band_for(*c)) : simulate(model, options);
+    const OnPath<SimulationResult> r = run_simulate(model, options, path->staged(*c), *dofs);
     progress.finish();
     if (!out->empty()) {
       const auto idx = dof_selection(sparse ? std::vector<std::string>{} : *dofs, r.dof_names);  // sparse: as recorded
@@ -139,12 +95,10 @@ void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comm
       file.commit();
     }
     if (c->json) {
-      Json j = to_json(r, model);
-      path->annotate(j, model);
-      print_json(j);
+      print_json(to_json(r, model));
     } else {
       std::cout << "model " << model.name() << '\n';
-      if (sparse) std::cout << path->describe(model) << ", IDA BDF + KLU, " << r.dof_names.size() << " DOFs recorded\n";
+      if (sparse) std::cout << path->path.describe(model) << ", IDA BDF + KLU, " << r.dof_names.size() << " DOFs recorded\n";
       std::cout << r.report();
     }
     if (r.status != Status::Converged) std::cerr << "whirl simulate: " << r.message << '\n';
@@ -171,19 +125,10 @@ void write_period_csv(const std::string& path, const Eigen::VectorXd& times, con
 
 /// The cycle of an FE model's reduction: the reduced report, then the full DOFs' amplitudes
 /// (and their period in `out`).
-int report_reduced_cycle(const Common& c, const Model& full, const Reduction& reduction, const LimitCycleResult& r,
-                         const std::string& out) {
+int report_reduced_cycle(const Common& c, const Model& full, const CycleOnPath& r, const std::string& out) {
+  const Reduction& reduction = *r.reduction;
   if (!out.empty() && r.ok()) write_period_csv(out, r.times_s, reduction.full_dofs, to_full(reduction, r.displacements));
-  Json physical;
-  if (r.ok()) {
-    physical = {{"half_peak_to_peak",
-                 dof_vector(reduction.full_dofs, full_half_peak_to_peak(reduction, r.displacements))}};
-  }
-  Json j = to_json(r, reduction.model);
-  j["reduction"] = reduction_json(reduction);
-  j["physical"] = physical;
-  j["dofs"] = full.dof_count();
-  j["linear_solver"] = "sparse";
+  const Json j = to_json(r, full);
   if (c.json) {
     print_json(j);
   } else {
@@ -191,7 +136,7 @@ int report_reduced_cycle(const Common& c, const Model& full, const Reduction& re
               << " coordinates (" << reduction.modes << " modes, the static shape, " << reduction.static_modes
               << " contact residual modes; docs/fe-models.md)\n"
               << r.report();
-    if (r.ok()) std::cout << "full DOFs, half peak-to-peak (m): " << physical["half_peak_to_peak"].dump() << '\n';
+    if (r.ok()) std::cout << "full DOFs, half peak-to-peak (m): " << j["physical"]["half_peak_to_peak"].dump() << '\n';
   }
   if (!r.ok()) std::cerr << "whirl limit-cycle: " << r.message << '\n';
   for (const auto& w : r.diagnostics.warnings) std::cerr << "whirl limit-cycle: warning: " << w << '\n';
@@ -227,7 +172,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
       ->capture_default_str();
   sub->add_option("--out,-o", *out, "CSV of one period of every DOF (of an FE model: its full DOFs)");
   auto ro = add_reduction_options(*sub);
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   commands.emplace_back(sub, [c, o, method, pade, out, ro, path] {
     const Model full = c->load();
@@ -236,19 +181,13 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     options.pade = parse_pade(*pade);
     // An FE model: the cycle of its reduction, from the reduction's Hopf point (within the
     // band when --band-max-hz is given), mapped back to the full DOFs.
-    std::optional<ReducedHopf> reduced;
-    if (full.has_matrices()) {
-      reduced = reduce_with_hopf(full, *ro, reduced_hopf_options(*path, options.parameter));
-      options.hopf = reduced->hopf;
-    }
-    const Model& model = reduced ? reduced->reduction.model : full;
-    const LimitCycleResult r = compute_limit_cycle(model, options);
-    if (reduced) return report_reduced_cycle(*c, full, reduced->reduction, r, *out);
+    const CycleOnPath r = run_limit_cycle(full, options, path->path, *ro);
+    if (r.reduction) return report_reduced_cycle(*c, full, r, *out);
     if (!out->empty() && r.ok()) write_period_csv(*out, r.times_s, r.dof_names, r.displacements);
     if (c->json)
-      print_json(to_json(r, model));
+      print_json(to_json(r, full));
     else
-      std::cout << "model " << model.name() << '\n' << r.report();
+      std::cout << "model " << full.name() << '\n' << r.report();
     if (!r.ok()) std::cerr << "whirl limit-cycle: " << r.message << '\n';
     for (const auto& w : r.diagnostics.warnings)
       std::cerr << "whirl limit-cycle: warning: " << w << '\n';
@@ -315,7 +254,7 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
   sub->add_flag("--no-reduced", *no_reduced, "do not add the reduced chain's cycles for comparison");
   sub->add_option("--out,-o", *out, "CSV: one row per value with the Hopf point and the cycle amplitudes of every DOF");
   auto ro = add_reduction_options(*sub);
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   commands.emplace_back(sub, [c, o, method, out, no_cycles, no_reduced, ro, path] {
     const Model model = c->load();
@@ -323,10 +262,11 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
     options.cycle.method = parse_limit_cycle_method(*method);
     options.limit_cycles = !*no_cycles;
     options.reduced_too = !*no_reduced;
-    options.fe.enabled = path->sparse(model);
+    const LinearPath staged = path->staged(*c);
+    options.fe.enabled = staged.sparse(model);
     options.fe.reduction = *ro;
-    options.fe.band = path->band_for(*c);
-    options.fe.reduced_hopf_in_band = path->band_given;
+    options.fe.band = staged.band;
+    options.fe.reduced_hopf_in_band = staged.band_given;
     Progress progress("study", !c->quiet);
     options.progress = [&](int done, int total) { progress(done, total); };
     const StudyResult r = run_study(model, options);
@@ -334,7 +274,7 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
     if (!out->empty()) write_study_csv(*out, r, options.cycle.parameter);
     if (c->json) {
       Json j = to_json(r, model);
-      path->annotate(j, model);
+      j.update(to_json(staged.taken(model)));
       print_json(j);
     } else {
       std::cout << "model " << model.name() << '\n' << r.report();
@@ -385,7 +325,7 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
       ->capture_default_str();
   sub->add_option("--out,-o", *out, "CSV: one row per branch point (parameter, frequency, stability, amplitudes)");
   auto ro = add_reduction_options(*sub);
-  auto path = std::make_shared<LinearPath>();
+  auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   commands.emplace_back(sub, [c, o, out, no_checks, ro, path] {
     const Model full = c->load();
@@ -399,39 +339,20 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
     };
     // An FE model: the branch of its reduction, from the reduction's Hopf point, its
     // amplitudes mapped back to the full DOFs.
-    std::optional<ReducedHopf> reduced;
-    if (full.has_matrices()) reduced = reduce_with_hopf(full, *ro, reduced_hopf_options(*path, options.parameter));
-    const Model& model = reduced ? reduced->reduction.model : full;
-    const BranchResult r =
-        continue_limit_cycle(model, options, reduced ? std::optional<HopfResult>(reduced->hopf) : std::nullopt);
-    std::vector<Eigen::VectorXd> amplitudes;  // per point, in the DOFs of `names`
-    for (const auto& p : r.points)
-      amplitudes.push_back(reduced ? physical_half_peak_to_peak(reduced->reduction, p.coefficients) : p.half_peak_to_peak);
-    const std::vector<std::string>& names = reduced ? reduced->reduction.full_dofs : r.dof_names;
-    if (!out->empty()) write_branch_csv(*out, r, names, amplitudes);
-    Json j = to_json(r, model);
-    if (reduced) {
-      Json largest = Json::array();  // per branch point: the full DOF of largest amplitude
-      for (const auto& a : amplitudes) {
-        Eigen::Index i = 0;
-        const double v = a.maxCoeff(&i);
-        largest.push_back({{"dof", names[static_cast<std::size_t>(i)]}, {"half_peak_to_peak", v}});
-      }
-      j["reduction"] = reduction_json(reduced->reduction);
-      j["physical"] = {{"largest_half_peak_to_peak", largest}};
-      path->annotate(j, full);
-    }
+    const BranchOnPath r = run_branch(full, options, path->path, *ro);
+    if (!out->empty()) write_branch_csv(*out, r, r.amplitude_dofs, r.amplitudes);
+    const Json j = to_json(r, full);
     if (c->json) {
       print_json(j);
     } else {
-      if (reduced)
+      if (r.reduction)
         std::cout << "model " << full.name() << " (" << full.dof_count() << " DOFs), reduced to "
-                  << reduced->reduction.size() << " coordinates (docs/fe-models.md); the amplitudes below are "
+                  << r.reduction->size() << " coordinates (docs/fe-models.md); the amplitudes below are "
                   << "of the mass-normalised reduced coordinates, those of the full DOFs are in --out and --json\n";
       else
-        std::cout << "model " << model.name() << '\n';
+        std::cout << "model " << full.name() << '\n';
       std::cout << r.report();
-      if (reduced && !amplitudes.empty())
+      if (r.reduction && !r.amplitudes.empty())
         std::cout << "largest half peak-to-peak in the full DOFs at the last point: "
                   << j["physical"]["largest_half_peak_to_peak"].back().dump() << '\n';
     }

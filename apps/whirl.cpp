@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 
 #include "cli.hpp"
 #include "whirl/version.hpp"
@@ -42,42 +41,25 @@ Model Common::load() const {
   return m;
 }
 
-void LinearPath::add_to(CLI::App& app) {
-  app.add_option("--linear-solver", solver,
+void PathOptions::add_to(CLI::App& app) {
+  app.add_option("--linear-solver", path.solver,
                  "dense (Eigen, small lumped models) or sparse (UMFPACK LU + Spectra shift-invert Arnoldi); auto: sparse "
                  "for a model with [matrices] (docs/fe-models.md)")
       ->check(CLI::IsMember({"auto", "dense", "sparse"}))
       ->capture_default_str();
-  app.add_option("--band-max-hz", band.max_hz,
+  app.add_option("--band-max-hz", path.band.max_hz,
                  "sparse path: eigenvalues searched in 0 to this frequency (Hz); with --modes, the reduction's Hopf "
                  "search keeps to it too (else it takes every mode)")
       ->capture_default_str()
-      ->each([this](const std::string&) { band_given = true; });
-  app.add_option("--band-shifts", band.shifts, "sparse path: shifts of the Arnoldi search across the band")
+      ->each([this](const std::string&) { path.band_given = true; });
+  app.add_option("--band-shifts", path.band.shifts, "sparse path: shifts of the Arnoldi search across the band")
       ->capture_default_str();
 }
 
-BandOptions LinearPath::band_for(const Common& common) const {
-  BandOptions b = band;
-  if (!common.quiet) b.stage = [](const std::string& line) { std::fprintf(stderr, "whirl: %s\n", line.c_str()); };
-  return b;
-}
-
-bool LinearPath::sparse(const Model& model) const {
-  return solver == "sparse" || (solver == "auto" && model.has_matrices());
-}
-
-void LinearPath::annotate(Json& j, const Model& model) const {
-  j["dofs"] = model.dof_count();
-  j["linear_solver"] = sparse(model) ? "sparse" : "dense";
-}
-
-std::string LinearPath::describe(const Model& model) const {
-  std::ostringstream os;
-  os << "linear solver: " << (sparse(model) ? "sparse" : "dense") << " (" << model.dof_count() << " DOFs";
-  if (sparse(model)) os << ", UMFPACK LU + Spectra shift-invert Arnoldi, band 0-" << band.max_hz << " Hz";
-  os << ")";
-  return os.str();
+LinearPath PathOptions::staged(const Common& common) const {
+  LinearPath p = path;
+  if (!common.quiet) p.band.stage = [](const std::string& line) { std::fprintf(stderr, "whirl: %s\n", line.c_str()); };
+  return p;
 }
 
 void print_json(const Json& j) {

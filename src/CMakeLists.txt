@@ -1,6 +1,7 @@
 # The library, in the order of the method: model -> equilibrium -> eigen -> hopf
 # -> reduction -> pade -> harmonic balance, with time integration as the reference
-# and continuation / studies on top. Each stage adds its own sources.
+# and continuation / studies on top, and the commands on either linear path (the
+# CLI's and the Python module's) last. Each stage adds its own sources.
 add_library(whirl)
 add_library(whirl::whirl ALIAS whirl)
 target_compile_features(whirl PUBLIC cxx_std_20)
@@ -31,4 +32,5 @@ add_subdirectory(harmonic_balance)
 add_subdirectory(integrate)
 add_subdirectory(continuation)
 add_subdirectory(study)
+add_subdirectory(commands)
 add_subdirectory(output)

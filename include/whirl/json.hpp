@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "whirl/commands.hpp"
 #include "whirl/continuation.hpp"
 #include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
@@ -100,6 +101,29 @@ inline constexpr std::size_t kFullVectorDofs = 1000;
 [[nodiscard]] Json to_json(const ReportResult& r, const Model& model);
 /// One report stage: name, status, message, wall time (s).
 [[nodiscard]] Json to_json(const ReportStage& s);
+
+/// The commands on either linear path (whirl/commands.hpp), `model` the one they were given:
+/// the result's object with "dofs" and "linear_solver" (docs/fe-models.md "Sparse path")
+/// after the provenance, as `whirl COMMAND --json` prints it.
+/// {"dofs": ..., "linear_solver": "sparse" or "dense"}.
+[[nodiscard]] Json to_json(const PathTaken& path);
+[[nodiscard]] Json to_json(const EquilibriumOnPath& r, const Model& model);
+[[nodiscard]] Json to_json(const EigenOnPath& r, const Model& model);
+[[nodiscard]] Json to_json(const OnPath<SweepResult>& r, const Model& model);
+[[nodiscard]] Json to_json(const OnPath<NonlinearMap>& r, const Model& model);
+[[nodiscard]] Json to_json(const OnPath<SimulationResult>& r, const Model& model);
+/// With a reduction: the reduction's Hopf object, linear_solver "dense" and "reduction"
+/// (modes, static_modes, coordinates).
+[[nodiscard]] Json to_json(const HopfOnPath& r, const Model& model);
+/// An FE model's cycle: the reduction's cycle object, then "reduction" (modes,
+/// static_modes, coordinates, mode_frequencies_hz), "physical" (half_peak_to_peak of the
+/// full DOFs, null unless converged), "dofs" and "linear_solver"; a lumped model's: the
+/// limit-cycle object alone.
+[[nodiscard]] Json to_json(const CycleOnPath& r, const Model& model);
+/// An FE model's branch: the reduction's branch object, then "reduction", "physical"
+/// (largest_half_peak_to_peak: per point the full DOF of largest amplitude), "dofs" and
+/// "linear_solver"; a lumped model's: the branch object alone.
+[[nodiscard]] Json to_json(const BranchOnPath& r, const Model& model);
 
 /// The compact forms in the report's summary.json.
 /// The Hopf point: status, message and, when found, p0, frequency, transversality,

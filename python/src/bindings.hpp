@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "whirl/commands.hpp"
 #include "whirl/continuation.hpp"
 #include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
@@ -35,50 +36,49 @@ namespace whirl::python {
 
 namespace py = pybind11;
 
-/// A library result with the model it was computed for.
+/// A library result with the model it was computed for (the model given to the command:
+/// an FE model's, not its reduction's). The results of the commands on either linear path
+/// are whirl/commands.hpp's, which carry the path taken.
 template <class R>
 struct Run : R {
   Run(R result, Model m) : R(std::move(result)), model(std::move(m)) {}
   Model model;
 };
 
-struct EquilibriumRun : Run<EquilibriumResult> {
-  EquilibriumRun(EquilibriumResult r, Model m, MechanicalSystem s);
-  MechanicalSystem system;
-};
+using EquilibriumRun = Run<EquilibriumOnPath>;
 
-struct EigenRun : Run<StabilityResult> {
-  EigenRun(StabilityResult r, Model m, OperatingPoint op);
-  OperatingPoint point;
+struct EigenRun : Run<EigenOnPath> {
+  EigenRun(EigenOnPath r, Model m);
   Eigen::VectorXcd eigenvalues;  ///< of the modes, in their order
   Eigen::MatrixXcd mode_shapes;  ///< DOFs x modes: the displacement half of each state vector
 };
 
-struct SweepRun : Run<SweepResult> {
-  SweepRun(SweepResult r, Model m);
+struct SweepRun : Run<OnPath<SweepResult>> {
+  SweepRun(OnPath<SweepResult> r, Model m);
   Eigen::MatrixXcd eigenvalue_table;  ///< values x branches
 };
 
 struct MapRun : Run<StabilityMap> {
-  MapRun(NonlinearMap r, Model m);
+  MapRun(OnPath<NonlinearMap> r, Model m);
   std::vector<Eigen::MatrixXd> boundary_arrays;  ///< per branch: points x (x, y, frequency_hz)
   std::optional<FoldOfCyclesResult> folds;       ///< when nonlinear=True
   Eigen::MatrixXd fold_array;                    ///< points x (x, y, frequency_hz) of the fold of cycles
+  PathTaken path;
 };
 
-using SimulationRun = Run<SimulationResult>;
+using SimulationRun = Run<OnPath<SimulationResult>>;
 
-using HopfRun = Run<HopfResult>;
+using HopfRun = Run<HopfOnPath>;
 
 using HopfCurveRun = Run<HopfCurveResult>;
 
-using LimitCycleRun = Run<LimitCycleResult>;
+using LimitCycleRun = Run<CycleOnPath>;
 
-struct BranchRun : Run<BranchResult> {
-  BranchRun(BranchResult r, Model m);
+struct BranchRun : Run<BranchOnPath> {
+  BranchRun(BranchOnPath r, Model m);
   Eigen::VectorXd values, frequencies_hz;
   Eigen::Array<bool, Eigen::Dynamic, 1> stable_points;
-  Eigen::MatrixXd amplitudes;  ///< points x DOFs: half peak-to-peak
+  Eigen::MatrixXd amplitudes;  ///< points x amplitude_dofs: half peak-to-peak (an FE model's: of its full DOFs)
 };
 
 /// One value of a study, each result with the model at that value.
@@ -91,14 +91,15 @@ struct StudyPointRun {
 struct StudyRun : Run<StudyResult> {
   StudyRun(StudyResult r, Model m);
   std::vector<StudyPointRun> point_runs;
+  PathTaken path;  ///< the dense path (an FE model's study is refused)
 };
 
 using ReportRun = Run<ReportResult>;
 
 /// The --json object of a result (whirl/json.hpp).
-[[nodiscard]] Json json_of(const EquilibriumRun& r);
-[[nodiscard]] Json json_of(const EigenRun& r);
 [[nodiscard]] Json json_of(const MapRun& r);
+/// A study runs on the dense path (an FE model's is refused): the CLI's object says so.
+[[nodiscard]] Json json_of(const StudyRun& r);
 template <class R>
 [[nodiscard]] Json json_of(const Run<R>& r) {
   return to_json(static_cast<const R&>(r), r.model);

@@ -9,6 +9,7 @@
 // `whirl COMMAND --help`.
 
 #include <charconv>
+#include <map>
 #include <sstream>
 #include <string_view>
 #include <utility>
@@ -213,6 +214,76 @@ const Keywords<ReportOptions>& report_keywords() {
   return k;
 }
 
+/// The linear path and an FE model's reduction of a command (docs/fe-models.md), given
+/// to the library's run_* functions (whirl/commands.hpp) as the CLI gives its options.
+struct PathChoice {
+  LinearPath path;
+  ReductionOptions reduction;
+  bool reduce = false;  ///< hopf: `modes` given (limit_cycle and branch always reduce an FE model)
+};
+
+/// Which reduction keywords a command has besides the linear path's.
+enum class Reducing { No, Optional, Always };
+
+/// linear_solver, band_max_hz, band_shifts and, when `reducing`, modes and static_modes:
+/// the CLI's --linear-solver, --band-max-hz, --band-shifts, --modes, --static-modes.
+Keywords<PathChoice> make_path_keywords(const std::string& command, Reducing reducing) {
+  using P = PathChoice;
+  Keywords<P> k(command, [] { return P{}; });
+  k.custom(
+       "linear_solver", "str", "",
+       "'dense' (Eigen, small lumped models) or 'sparse' (UMFPACK LU + Spectra shift-invert Arnoldi); 'auto': sparse "
+       "for a model with [matrices] (docs/fe-models.md)",
+       [](const P& p) { return py::cast(p.path.solver); },
+       [command](P& p, py::handle v) {
+         p.path.solver = v.cast<std::string>();
+         if (p.path.solver != "auto" && p.path.solver != "dense" && p.path.solver != "sparse")
+           throw py::value_error(command + "(): linear_solver must be 'auto', 'dense' or 'sparse', got '" +
+                                 p.path.solver + "'");
+       })
+      .custom(
+          "band_max_hz", "float", "Hz",
+          "sparse path: eigenvalues searched in 0 to this frequency; with a reduction, its Hopf search keeps to it "
+          "too (else it takes every mode)",
+          [](const P& p) { return py::cast(p.path.band.max_hz); },
+          [](P& p, py::handle v) {
+            p.path.band.max_hz = v.cast<double>();
+            p.path.band_given = true;
+          })
+      .custom(
+          "band_shifts", "int", "", "sparse path: shifts of the Arnoldi search across the band",
+          [](const P& p) { return py::cast(p.path.band.shifts); },
+          [](P& p, py::handle v) { p.path.band.shifts = v.cast<int>(); });
+  if (reducing == Reducing::Optional)
+    k.custom(
+        "modes", "int or None", "",
+        "FE model: the Hopf point of its reduction to this many modes (dense), instead of the full model's",
+        [](const P&) { return py::object(py::none()); },
+        [](P& p, py::handle v) {
+          p.reduce = !v.is_none();
+          if (p.reduce) p.reduction.modes = v.cast<int>();
+        });
+  if (reducing == Reducing::Always)
+    k.field("modes", &P::reduction, &ReductionOptions::modes, "", "FE model: normal modes of the reduction");
+  if (reducing != Reducing::No)
+    k.field("static_modes", &P::reduction, &ReductionOptions::static_modes, "",
+            "FE model: add the contact pairs' static residual modes");
+  return k;
+}
+
+/// The path keywords of `command` (one table per command, for its messages).
+const Keywords<PathChoice>& path_keywords(const std::string& command) {
+  static const std::map<std::string, Keywords<PathChoice>> tables = [] {
+    std::map<std::string, Keywords<PathChoice>> t;
+    for (const char* c : {"equilibrium", "eigen", "sweep", "map", "simulate"})
+      t.emplace(c, make_path_keywords(c, Reducing::No));
+    t.emplace("hopf", make_path_keywords("hopf", Reducing::Optional));
+    for (const char* c : {"limit_cycle", "branch"}) t.emplace(c, make_path_keywords(c, Reducing::Always));
+    return t;
+  }();
+  return tables.at(command);
+}
+
 // ------------------------------------------------------------------ running a command
 
 /// The model argument: a Model, or a name / path for load_model (the CLI's --model).
@@ -230,26 +301,29 @@ template <class O>
 using Attach = void (*)(O&, Session&);
 
 /// One command: `raise_on_failure` and `progress` (when `attach`) are taken from
-/// `kwargs`, the rest are the command's keywords; `compute(model, options)` runs the
-/// library with the GIL released and returns the Run (pure C++), `after` (optional)
-/// sees it with the GIL held (warnings). Library exceptions are translated as the
-/// CLI classifies them; a failed status raises when raise_on_failure.
+/// `kwargs`, then the path keywords (when `path`), the rest are the command's keywords;
+/// `compute(model, options, path choice)` runs the library with the GIL released and
+/// returns the Run (pure C++), `after` (optional) sees it with the GIL held (warnings).
+/// Library exceptions are translated as the CLI classifies them; a failed status raises
+/// when raise_on_failure.
 template <class O, class Compute>
 py::object run_command(const char* name, py::handle model_arg, py::kwargs& kwargs, const Keywords<O>& keywords,
-                       Attach<O> attach, Compute compute,
-                       void (*after)(const decltype(compute(std::declval<const Model&>(), std::declval<const O&>()))&) = nullptr) {
+                       const Keywords<PathChoice>* path, Attach<O> attach, Compute compute,
+                       void (*after)(const decltype(compute(std::declval<const Model&>(), std::declval<const O&>(),
+                                                            std::declval<const PathChoice&>()))&) = nullptr) {
   bool raise_on_failure = true;
   if (kwargs.contains("raise_on_failure")) raise_on_failure = kwargs.attr("pop")("raise_on_failure").cast<bool>();
   py::object progress = attach ? kwargs.attr("pop")("progress", py::none()) : py::none();
   if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
     throw py::type_error(std::string(name) + "(): progress must be callable or None");
+  const PathChoice choice = path ? path->take(kwargs) : PathChoice{};
   O options = keywords.parse(kwargs);
   const Model model = to_model(model_arg);
   Session session{progress};
   if (attach) attach(options, session);
   auto run = [&] {
     try {
-      return session.run([&] { return compute(model, options); });
+      return session.run([&] { return compute(model, options, choice); });
     } catch (const py::error_already_set&) {
       throw;
     } catch (...) {
@@ -307,92 +381,95 @@ void warn_simulation(const SimulationRun& r) {
 }
 
 py::object equilibrium(py::handle m, py::kwargs kw) {
-  return run_command<NoOptions>("equilibrium", m, kw, no_keywords("equilibrium"), nullptr,
-                                [](const Model& model, const NoOptions&) {
-                                  MechanicalSystem system = model.assemble();
-                                  EquilibriumResult eq = solve_equilibrium(system);
-                                  return EquilibriumRun(std::move(eq), model, std::move(system));
-                                });
+  return run_command<NoOptions>(
+      "equilibrium", m, kw, no_keywords("equilibrium"), &path_keywords("equilibrium"), nullptr,
+      [](const Model& model, const NoOptions&, const PathChoice& p) { return EquilibriumRun(run_equilibrium(model, p.path), model); });
 }
 
 py::object eigen(py::handle m, py::kwargs kw) {
-  return run_command<NoOptions>("eigen", m, kw, no_keywords("eigen"), nullptr,
-                                [](const Model& model, const NoOptions&) {
-                                  OperatingPoint point = linearise(model);
-                                  StabilityResult r = analyse_stability(point);
-                                  return EigenRun(std::move(r), model, std::move(point));
-                                });
+  return run_command<NoOptions>(
+      "eigen", m, kw, no_keywords("eigen"), &path_keywords("eigen"), nullptr,
+      [](const Model& model, const NoOptions&, const PathChoice& p) { return EigenRun(run_eigen(model, p.path), model); });
 }
 
 py::object sweep(py::handle m, py::kwargs kw) {
   return run_command<SweepOptions>(
-      "sweep", m, kw, sweep_keywords(), [](SweepOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
-      [](const Model& model, const SweepOptions& o) { return SweepRun(whirl::sweep(model, o), model); });
+      "sweep", m, kw, sweep_keywords(), &path_keywords("sweep"),
+      [](SweepOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
+      [](const Model& model, const SweepOptions& o, const PathChoice& p) { return SweepRun(run_sweep(model, o, p.path), model); });
 }
 
 py::object hopf(py::handle m, py::kwargs kw) {
-  return run_command<HopfOptions>("hopf", m, kw, hopf_keywords(), nullptr,
-                                  [](const Model& model, const HopfOptions& o) { return HopfRun(find_hopf(model, o), model); });
+  return run_command<HopfOptions>(
+      "hopf", m, kw, hopf_keywords(), &path_keywords("hopf"), nullptr,
+      [](const Model& model, const HopfOptions& o, const PathChoice& p) {
+        return HopfRun(run_hopf(model, o, p.path, p.reduce ? std::optional(p.reduction) : std::nullopt), model);
+      });
 }
 
 py::object hopf_curve(py::handle m, py::kwargs kw) {
-  return run_command<HopfCurveOptions>("hopf_curve", m, kw, hopf_curve_keywords(), nullptr,
-                                       [](const Model& model, const HopfCurveOptions& o) {
+  return run_command<HopfCurveOptions>("hopf_curve", m, kw, hopf_curve_keywords(), nullptr, nullptr,
+                                       [](const Model& model, const HopfCurveOptions& o, const PathChoice&) {
                                          return HopfCurveRun(whirl::hopf_curve(model, o), model);
                                        });
 }
 
 py::object stability_map(py::handle m, py::kwargs kw) {
   return run_command<MapOptions>(
-      "map", m, kw, map_keywords(), [](MapOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
-      [](const Model& model, const MapOptions& o) { return MapRun(whirl::map_with_folds(model, o), model); });
+      "map", m, kw, map_keywords(), &path_keywords("map"),
+      [](MapOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
+      [](const Model& model, const MapOptions& o, const PathChoice& p) { return MapRun(run_map(model, o, p.path), model); });
 }
 
 py::object simulate(py::handle m, py::kwargs kw) {
   return run_command<SimulationOptions>(
-      "simulate", m, kw, simulate_keywords(),
+      "simulate", m, kw, simulate_keywords(), &path_keywords("simulate"),
       [](SimulationOptions& o, Session& s) { o.integration.progress = s.callback<double, double>(); },
-      [](const Model& model, const SimulationOptions& o) { return SimulationRun(whirl::simulate(model, o), model); },
+      [](const Model& model, const SimulationOptions& o, const PathChoice& p) {
+        return SimulationRun(run_simulate(model, o, p.path), model);
+      },
       &warn_simulation);
 }
 
 py::object limit_cycle(py::handle m, py::kwargs kw) {
   return run_command<LimitCycleOptions>(
-      "limit_cycle", m, kw, limit_cycle_keywords(), nullptr,
-      [](const Model& model, const LimitCycleOptions& o) {
-        return LimitCycleRun(compute_limit_cycle(model, o), model);
+      "limit_cycle", m, kw, limit_cycle_keywords(), &path_keywords("limit_cycle"), nullptr,
+      [](const Model& model, const LimitCycleOptions& o, const PathChoice& p) {
+        return LimitCycleRun(run_limit_cycle(model, o, p.path, p.reduction), model);
       },
       &warn_cycle);
 }
 
 py::object branch(py::handle m, py::kwargs kw) {
   return run_command<ContinuationOptions>(
-      "branch", m, kw, branch_keywords(),
+      "branch", m, kw, branch_keywords(), &path_keywords("branch"),
       [](ContinuationOptions& o, Session& s) {
         o.progress = s.callback<const BranchPoint&>();
         o.check_integration.progress = s.callback<double, double>(false);  // Ctrl-C only
       },
-      [](const Model& model, const ContinuationOptions& o) {
-        return BranchRun(continue_limit_cycle(model, o), model);
+      [](const Model& model, const ContinuationOptions& o, const PathChoice& p) {
+        return BranchRun(run_branch(model, o, p.path, p.reduction), model);
       });
 }
 
 py::object study(py::handle m, py::kwargs kw) {
   return run_command<StudyOptions>(
-      "study", m, kw, study_keywords(), [](StudyOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
-      [](const Model& model, const StudyOptions& o) {
+      "study", m, kw, study_keywords(), nullptr, [](StudyOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
+      [](const Model& model, const StudyOptions& o, const PathChoice&) {
         if (model.has_matrices())  // its points are those of reductions, which StudyRun does not carry
-          throw std::invalid_argument("study: an FE model is studied on its reductions by `whirl study` "
-                                      "(docs/fe-models.md); the Python module has no sparse path yet");
+          throw std::invalid_argument(
+              "study(): a model with [matrices] (an FE model) is not studied by the Python module: its study is one "
+              "of reductions, whose results whirl.StudyResult does not hold; run `whirl study` on it "
+              "(docs/fe-models.md), or whirl.hopf / whirl.limit_cycle at each value");
         return StudyRun(run_study(model, o), model);
       });
 }
 
 py::object report(py::handle m, py::kwargs kw) {
   return run_command<ReportOptions>(
-      "report", m, kw, report_keywords(),
+      "report", m, kw, report_keywords(), nullptr,
       [](ReportOptions& o, Session& s) { o.progress = s.callback<const std::string&, int, int>(); },
-      [](const Model& model, const ReportOptions& o) {
+      [](const Model& model, const ReportOptions& o, const PathChoice&) {
         ReportOptions with_model = o;
         with_model.model_arguments = model_arguments(model);
         return ReportRun(write_report(model, with_model), model);
@@ -415,49 +492,50 @@ struct Command {
   std::string keyword_doc;
 };
 
-/// A command with keywords `k`; `make(..., nullptr)`: one without options.
+/// A command with keywords `k` (none: no_keywords) and the path keywords of `name` when `path`.
 template <class O>
 Command make(const char* name, const char* cli, Function f, const char* summary, const char* progress,
-             const char* returns, const Keywords<O>& k) {
-  return {name, cli, f, summary, progress, returns, k.describe(), k.doc()};
-}
-Command make(const char* name, const char* cli, Function f, const char* summary, const char* progress,
-             const char* returns, std::nullptr_t) {
-  return {name, cli, f, summary, progress, returns, py::list(), std::string()};
+             const char* returns, const Keywords<O>& k, bool path = false) {
+  Command c{name, cli, f, summary, progress, returns, k.describe(), k.doc()};
+  if (path) {
+    for (auto item : path_keywords(name).describe()) c.keywords.append(item);
+    c.keyword_doc += path_keywords(name).doc();
+  }
+  return c;
 }
 
 std::vector<Command> commands() {
   return {
       make("equilibrium", "equilibrium", equilibrium,
            "Static equilibrium under the static loads (Newton with line search and load stepping; paper eq. 14).",
-           nullptr, "EquilibriumResult", nullptr),
+           nullptr, "EquilibriumResult", no_keywords("equilibrium"), true),
       make("eigen", "eigen", eigen,
            "Complex eigenvalues and modes of the state matrix at the equilibrium (paper eqs. 15-28).", nullptr,
-           "StabilityResult", nullptr),
+           "StabilityResult", no_keywords("eigen"), true),
       make("sweep", "sweep", sweep, "Eigenvalues versus one parameter, modes tracked by MAC (paper Figs 3-5).",
-           "(done, total): parameter values done", "SweepResult", sweep_keywords()),
+           "(done, total): parameter values done", "SweepResult", sweep_keywords(), true),
       make("hopf", "hopf", hopf,
            "The Hopf point of the equilibrium in one parameter: scan of full spectra, Brent and Newton on the crossing "
            "eigenvalue; transversality, direction, margin, critical mode (eq. 29, Table 2).",
-           nullptr, "HopfResult", hopf_keywords()),
+           nullptr, "HopfResult", hopf_keywords(), true),
       make("hopf_curve", "hopf-curve", hopf_curve,
            "The Hopf point followed in a second parameter, with its first Lyapunov coefficient and the generalised "
            "Hopf (Bautin) points where the Hopf bifurcation turns subcritical.",
            nullptr, "HopfCurveResult", hopf_curve_keywords()),
       make("map", "map", stability_map,
            "Two-parameter stability map and the Hopf boundary traced by pseudo-arclength continuation (Figs 6-10).",
-           "(done, total): grid rows done, called from the map's worker threads", "StabilityMap", map_keywords()),
+           "(done, total): grid rows done, called from the map's worker threads", "StabilityMap", map_keywords(), true),
       make("simulate", "simulate", simulate,
            "Full non-linear time integration to a settled limit cycle (the reference; Figs 11-12).",
-           "(t_s, t_end_s): model time reached, every 0.25 s of wall time", "SimulationResult", simulate_keywords()),
+           "(t_s, t_end_s): model time reached, every 0.25 s of wall time", "SimulationResult", simulate_keywords(), true),
       make("limit_cycle", "limit-cycle", limit_cycle,
            "Limit cycle near the Hopf point: full-system harmonic balance ('hb') or the paper's reduced chain "
            "('reduced': centre manifold, SOD Pade, AFT; Figs 13-20, Table 1).",
-           nullptr, "LimitCycleResult", limit_cycle_keywords()),
+           nullptr, "LimitCycleResult", limit_cycle_keywords(), true),
       make("branch", "branch", branch,
            "The limit-cycle branch from the Hopf point (full-system HB, pseudo-arclength) with Floquet stability, its "
            "folds, period doublings and Neimark-Sacker points, checked against time integration.",
-           "(point): each accepted BranchPoint", "BranchResult", branch_keywords()),
+           "(point): each accepted BranchPoint", "BranchResult", branch_keywords(), true),
       make("study", "study", study,
            "Parametric study: the Hopf point and the limit cycle for each value of a parameter (Table 2, Figs 21-22).",
            "(done, total): values done", "StudyResult", study_keywords()),

@@ -26,6 +26,7 @@ template <> inline const char* type_name<int>() { return "int"; }
 template <> inline const char* type_name<bool>() { return "bool"; }
 template <> inline const char* type_name<std::string>() { return "str"; }
 template <> inline const char* type_name<std::optional<double>>() { return "float or None"; }
+template <> inline const char* type_name<std::optional<int>>() { return "int or None"; }
 template <> inline const char* type_name<std::vector<double>>() { return "sequence of float"; }
 
 /// The keywords of one command taking Options `O`.
@@ -90,6 +91,15 @@ class Keywords {
       }
     }
     return o;
+  }
+
+  /// parse() of the keywords of this table in `kwargs`, which are removed from it (a
+  /// command whose keywords are in two tables: the rest are the other table's).
+  [[nodiscard]] O take(py::dict& kwargs) const {
+    py::dict mine;
+    for (const auto& e : entries_)
+      if (kwargs.contains(e.name)) mine[py::str(e.name)] = kwargs.attr("pop")(e.name);
+    return parse(mine);
   }
 
   /// [(name, default, type, unit, help, required)] in declaration order (the Python function's signature).

@@ -24,24 +24,21 @@ Eigen::MatrixXcd mode_shape_matrix(const StabilityResult& r, Eigen::Index dofs) 
 
 }  // namespace
 
-EquilibriumRun::EquilibriumRun(EquilibriumResult r, Model m, MechanicalSystem s)
-    : Run(std::move(r), std::move(m)), system(std::move(s)) {}
-
-EigenRun::EigenRun(StabilityResult r, Model m, OperatingPoint op)
-    : Run(std::move(r), std::move(m)), point(std::move(op)) {
+EigenRun::EigenRun(EigenOnPath r, Model m) : Run(std::move(r), std::move(m)) {
   eigenvalues.resize(static_cast<Eigen::Index>(modes.size()));
   for (std::size_t k = 0; k < modes.size(); ++k) eigenvalues[static_cast<Eigen::Index>(k)] = modes[k].eigenvalue;
-  mode_shapes = mode_shape_matrix(*this, point.system.size());
+  mode_shapes = mode_shape_matrix(*this, path.dofs);
 }
 
-SweepRun::SweepRun(SweepResult r, Model m) : Run(std::move(r), std::move(m)) {
+SweepRun::SweepRun(OnPath<SweepResult> r, Model m) : Run(std::move(r), std::move(m)) {
   eigenvalue_table.resize(static_cast<Eigen::Index>(eigenvalues.size()), static_cast<Eigen::Index>(branches()));
   for (std::size_t k = 0; k < eigenvalues.size(); ++k)
     for (std::size_t b = 0; b < branches(); ++b)
       eigenvalue_table(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(b)) = eigenvalues[k][b];
 }
 
-MapRun::MapRun(NonlinearMap r, Model m) : Run(std::move(r.map), std::move(m)), folds(std::move(r.folds)) {
+MapRun::MapRun(OnPath<NonlinearMap> r, Model m)
+    : Run(std::move(r.map), std::move(m)), folds(std::move(r.folds)), path(r.path) {
   if (folds) {
     fold_array.resize(static_cast<Eigen::Index>(folds->points.size()), 3);
     for (std::size_t k = 0; k < folds->points.size(); ++k)
@@ -56,42 +53,60 @@ MapRun::MapRun(NonlinearMap r, Model m) : Run(std::move(r.map), std::move(m)), f
   }
 }
 
-BranchRun::BranchRun(BranchResult r, Model m) : Run(std::move(r), std::move(m)) {
+BranchRun::BranchRun(BranchOnPath r, Model m) : Run(std::move(r), std::move(m)) {
   const auto n = static_cast<Eigen::Index>(points.size());
   values.resize(n);
   frequencies_hz.resize(n);
   stable_points.resize(n);
-  amplitudes.resize(n, static_cast<Eigen::Index>(dof_names.size()));
+  amplitudes.resize(n, static_cast<Eigen::Index>(amplitude_dofs.size()));
   for (Eigen::Index k = 0; k < n; ++k) {
     const auto& p = points[static_cast<std::size_t>(k)];
     values[k] = p.value;
     frequencies_hz[k] = p.frequency_hz;
     stable_points[k] = p.stable;
-    amplitudes.row(k) = p.half_peak_to_peak.transpose();
+    amplitudes.row(k) = BranchOnPath::amplitudes[static_cast<std::size_t>(k)].transpose();
   }
 }
 
-StudyRun::StudyRun(StudyResult r, Model m) : Run(std::move(r), std::move(m)) {
+StudyRun::StudyRun(StudyResult r, Model m) : Run(std::move(r), std::move(m)), path{model.dof_count(), false} {
   for (const auto& p : points) {
     Model at = model;
     at.set(parameter, p.value);
-    StudyPointRun run{p.value, HopfRun(p.hopf, at), std::nullopt, std::nullopt};
-    if (p.cycle) run.cycle.emplace(*p.cycle, at);
-    if (p.reduced) run.reduced.emplace(*p.reduced, at);
+    // A lumped model's (an FE model's study is refused): the dense path's results.
+    StudyPointRun run{p.value, HopfRun(HopfOnPath{p.hopf, std::nullopt, path}, at), std::nullopt,
+                      std::nullopt};
+    if (p.cycle) run.cycle.emplace(CycleOnPath{*p.cycle, std::nullopt, {}, std::nullopt}, at);
+    if (p.reduced) run.reduced.emplace(CycleOnPath{*p.reduced, std::nullopt, {}, std::nullopt}, at);
     point_runs.push_back(std::move(run));
   }
 }
 
-Json json_of(const EquilibriumRun& r) { return to_json(static_cast<const EquilibriumResult&>(r), r.system, r.model); }
-Json json_of(const MapRun& r) {
-  const auto& map = static_cast<const StabilityMap&>(r);
-  return r.folds ? to_json(map, *r.folds, r.model) : to_json(map, r.model);
+Json json_of(const StudyRun& r) {
+  Json j = to_json(static_cast<const StudyResult&>(r), r.model);
+  j.update(to_json(r.path));
+  return j;
 }
-Json json_of(const EigenRun& r) { return to_json(static_cast<const StabilityResult&>(r), r.point, r.model); }
+
+Json json_of(const MapRun& r) {
+  return to_json(OnPath<NonlinearMap>{NonlinearMap{static_cast<const StabilityMap&>(r), r.folds}, r.path}, r.model);
+}
 
 namespace {
 
 // ------------------------------------------------------------------ shared parts
+
+/// The path a result took (none for results that do not say).
+template <class W>
+std::optional<PathTaken> path_of(const W& w) {
+  if constexpr (requires { w.path; }) return w.path;
+  else return std::nullopt;
+}
+
+/// `value` as a view into `self`'s memory, or None.
+template <class T>
+py::object optional_view(const T* value, py::handle self) {
+  return value ? py::cast(*value, py::return_value_policy::reference_internal, self) : py::object(py::none());
+}
 
 /// The class of a Run: status, ok, message, model, to_dict, __str__ (the CLI's text).
 template <class W, class Text>
@@ -109,7 +124,22 @@ py::class_<W> result_class(py::module_& m, const char* name, const char* doc, Te
           "The CLI's --json object of this result (the same library function), as Python objects: dicts in the\n"
           "JSON's key order, floats equal to the CLI's to the last digit, None for null; it ends with the\n"
           "provenance 'whirl': {version, model, model_hash, overrides}.")
-      .def("__str__", text);
+      .def("__str__", text)
+      .def_property_readonly(
+          "linear_solver",
+          [](const W& w) {
+            const auto p = path_of(w);
+            return p ? std::optional<std::string>(p->linear_solver()) : std::nullopt;
+          },
+          "the linear path taken: 'sparse' or 'dense' (the JSON's linear_solver; None where the CLI's JSON has none: "
+          "a lumped model's limit cycle or branch)")
+      .def_property_readonly(
+          "dofs",
+          [](const W& w) {
+            const auto p = path_of(w);
+            return p ? std::optional<Eigen::Index>(p->dofs) : std::nullopt;
+          },
+          "DOFs of the model given (the JSON's dofs; an FE model's full DOFs, not its reduction's)");
   return c;
 }
 
@@ -142,18 +172,30 @@ void bind_modes(py::module_& m) {
 void bind_linear(py::module_& m) {
   result_class<EquilibriumRun>(m, "EquilibriumResult",
                                "Static equilibrium K q0 - F - f_nl(q0) = 0 (paper eq. 14), from whirl.equilibrium().",
-                               [](const EquilibriumRun& r) { return "model " + r.model.name() + "\n" + r.report(r.system); })
+                               [](const EquilibriumRun& r) {
+                                 // the CLI's text: the dense path's report, the sparse path's JSON
+                                 return "model " + r.model.name() + "\n" +
+                                        (r.dense ? r.report(*r.dense) : json_of(r).dump(2) + "\n");
+                               })
       .def_readonly("q", &EquilibriumResult::q, "the equilibrium displacements q0 (n,), m and rad by DOF")
       .def_readonly("residual_norm", &EquilibriumResult::residual_norm, "||R(q0)|| (N, N m mixed)")
       .def_readonly("iterations", &EquilibriumResult::iterations, "Newton iterations in total")
       .def_readonly("load_steps", &EquilibriumResult::load_steps, "0: direct Newton; else the load increments used")
-      .def_readonly("system", &EquilibriumRun::system, "the MechanicalSystem at the model's parameters")
-      .def_property_readonly("dof_names", [](const EquilibriumRun& r) { return r.system.dof_names(); }, "DOF order")
+      .def_property_readonly(
+          "system",
+          [](py::object self) {
+            const auto& r = self.cast<const EquilibriumRun&>();
+            return optional_view(r.dense ? &*r.dense : nullptr, self);
+          },
+          "the MechanicalSystem at the model's parameters (dense path; None on the sparse one)")
+      .def_property_readonly(
+          "dof_names", [](const EquilibriumRun& r) { return r.dense ? r.dense->dof_names() : r.sparse->dof_names(); },
+          "DOF order")
       .def_property_readonly(
           "min_contact_stress_pa",
           [](const EquilibriumRun& r) -> std::optional<double> {
-            if (!r.system.has_contact()) return std::nullopt;
-            return r.system.min_contact_stress(r.q);
+            if (r.dense) return r.dense->has_contact() ? std::optional(r.dense->min_contact_stress(r.q)) : std::nullopt;
+            return r.sparse->has_contact() ? std::optional(r.sparse->min_contact_stress(r.q)) : std::nullopt;
           },
           "smallest contact stress over the annulus at q0 (Pa); None without contact")
       .def("__repr__", [](const EquilibriumRun& r) {
@@ -174,15 +216,26 @@ void bind_linear(py::module_& m) {
       .def_readonly("least_stable", &StabilityResult::least_stable,
                     "index into modes of the largest real part (0-based; the JSON's least_stable_mode is 1-based)")
       .def_property_readonly(
-          "equilibrium", [](const EigenRun& r) -> const Eigen::VectorXd& { return r.point.equilibrium.q; },
+          "equilibrium",
+          [](const EigenRun& r) -> const Eigen::VectorXd& { return r.dense ? r.dense->equilibrium.q : r.equilibrium.q; },
           "q0 (n,), m and rad by DOF")
       .def_property_readonly(
-          "state_matrix", [](const EigenRun& r) -> const Eigen::MatrixXd& { return r.point.state_matrix; },
-          "A (2n, 2n) at q0 (eq. 43), states (q, q')")
+          "state_matrix",
+          [](py::object self) {
+            const auto& r = self.cast<const EigenRun&>();
+            return optional_view(r.dense ? &r.dense->state_matrix : nullptr, self);
+          },
+          "A (2n, 2n) at q0 (eq. 43), states (q, q'); None on the sparse path (the band's modes only)")
       .def_property_readonly(
-          "system", [](const EigenRun& r) -> const MechanicalSystem& { return r.point.system; },
-          "the MechanicalSystem at the model's parameters")
-      .def_property_readonly("dof_names", [](const EigenRun& r) { return r.point.system.dof_names(); }, "DOF order")
+          "system",
+          [](py::object self) {
+            const auto& r = self.cast<const EigenRun&>();
+            return optional_view(r.dense ? &r.dense->system : nullptr, self);
+          },
+          "the MechanicalSystem at the model's parameters (dense path; None on the sparse one)")
+      .def_property_readonly(
+          "dof_names", [](const EigenRun& r) { return r.dense ? r.dense->system.dof_names() : r.sparse->dof_names(); },
+          "DOF order")
       .def("__repr__", [](const EigenRun& r) {
         return "StabilityResult(" + std::string(r.stable ? "stable" : "unstable") + ", " +
                std::to_string(r.modes.size()) + " modes, max real part " + number(r.max_real_part) + " 1/s)";
@@ -406,7 +459,19 @@ void bind_limit_cycle(py::module_& m) {
       .def_readonly("harmonics", &L::harmonics, "H")
       .def_readonly("dof_names", &L::dof_names, "DOF order")
       .def_readonly("equilibrium", &L::equilibrium, "x0(p) (n,)")
-      .def_readonly("half_peak_to_peak", &L::half_peak_to_peak, "(n,) per DOF (m, rad)")
+      .def_readonly("half_peak_to_peak", &L::half_peak_to_peak,
+                    "(n,) per DOF of dof_names (m, rad; an FE model's: of its reduced coordinates)")
+      .def_property_readonly(
+          "full_half_peak_to_peak",
+          [](py::object self) {
+            const auto& r = self.cast<const LimitCycleRun&>();
+            return optional_view(r.reduction && r.ok() ? &r.full_half_peak_to_peak : nullptr, self);
+          },
+          "an FE model's cycle: (full DOFs,) half peak-to-peak of every full DOF (m), in full_dof_names; else None")
+      .def_property_readonly(
+          "full_dof_names",
+          [](const LimitCycleRun& r) { return r.reduction ? std::optional(r.reduction->full_dofs) : std::nullopt; },
+          "an FE model's full DOFs; else None")
       .def_readonly("mean_offset", &L::mean_offset, "(n,) time mean minus x0(p)")
       .def_readonly("harmonic_amplitudes", &L::harmonic_amplitudes,
                     "(n, H + 1): |a_0 - x0|, then sqrt(a_k^2 + b_k^2) per harmonic k")
@@ -490,7 +555,10 @@ void bind_branch(py::module_& m) {
       .def_readonly("values", &BranchRun::values, "(points,) p of every point")
       .def_readonly("frequencies_hz", &BranchRun::frequencies_hz, "(points,) Hz")
       .def_readonly("stable", &BranchRun::stable_points, "(points,) bool")
-      .def_readonly("half_peak_to_peak", &BranchRun::amplitudes, "(points, n) per DOF")
+      .def_readonly("half_peak_to_peak", &BranchRun::amplitudes,
+                    "(points, n) per DOF of amplitude_dofs (an FE model's: its full DOFs, not the reduced coordinates)")
+      .def_readonly("amplitude_dofs", &BranchOnPath::amplitude_dofs,
+                    "the DOFs of half_peak_to_peak: dof_names, or an FE model's full DOFs")
       .def("__repr__", [](const BranchRun& r) {
         return "BranchResult(" + std::string(to_string(r.status)) + ", " + std::to_string(r.points.size()) +
                " points, " + std::to_string(r.bifurcations.size()) + " bifurcations)";

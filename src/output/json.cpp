@@ -148,6 +148,17 @@ Json branch_checks(const BranchResult& r) {
 
 /// An FE study point's own parts: the full model's Hopf point, the reduction's size, and the
 /// cycles' amplitudes in the full DOFs (null without a cycle).
+/// "dofs" and "linear_solver" of the path a command took.
+Json annotated(Json j, const PathTaken& path) {
+  j.update(to_json(path));
+  return j;
+}
+
+Json reduction_json(const Reduction& r) {
+  return {{"modes", r.modes}, {"static_modes", r.static_modes}, {"coordinates", r.size()},
+          {"mode_frequencies_hz", r.mode_frequencies_hz}};
+}
+
 Json study_fe_json(const StudyPoint& p, const std::vector<std::string>& dofs) {
   Json full;
   if (p.full_hopf) full = summary_json(*p.full_hopf);
@@ -409,6 +420,61 @@ Json to_json(const StudyResult& r, const Model& model) {
   return with_provenance({{"status", to_string(r.status)}, {"message", r.message}, {"model", model.name()},
                           {"parameter", r.parameter}, {"bifurcation_parameter", bifurcation_parameter}, {"points", pts}},
                          model);
+}
+
+// ------------------------------------------------------------------ the commands on either path
+
+Json to_json(const PathTaken& p) { return {{"dofs", p.dofs}, {"linear_solver", p.linear_solver()}}; }
+
+Json to_json(const EquilibriumOnPath& r, const Model& model) {
+  return annotated(r.sparse ? to_json(r, *r.sparse, model) : to_json(r, *r.dense, model), r.path);
+}
+
+Json to_json(const EigenOnPath& r, const Model& model) {
+  return annotated(r.sparse ? to_json(r, *r.sparse, model) : to_json(r, *r.dense, model), r.path);
+}
+
+Json to_json(const OnPath<SweepResult>& r, const Model& model) {
+  return annotated(to_json(static_cast<const SweepResult&>(r), model), r.path);
+}
+
+Json to_json(const OnPath<NonlinearMap>& r, const Model& model) {
+  return annotated(to_json(static_cast<const NonlinearMap&>(r), model), r.path);
+}
+
+Json to_json(const OnPath<SimulationResult>& r, const Model& model) {
+  return annotated(to_json(static_cast<const SimulationResult&>(r), model), r.path);
+}
+
+Json to_json(const HopfOnPath& r, const Model& model) {
+  Json j = annotated(to_json(static_cast<const HopfResult&>(r), r.reduction ? r.reduction->model : model), r.path);
+  if (r.reduction)
+    j["reduction"] = {{"modes", r.reduction->modes}, {"static_modes", r.reduction->static_modes},
+                      {"coordinates", r.reduction->size()}};
+  return j;
+}
+
+Json to_json(const CycleOnPath& r, const Model& model) {
+  if (!r.reduction) return to_json(static_cast<const LimitCycleResult&>(r), model);
+  Json j = to_json(static_cast<const LimitCycleResult&>(r), r.reduction->model);
+  j["reduction"] = reduction_json(*r.reduction);
+  j["physical"] = r.ok() ? Json{{"half_peak_to_peak", dof_vector(r.reduction->full_dofs, r.full_half_peak_to_peak)}}
+                         : Json();
+  return annotated(j, *r.path);
+}
+
+Json to_json(const BranchOnPath& r, const Model& model) {
+  if (!r.reduction) return to_json(static_cast<const BranchResult&>(r), model);
+  Json j = to_json(static_cast<const BranchResult&>(r), r.reduction->model);
+  Json largest = Json::array();  // per branch point: the full DOF of largest amplitude
+  for (const auto& a : r.amplitudes) {
+    Eigen::Index i = 0;
+    const double v = a.maxCoeff(&i);
+    largest.push_back({{"dof", r.amplitude_dofs[static_cast<std::size_t>(i)]}, {"half_peak_to_peak", v}});
+  }
+  j["reduction"] = reduction_json(*r.reduction);
+  j["physical"] = {{"largest_half_peak_to_peak", largest}};
+  return annotated(j, *r.path);
 }
 
 Json to_json(const ReportStage& s) {

@@ -1,10 +1,11 @@
 # The Python module's tests (pytest), one CTest test per file so that they run in
 # parallel: the module against the CLI (whirl_cli of the same build), its arrays,
-# errors, models, the examples and notebook, and the installed package.
+# errors, models, the examples and notebook, the installed package, and FE models on
+# the sparse path (test_fe_models.py).
 if(NOT TARGET whirl_python)
   return()
 endif()
-foreach(t cli_agreement arrays errors models examples install)
+foreach(t cli_agreement arrays errors models examples install fe_models)
   add_test(NAME python_${t}
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
   set_tests_properties(python_${t} PROPERTIES TIMEOUT 600

@@ -29,12 +29,7 @@ def run_cli(*args, expect=0):
 
 def cli_json(*args, expect=0):
     """The object `whirl ARGS --json` prints."""
-    out = json.loads(run_cli(*args, "--json", "-q", expect=expect).stdout)
-    # The CLI says which linear path it took (docs/fe-models.md); the Python module has only
-    # the dense one, so its results do not carry these two keys.
-    for key in ("dofs", "linear_solver"):
-        out.pop(key, None)
-    return out
+    return json.loads(run_cli(*args, "--json", "-q", expect=expect).stdout)
 
 
 def without_timings(value):

@@ -1,0 +1,1 @@
+target_sources(whirl PRIVATE commands.cpp)

@@ -185,7 +185,8 @@ def test_ctrl_c_interrupts_a_long_run():
 
 
 def test_study_refuses_an_fe_model(tmp_path):
-    """whirl.study has no sparse path: an FE model ([matrices]) is refused, not studied densely."""
+    """whirl.study does not study an FE model ([matrices]) on its reductions (the CLI does): it is
+    refused, not studied densely."""
     scipy_io = pytest.importorskip("scipy.io")
     import numpy as np
     import scipy.sparse as sp

@@ -1,15 +1,18 @@
 """The sparse path and the reduction of FE models (docs/fe-models.md) from Python, on the
 generator's smallest FE brake (scripts/fe_brake.py --dofs 1000: 1077 DOFs, built once):
 the module runs the library functions the CLI runs (whirl/commands.hpp), so its to_dict()
-is exactly the object `whirl COMMAND --json` prints, dofs and linear_solver included; the
-dense path, an independent computation, gives the same Hopf point.
+is exactly the object `whirl COMMAND --json` prints, dofs and linear_solver included. The
+brake's mass is consistent (not diagonal), so its dense path is refused, by both; the dense
+path, an independent computation, is checked against the sparse one on an FE model with a
+diagonal mass: the two-DOF model's matrices written as Matrix Market files.
 """
 import subprocess
 
+import numpy as np
 import pytest
 
 import whirl
-from conftest import SOURCE, cli_json, first_difference, without_timings
+from conftest import SOURCE, cli_json, first_difference, run_cli, without_timings
 
 PYTHON = "/usr/bin/python3"
 
@@ -23,8 +26,29 @@ def fe_brake(tmp_path_factory):
     return str(d / "model.toml")
 
 
+@pytest.fixture(scope="module")
+def matrix_model(tmp_path_factory, two_dof):
+    """The two-DOF model as an FE model: M, C, K(mu = 0) and the friction stiffness
+    K(1) - K(0) in Matrix Market files (whirl's own numbers of the typed model), with its
+    cubic springs (without a non-linear element the sparse Hopf scan finds no crossing here)."""
+    scipy_io = pytest.importorskip("scipy.io")
+    import scipy.sparse as sp
+
+    d = tmp_path_factory.mktemp("matrix_model")
+    k0, k1 = (two_dof.with_parameters(mu=mu).stiffness for mu in (0.0, 1.0))
+    for name, a in (("m", two_dof.mass_matrix), ("c", two_dof.damping), ("k0", k0), ("kf", k1 - k0)):
+        scipy_io.mmwrite(str(d / f"{name}.mtx"), sp.coo_matrix(np.asarray(a)))
+    (d / "dofs.dof").write_text("1.1\n2.1\n")
+    (d / "model.toml").write_text(f'[parameters]\nmu = {two_dof.parameter("mu")!r}\n[matrices]\n'
+                                  'format = "matrix-market"\ndofs = "dofs.dof"\nmass = "m.mtx"\ndamping = "c.mtx"\n'
+                                  'stiffness = "k0.mtx"\nfriction_stiffness = "kf.mtx"\nfriction = "mu"\n' +
+                                  "".join(f'[[polynomial_spring]]\ndofs = ["{dof}"]\nlaw = [0.0, 0.0, 0.5]\n'
+                                          for dof in ("1.1", "2.1")))
+    return str(d / "model.toml")
+
+
 def same_as_cli(result, *cli_args):
-    expected = cli_json(*cli_args, "--model", result.model.origin())
+    expected = cli_json(*cli_args, "--model", result.model.origin)
     difference = first_difference(without_timings(result.to_dict()), without_timings(expected))
     assert difference is None, difference
     return expected
@@ -42,10 +66,21 @@ def test_hopf_sparse_is_the_cli(hopf_sparse):
     assert hopf_sparse.critical_value == pytest.approx(expected["critical_value"], rel=1e-10)
 
 
-def test_hopf_dense_agrees(fe_brake, hopf_sparse):
-    dense = whirl.hopf(fe_brake, linear_solver="dense")
-    assert dense.linear_solver == dense.to_dict()["linear_solver"] == "dense"
-    assert dense.critical_value == pytest.approx(hopf_sparse.critical_value, rel=1e-6)
+def test_dense_path_refused_as_by_the_cli(fe_brake):
+    cli = run_cli("hopf", "--model", fe_brake, "--linear-solver", "dense", "-q", expect=2)
+    with pytest.raises(ValueError, match="the mass matrix is not diagonal") as refused:
+        whirl.hopf(fe_brake, linear_solver="dense")
+    assert cli.stderr.strip() == f"whirl hopf: {refused.value}"
+
+
+def test_dense_path_agrees_with_the_sparse_one(matrix_model, two_dof):
+    sparse = whirl.hopf(matrix_model, band_max_hz=1)
+    dense = whirl.hopf(matrix_model, linear_solver="dense")
+    assert (sparse.linear_solver, dense.linear_solver, dense.to_dict()["linear_solver"]) == ("sparse", "dense", "dense")
+    assert dense.dofs == sparse.dofs == 2
+    assert dense.critical_value == pytest.approx(sparse.critical_value, rel=1e-6)
+    assert dense.critical_value == pytest.approx(whirl.hopf(two_dof).critical_value, rel=1e-6)
+    same_as_cli(sparse, "hopf", "--band-max-hz", "1")
 
 
 def test_eigen_and_equilibrium_sparse_are_the_cli(fe_brake):
@@ -59,11 +94,17 @@ def test_eigen_and_equilibrium_sparse_are_the_cli(fe_brake):
 
 
 def test_limit_cycle_of_the_reduction_is_the_cli(fe_brake):
-    cycle = whirl.limit_cycle(fe_brake, modes=10, static_modes=True, harmonics=3)
-    expected = same_as_cli(cycle, "limit-cycle", "--modes", "10", "--static-modes", "-H", "3")
-    assert cycle.linear_solver == "sparse" and expected["reduction"]["modes"] == 10
-    assert cycle.full_half_peak_to_peak.shape == (1077,) and cycle.full_dof_names == whirl.equilibrium(
-        fe_brake, linear_solver="sparse").dof_names
+    # At 1.2 MPa the reduction's Hopf point is supercritical (at 1 MPa subcritical: no cycle
+    # at 1.05 mu0; tests/cli/test_fe.py study_of_reductions); H = 3 keeps it to a second.
+    model = whirl.load_model(fe_brake).with_parameters(P=1.2e6)
+    with pytest.warns(whirl.AccuracyWarning, match="the discs separate on the cycle"):  # as the CLI's stderr
+        cycle = whirl.limit_cycle(model, modes=10, static_modes=True, harmonics=3, mu_factor=1.05)
+    expected = same_as_cli(cycle, "limit-cycle", "--set", "P=1200000.0", "--modes", "10", "--static-modes", "-H", "3",
+                           "--mu-factor", "1.05")
+    assert cycle.ok and cycle.linear_solver == "sparse" and cycle.dofs == 1077
+    assert expected["reduction"]["modes"] == 10 and expected["reduction"]["static_modes"] > 0
+    assert cycle.full_half_peak_to_peak.shape == (1077,) and len(cycle.full_dof_names) == 1077
+    assert cycle.full_half_peak_to_peak.max() == expected["physical"]["half_peak_to_peak"]["max_abs"]
 
 
 def test_bad_path_values_are_value_errors(fe_brake, two_dof):
@@ -74,9 +115,7 @@ def test_bad_path_values_are_value_errors(fe_brake, two_dof):
     with pytest.raises(TypeError, match="band_max_hz expects float"):
         whirl.eigen(fe_brake, band_max_hz="high")
     with pytest.raises(ValueError, match="--nonlinear needs the dense path"):  # the CLI's refusal, word for word
-        whirl.stability_map(fe_brake, nonlinear=True, x_steps=2, y_steps=2)
-    with pytest.raises(ValueError, match="not studied by the Python module"):
-        whirl.study(fe_brake, values=[1e6])
+        whirl.map(fe_brake, nonlinear=True, x_steps=2, y_steps=2)
 
 
 def test_lumped_model_on_the_sparse_path_is_the_cli(two_dof):

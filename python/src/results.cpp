@@ -108,6 +108,16 @@ py::object optional_view(const T* value, py::handle self) {
   return value ? py::cast(*value, py::return_value_policy::reference_internal, self) : py::object(py::none());
 }
 
+/// A property of the dense path's part of a Run (`run.dense`): a view of pick(*run.dense),
+/// None on the sparse path.
+template <class W, class Pick>
+auto dense_only(Pick pick) {
+  return [pick](py::object self) {
+    const W& r = self.cast<const W&>();
+    return optional_view(r.dense ? &pick(*r.dense) : nullptr, self);
+  };
+}
+
 /// The class of a Run: status, ok, message, model, to_dict, __str__ (the CLI's text).
 template <class W, class Text>
 py::class_<W> result_class(py::module_& m, const char* name, const char* doc, Text text) {
@@ -182,11 +192,7 @@ void bind_linear(py::module_& m) {
       .def_readonly("iterations", &EquilibriumResult::iterations, "Newton iterations in total")
       .def_readonly("load_steps", &EquilibriumResult::load_steps, "0: direct Newton; else the load increments used")
       .def_property_readonly(
-          "system",
-          [](py::object self) {
-            const auto& r = self.cast<const EquilibriumRun&>();
-            return optional_view(r.dense ? &*r.dense : nullptr, self);
-          },
+          "system", dense_only<EquilibriumRun>([](const MechanicalSystem& s) -> const auto& { return s; }),
           "the MechanicalSystem at the model's parameters (dense path; None on the sparse one)")
       .def_property_readonly(
           "dof_names", [](const EquilibriumRun& r) { return r.dense ? r.dense->dof_names() : r.sparse->dof_names(); },
@@ -220,18 +226,10 @@ void bind_linear(py::module_& m) {
           [](const EigenRun& r) -> const Eigen::VectorXd& { return r.dense ? r.dense->equilibrium.q : r.equilibrium.q; },
           "q0 (n,), m and rad by DOF")
       .def_property_readonly(
-          "state_matrix",
-          [](py::object self) {
-            const auto& r = self.cast<const EigenRun&>();
-            return optional_view(r.dense ? &r.dense->state_matrix : nullptr, self);
-          },
+          "state_matrix", dense_only<EigenRun>([](const OperatingPoint& p) -> const auto& { return p.state_matrix; }),
           "A (2n, 2n) at q0 (eq. 43), states (q, q'); None on the sparse path (the band's modes only)")
       .def_property_readonly(
-          "system",
-          [](py::object self) {
-            const auto& r = self.cast<const EigenRun&>();
-            return optional_view(r.dense ? &r.dense->system : nullptr, self);
-          },
+          "system", dense_only<EigenRun>([](const OperatingPoint& p) -> const auto& { return p.system; }),
           "the MechanicalSystem at the model's parameters (dense path; None on the sparse one)")
       .def_property_readonly(
           "dof_names", [](const EigenRun& r) { return r.dense ? r.dense->system.dof_names() : r.sparse->dof_names(); },

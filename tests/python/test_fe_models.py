@@ -13,6 +13,7 @@ import pytest
 
 import whirl
 from conftest import SOURCE, cli_json, first_difference, run_cli, without_timings
+from test_cli_agreement import cli_args
 
 PYTHON = "/usr/bin/python3"
 
@@ -105,6 +106,20 @@ def test_limit_cycle_of_the_reduction_is_the_cli(fe_brake):
     assert expected["reduction"]["modes"] == 10 and expected["reduction"]["static_modes"] > 0
     assert cycle.full_half_peak_to_peak.shape == (1077,) and len(cycle.full_dof_names) == 1077
     assert cycle.full_half_peak_to_peak.max() == expected["physical"]["half_peak_to_peak"]["max_abs"]
+
+
+@pytest.mark.parametrize("function,kwargs", [
+    ("sweep", {"steps": 3, "from_": 0.55, "to": 0.65, "band_max_hz": 8000}),
+    ("branch", {"modes": 10, "harmonics": 3, "to_factor": 1.05, "no_checks": True}),
+])
+def test_sweep_and_branch_are_the_cli(fe_brake, function, kwargs):
+    result = getattr(whirl, function)(fe_brake, **kwargs)
+    expected = same_as_cli(result, function, *cli_args(kwargs))
+    assert result.linear_solver == expected["linear_solver"] == "sparse" and result.dofs == 1077
+    if function == "branch":  # the amplitudes of the full DOFs, whose largest the JSON gives per point
+        assert result.half_peak_to_peak.shape == (len(result.points), 1077) and len(result.amplitude_dofs) == 1077
+        largest = [p["half_peak_to_peak"] for p in expected["physical"]["largest_half_peak_to_peak"]]
+        assert list(result.half_peak_to_peak.max(axis=1)) == largest
 
 
 def test_bad_path_values_are_value_errors(fe_brake, two_dof):

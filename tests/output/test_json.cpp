@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,32 @@ TEST(Json, StudyNestsCyclesWithoutProvenance) {
   ASSERT_TRUE(j["points"][0].contains("cycle"));
   EXPECT_FALSE(j["points"][0]["cycle"].contains("whirl"));
   EXPECT_EQ(j["points"][0]["cycle"]["model"], "two-dof-mode-coupling");
+}
+
+TEST(Json, CommandsOnAPathSayWhichPathTheyTook) {
+  // whirl/commands.hpp: the result's object, then dofs and linear_solver (after the provenance).
+  const whirl::Model model = whirl::load_model(kTwoDof.string());
+  whirl::LinearPath dense;
+  const whirl::HopfOnPath h = whirl::run_hopf(model, {}, dense);
+  const Json j = whirl::to_json(h, model);
+  const std::vector<std::string> k = keys(j);
+  ASSERT_GE(k.size(), 3u);
+  EXPECT_EQ(std::vector<std::string>(k.end() - 3, k.end()), (std::vector<std::string>{"whirl", "dofs", "linear_solver"}));
+  EXPECT_EQ(j["dofs"], 2);
+  EXPECT_EQ(j["linear_solver"], "dense");
+  Json plain = whirl::to_json(static_cast<const whirl::HopfResult&>(h), model);
+  plain.update(whirl::to_json(h.path));
+  EXPECT_EQ(j, plain);
+  whirl::LinearPath sparse;
+  sparse.solver = "sparse";  // a lumped model's sparse form, as --linear-solver sparse
+  EXPECT_TRUE(sparse.sparse(model));
+  whirl::LinearPath bad;
+  bad.solver = "umfpack";
+  EXPECT_THROW((void)bad.sparse(model), std::invalid_argument);
+  // A lumped model's cycle is not reduced and its object is the limit-cycle one alone.
+  const whirl::CycleOnPath c = whirl::run_limit_cycle(model, {}, dense);
+  EXPECT_FALSE(c.reduction);
+  EXPECT_EQ(whirl::to_json(c, model), whirl::to_json(static_cast<const whirl::LimitCycleResult&>(c), model));
 }
 
 }  // namespace

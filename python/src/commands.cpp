@@ -220,6 +220,7 @@ struct PathChoice {
   LinearPath path;
   ReductionOptions reduction;
   bool reduce = false;  ///< hopf: `modes` given (limit_cycle and branch always reduce an FE model)
+  std::vector<std::string> record_dofs;  ///< simulate on the sparse path: the DOFs recorded
 };
 
 /// Which reduction keywords a command has besides the linear path's.
@@ -275,8 +276,12 @@ Keywords<PathChoice> make_path_keywords(const std::string& command, Reducing red
 const Keywords<PathChoice>& path_keywords(const std::string& command) {
   static const std::map<std::string, Keywords<PathChoice>> tables = [] {
     std::map<std::string, Keywords<PathChoice>> t;
-    for (const char* c : {"equilibrium", "eigen", "sweep", "map", "simulate"})
-      t.emplace(c, make_path_keywords(c, Reducing::No));
+    for (const char* c : {"equilibrium", "eigen", "sweep", "map"}) t.emplace(c, make_path_keywords(c, Reducing::No));
+    t.emplace("simulate", make_path_keywords("simulate", Reducing::No)
+                              .field("dofs", &PathChoice::record_dofs, "",
+                                     "sparse path: the DOFs recorded and reported (default: those of the contact "
+                                     "pairs and the largest component of the least stable mode); the dense path "
+                                     "records every DOF"));
     t.emplace("hopf", make_path_keywords("hopf", Reducing::Optional));
     for (const char* c : {"limit_cycle", "branch"}) t.emplace(c, make_path_keywords(c, Reducing::Always));
     return t;
@@ -426,7 +431,7 @@ py::object simulate(py::handle m, py::kwargs kw) {
       "simulate", m, kw, simulate_keywords(), &path_keywords("simulate"),
       [](SimulationOptions& o, Session& s) { o.integration.progress = s.callback<double, double>(); },
       [](const Model& model, const SimulationOptions& o, const PathChoice& p) {
-        return SimulationRun(run_simulate(model, o, p.path), model);
+        return SimulationRun(run_simulate(model, o, p.path, p.record_dofs), model);
       },
       &warn_simulation);
 }

@@ -28,6 +28,7 @@ template <> inline const char* type_name<std::string>() { return "str"; }
 template <> inline const char* type_name<std::optional<double>>() { return "float or None"; }
 template <> inline const char* type_name<std::optional<int>>() { return "int or None"; }
 template <> inline const char* type_name<std::vector<double>>() { return "sequence of float"; }
+template <> inline const char* type_name<std::vector<std::string>>() { return "sequence of str"; }
 
 /// The keywords of one command taking Options `O`.
 template <class O>

@@ -37,7 +37,7 @@ def cli_args(kwargs):
         if value is True:
             args.append(option)
         elif isinstance(value, (list, tuple)):
-            args += [option, ",".join(repr(float(v)) for v in value)]
+            args += [option, ",".join(v if isinstance(v, str) else repr(float(v)) for v in value)]
         else:
             args += [option, str(value)]
     return args

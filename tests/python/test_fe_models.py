@@ -111,11 +111,15 @@ def test_limit_cycle_of_the_reduction_is_the_cli(fe_brake):
 @pytest.mark.parametrize("function,kwargs", [
     ("sweep", {"steps": 3, "from_": 0.55, "to": 0.65, "band_max_hz": 8000}),
     ("branch", {"modes": 10, "harmonics": 3, "to_factor": 1.05, "no_checks": True}),
+    ("simulate", {"t_end": 0.0005, "band_max_hz": 8000, "dofs": ["4.1", "4.2"]}),
 ])
-def test_sweep_and_branch_are_the_cli(fe_brake, function, kwargs):
+@pytest.mark.filterwarnings("ignore:the discs separate:whirl.AccuracyWarning")  # simulate: the CLI's warning
+def test_sweep_branch_simulate_are_the_cli(fe_brake, function, kwargs):
     result = getattr(whirl, function)(fe_brake, **kwargs)
     expected = same_as_cli(result, function, *cli_args(kwargs))
     assert result.linear_solver == expected["linear_solver"] == "sparse" and result.dofs == 1077
+    if function == "simulate":  # the DOFs asked for are those recorded
+        assert result.dof_names == ["4.1", "4.2"]
     if function == "branch":  # the amplitudes of the full DOFs, whose largest the JSON gives per point
         assert result.half_peak_to_peak.shape == (len(result.points), 1077) and len(result.amplitude_dofs) == 1077
         largest = [p["half_peak_to_peak"] for p in expected["physical"]["largest_half_peak_to_peak"]]

@@ -1,0 +1,145 @@
+"""The sparse path and the reduction of FE models (docs/fe-models.md) from Python, on the
+generator's smallest FE brake (scripts/fe_brake.py --dofs 1000: 1077 DOFs, built once):
+the module runs the library functions the CLI runs (whirl/commands.hpp), so its to_dict()
+is exactly the object `whirl COMMAND --json` prints, dofs and linear_solver included. The
+brake's mass is consistent (not diagonal), so its dense path is refused, by both; the dense
+path, an independent computation, is checked against the sparse one on an FE model with a
+diagonal mass: the two-DOF model's matrices written as Matrix Market files.
+"""
+import subprocess
+
+import numpy as np
+import pytest
+
+import whirl
+from conftest import SOURCE, cli_json, first_difference, run_cli, without_timings
+from test_cli_agreement import cli_args
+
+PYTHON = "/usr/bin/python3"
+
+
+@pytest.fixture(scope="module")
+def fe_brake(tmp_path_factory):
+    """The model file of the smallest generated FE brake."""
+    d = tmp_path_factory.mktemp("fe_brake")
+    subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", str(d)], check=True,
+                   capture_output=True, timeout=600)
+    return str(d / "model.toml")
+
+
+@pytest.fixture(scope="module")
+def matrix_model(tmp_path_factory, two_dof):
+    """The two-DOF model as an FE model: M, C, K(mu = 0) and the friction stiffness
+    K(1) - K(0) in Matrix Market files (whirl's own numbers of the typed model), with its
+    cubic springs (without a non-linear element the sparse Hopf scan finds no crossing here)."""
+    scipy_io = pytest.importorskip("scipy.io")
+    import scipy.sparse as sp
+
+    d = tmp_path_factory.mktemp("matrix_model")
+    k0, k1 = (two_dof.with_parameters(mu=mu).stiffness for mu in (0.0, 1.0))
+    for name, a in (("m", two_dof.mass_matrix), ("c", two_dof.damping), ("k0", k0), ("kf", k1 - k0)):
+        scipy_io.mmwrite(str(d / f"{name}.mtx"), sp.coo_matrix(np.asarray(a)))
+    (d / "dofs.dof").write_text("1.1\n2.1\n")
+    (d / "model.toml").write_text(f'[parameters]\nmu = {two_dof.parameter("mu")!r}\n[matrices]\n'
+                                  'format = "matrix-market"\ndofs = "dofs.dof"\nmass = "m.mtx"\ndamping = "c.mtx"\n'
+                                  'stiffness = "k0.mtx"\nfriction_stiffness = "kf.mtx"\nfriction = "mu"\n' +
+                                  "".join(f'[[polynomial_spring]]\ndofs = ["{dof}"]\nlaw = [0.0, 0.0, 0.5]\n'
+                                          for dof in ("1.1", "2.1")))
+    return str(d / "model.toml")
+
+
+def same_as_cli(result, *cli_args):
+    expected = cli_json(*cli_args, "--model", result.model.origin)
+    difference = first_difference(without_timings(result.to_dict()), without_timings(expected))
+    assert difference is None, difference
+    return expected
+
+
+@pytest.fixture(scope="module")
+def hopf_sparse(fe_brake):
+    return whirl.hopf(fe_brake)
+
+
+def test_hopf_sparse_is_the_cli(hopf_sparse):
+    expected = same_as_cli(hopf_sparse, "hopf")
+    assert hopf_sparse.linear_solver == expected["linear_solver"] == "sparse"
+    assert hopf_sparse.dofs == expected["dofs"] == 1077
+    assert hopf_sparse.critical_value == pytest.approx(expected["critical_value"], rel=1e-10)
+
+
+def test_dense_path_refused_as_by_the_cli(fe_brake):
+    cli = run_cli("hopf", "--model", fe_brake, "--linear-solver", "dense", "-q", expect=2)
+    with pytest.raises(ValueError, match="the mass matrix is not diagonal") as refused:
+        whirl.hopf(fe_brake, linear_solver="dense")
+    assert cli.stderr.strip() == f"whirl hopf: {refused.value}"
+
+
+def test_dense_path_agrees_with_the_sparse_one(matrix_model, two_dof):
+    sparse = whirl.hopf(matrix_model, band_max_hz=1)
+    dense = whirl.hopf(matrix_model, linear_solver="dense")
+    assert (sparse.linear_solver, dense.linear_solver, dense.to_dict()["linear_solver"]) == ("sparse", "dense", "dense")
+    assert dense.dofs == sparse.dofs == 2
+    assert dense.critical_value == pytest.approx(sparse.critical_value, rel=1e-6)
+    assert dense.critical_value == pytest.approx(whirl.hopf(two_dof).critical_value, rel=1e-6)
+    same_as_cli(sparse, "hopf", "--band-max-hz", "1")
+
+
+def test_eigen_and_equilibrium_sparse_are_the_cli(fe_brake):
+    eigen = whirl.eigen(fe_brake, band_max_hz=8000)
+    same_as_cli(eigen, "eigen", "--band-max-hz", "8000")
+    assert eigen.linear_solver == "sparse" and eigen.state_matrix is None and eigen.mode_shapes.shape[0] == 1077
+    equilibrium = whirl.equilibrium(fe_brake)
+    same_as_cli(equilibrium, "equilibrium")
+    assert equilibrium.linear_solver == "sparse" and equilibrium.system is None
+    assert len(equilibrium.dof_names) == equilibrium.q.shape[0] == 1077
+
+
+def test_limit_cycle_of_the_reduction_is_the_cli(fe_brake):
+    # At 1.2 MPa the reduction's Hopf point is supercritical (at 1 MPa subcritical: no cycle
+    # at 1.05 mu0; tests/cli/test_fe.py study_of_reductions); H = 3 keeps it to a second.
+    model = whirl.load_model(fe_brake).with_parameters(P=1.2e6)
+    with pytest.warns(whirl.AccuracyWarning, match="the discs separate on the cycle"):  # as the CLI's stderr
+        cycle = whirl.limit_cycle(model, modes=10, static_modes=True, harmonics=3, mu_factor=1.05)
+    expected = same_as_cli(cycle, "limit-cycle", "--set", "P=1200000.0", "--modes", "10", "--static-modes", "-H", "3",
+                           "--mu-factor", "1.05")
+    assert cycle.ok and cycle.linear_solver == "sparse" and cycle.dofs == 1077
+    assert expected["reduction"]["modes"] == 10 and expected["reduction"]["static_modes"] > 0
+    assert cycle.full_half_peak_to_peak.shape == (1077,) and len(cycle.full_dof_names) == 1077
+    assert cycle.full_half_peak_to_peak.max() == expected["physical"]["half_peak_to_peak"]["max_abs"]
+
+
+@pytest.mark.parametrize("function,kwargs", [
+    ("sweep", {"steps": 3, "from_": 0.55, "to": 0.65, "band_max_hz": 8000}),
+    ("branch", {"modes": 10, "harmonics": 3, "to_factor": 1.05, "no_checks": True}),
+    ("simulate", {"t_end": 0.0005, "band_max_hz": 8000, "dofs": ["4.1", "4.2"]}),
+])
+@pytest.mark.filterwarnings("ignore:the discs separate:whirl.AccuracyWarning")  # simulate: the CLI's warning
+def test_sweep_branch_simulate_are_the_cli(fe_brake, function, kwargs):
+    result = getattr(whirl, function)(fe_brake, **kwargs)
+    expected = same_as_cli(result, function, *cli_args(kwargs))
+    assert result.linear_solver == expected["linear_solver"] == "sparse" and result.dofs == 1077
+    if function == "simulate":  # the DOFs asked for are those recorded
+        assert result.dof_names == ["4.1", "4.2"]
+    if function == "branch":  # the amplitudes of the full DOFs, whose largest the JSON gives per point
+        assert result.half_peak_to_peak.shape == (len(result.points), 1077) and len(result.amplitude_dofs) == 1077
+        largest = [p["half_peak_to_peak"] for p in expected["physical"]["largest_half_peak_to_peak"]]
+        assert list(result.half_peak_to_peak.max(axis=1)) == largest
+
+
+def test_bad_path_values_are_value_errors(fe_brake, two_dof):
+    with pytest.raises(ValueError, match=r"linear_solver must be 'auto', 'dense' or 'sparse', got 'umfpack'"):
+        whirl.hopf(fe_brake, linear_solver="umfpack")
+    with pytest.raises(ValueError, match="linear_solver"):
+        whirl.eigen(two_dof, linear_solver="Sparse")
+    with pytest.raises(TypeError, match="band_max_hz expects float"):
+        whirl.eigen(fe_brake, band_max_hz="high")
+    with pytest.raises(ValueError, match="--nonlinear needs the dense path"):  # the CLI's refusal, word for word
+        whirl.map(fe_brake, nonlinear=True, x_steps=2, y_steps=2)
+
+
+def test_lumped_model_on_the_sparse_path_is_the_cli(two_dof):
+    # The CLI takes --linear-solver sparse on a lumped model (its sparse form): so does the module.
+    h = whirl.hopf(two_dof, linear_solver="sparse", band_max_hz=1)
+    expected = cli_json("hopf", "--model", "two-dof-mode-coupling", "--linear-solver", "sparse", "--band-max-hz", "1")
+    assert first_difference(h.to_dict(), expected) is None
+    assert h.linear_solver == "sparse" and h.dofs == 2

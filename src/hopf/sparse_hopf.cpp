@@ -116,6 +116,21 @@ void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& tra
   }
 }
 
+/// Whether the full model's band has the sign `predicted` of the largest real part at both
+/// ends of the range, as the reduction's scan found everywhere in it: a reduction too small
+/// for the model (the two-DOF model's has one mode) can miss a crossing entirely.
+bool full_model_agrees(Model& model, const std::string& parameter, double lo, double hi, double predicted,
+                       const BandOptions& band, std::optional<Eigen::VectorXd>& guess, HopfResult& out) {
+  for (const double p : {lo, hi}) {
+    model.set(parameter, p);
+    const StabilityResult st = analyse_stability_sparse(model, band, &guess);
+    ++out.evaluations;
+    ++out.full_eigen_problems;
+    if (st.status != Status::Converged || (st.max_real_part > 0) != (predicted > 0)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band) {
@@ -168,6 +183,10 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       b = p, fb = s;
       mode_b = st.modes[st.least_stable];
       if (predictor) mode_b.state_vector = predictor->basis * mode_b.state_vector.head(predictor->size());
+    }
+    if (!bracketed && predictor && !full_model_agrees(model, options.parameter, scan_lo, scan_hi, fb, band, guess, out)) {
+      predictor.reset();  // the reduction missed a crossing that the full model has: scan the full model
+      continue;
     }
     if (!bracketed) {
       std::ostringstream os;

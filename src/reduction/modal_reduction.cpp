@@ -108,7 +108,7 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
         for (const auto& [i, v] : p.b) F(i, k) += v;
         ++k;
       }
-    const Eigen::MatrixXd X = op.solve(F);
+    const Eigen::MatrixXd X = points > 0 ? op.solve(F) : F;  // CHOLMOD refuses a solve without columns
     for (Eigen::Index k = 0; k < X.cols(); ++k) candidates.push_back(X.col(k));
   }
   Eigen::MatrixXd T(s.size(), static_cast<Eigen::Index>(candidates.size()));

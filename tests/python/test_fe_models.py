@@ -27,11 +27,10 @@ def fe_brake(tmp_path_factory):
     return str(d / "model.toml")
 
 
-@pytest.fixture(scope="module")
-def matrix_model(tmp_path_factory, two_dof):
+def write_matrix_model(tmp_path_factory, two_dof, springs):
     """The two-DOF model as an FE model: M, C, K(mu = 0) and the friction stiffness
     K(1) - K(0) in Matrix Market files (whirl's own numbers of the typed model), with its
-    cubic springs (without a non-linear element the sparse Hopf scan finds no crossing here)."""
+    cubic springs or without a non-linear element."""
     scipy_io = pytest.importorskip("scipy.io")
     import scipy.sparse as sp
 
@@ -44,8 +43,25 @@ def matrix_model(tmp_path_factory, two_dof):
                                   'format = "matrix-market"\ndofs = "dofs.dof"\nmass = "m.mtx"\ndamping = "c.mtx"\n'
                                   'stiffness = "k0.mtx"\nfriction_stiffness = "kf.mtx"\nfriction = "mu"\n' +
                                   "".join(f'[[polynomial_spring]]\ndofs = ["{dof}"]\nlaw = [0.0, 0.0, 0.5]\n'
-                                          for dof in ("1.1", "2.1")))
+                                          for dof in ("1.1", "2.1") if springs))
     return str(d / "model.toml")
+
+
+@pytest.fixture(scope="module")
+def matrix_model(tmp_path_factory, two_dof):
+    return write_matrix_model(tmp_path_factory, two_dof, springs=True)
+
+
+def test_sparse_hopf_without_elements_finds_the_crossing(tmp_path_factory, two_dof, capfd):
+    """The scan's reduction of this model has one mode (no load, no contact pair: no static
+    shape, no residual mode) and never crosses; the full model's band at the ends of the
+    range then disagrees with it, and the full scan finds the typed model's crossing. (It
+    reported "no crossing" before; and CHOLMOD was asked for a solve without columns.)"""
+    model = write_matrix_model(tmp_path_factory, two_dof, springs=False)
+    sparse = whirl.hopf(model, band_max_hz=1)
+    assert sparse.linear_solver == "sparse"
+    assert sparse.critical_value == pytest.approx(whirl.hopf(two_dof).critical_value, rel=1e-6)
+    assert "CHOLMOD" not in capfd.readouterr().err
 
 
 def same_as_cli(result, *cli_args):

@@ -51,17 +51,23 @@ TEST(SparsePath, BandEigenvaluesEqualDense) {
   EXPECT_NEAR(sparse.max_real_part, dense.max_real_part, 1e-9 * std::abs(dense.modes[dense.least_stable].eigenvalue));
 }
 
+/// The band 0-2000 Hz of the brake at mu = 0.45 (one unstable pair) by two shifts, each
+/// starting from `modes_per_shift` eigenvalues.
+whirl::StabilityResult two_shift_band(int modes_per_shift, whirl::BandOptions& band) {
+  whirl::Model model = brake();
+  model.set("mu", 0.45);
+  band.max_hz = 2000.0;
+  band.shifts = 2;
+  band.modes_per_shift = modes_per_shift;
+  return whirl::analyse_stability_sparse(model, band);
+}
+
 // A shift whose Arnoldi is asked again for more eigenvalues (modes_per_shift doubled until
 // its share of the band is covered) keeps its LU: one sparse LU per shift. The message's
 // count is the pencil's own count of factorisations.
 TEST(SparsePath, BandFactorisesOncePerShift) {
-  whirl::Model model = brake();
-  model.set("mu", 0.45);
   whirl::BandOptions band;
-  band.max_hz = 2000.0;
-  band.shifts = 2;
-  band.modes_per_shift = 3;  // too few for a shift's share: the count is doubled
-  const whirl::StabilityResult sparse = whirl::analyse_stability_sparse(model, band);
+  const whirl::StabilityResult sparse = two_shift_band(3, band);  // too few for a shift's share: doubled
   ASSERT_EQ(sparse.status, whirl::Status::Converged) << sparse.message;
   EXPECT_EQ(sparse.unstable_modes, 1);
   std::smatch m;
@@ -73,13 +79,8 @@ TEST(SparsePath, BandFactorisesOncePerShift) {
 // may have missed one: at mu = 0.45 (one unstable pair, BandEigenvaluesEqualDense) two
 // shifts of at most 8 miss it. The band is then not "stable": its status says it is incomplete.
 TEST(SparsePath, AnUncoveredBandIsNotConverged) {
-  whirl::Model model = brake();
-  model.set("mu", 0.45);
   whirl::BandOptions band;
-  band.max_hz = 2000.0;
-  band.shifts = 2;
-  band.modes_per_shift = 1;
-  const whirl::StabilityResult sparse = whirl::analyse_stability_sparse(model, band);
+  const whirl::StabilityResult sparse = two_shift_band(1, band);
   EXPECT_EQ(sparse.status, whirl::Status::MaxIterations);
   EXPECT_NE(sparse.message.find("did not cover their share of the band"), std::string::npos) << sparse.message;
 }

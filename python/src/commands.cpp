@@ -321,11 +321,14 @@ py::object run_command(const char* name, py::handle model_arg, py::kwargs& kwarg
   py::object progress = attach ? kwargs.attr("pop")("progress", py::none()) : py::none();
   if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
     throw py::type_error(std::string(name) + "(): progress must be callable or None");
-  const PathChoice choice = path ? path->take(kwargs) : PathChoice{};
+  PathChoice choice = path ? path->take(kwargs) : PathChoice{};
   O options = keywords.parse(kwargs);
   const Model model = to_model(model_arg);
   Session session{progress};
   if (attach) attach(options, session);
+  // Ctrl-C at each stage of a sparse run ("band: shift 2/4 at 3000 Hz": seconds apart at 10^4
+  // DOFs); the stage lines do not reach `progress`, whose arguments are the command's own.
+  if (path) choice.path.band.stage = session.callback<const std::string&>(false);
   auto run = [&] {
     try {
       return session.run([&] { return compute(model, options, choice); });

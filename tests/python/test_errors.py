@@ -14,7 +14,7 @@ import time
 import pytest
 
 import whirl
-from conftest import cli_json, first_difference, run_cli, without_timings
+from conftest import SOURCE, cli_json, first_difference, run_cli, without_timings
 
 BAD_TOML = 'dofs = [ { name = "x", inertia = 1.0 }\n[parameters\n'
 
@@ -182,6 +182,38 @@ def test_ctrl_c_interrupts_a_long_run():
     assert lines[0].startswith("interrupted after"), out + err
     assert float(lines[0].split()[-1]) < 10.0  # 1000 s of model time take minutes
     assert lines[1] == "True"  # the module is usable after the interruption
+
+
+def test_ctrl_c_interrupts_a_sparse_run(tmp_path):
+    """A sparse Hopf search (12 s on the 9449-DOF brake) checks for Ctrl-C at each of its
+    stages (the longest, the reduction for the scan, takes a third of it); it used to run to
+    its end, and Python raised KeyboardInterrupt only then. The search is timed once whole,
+    then interrupted 1 s into a second run: it must stop within 60 % of the whole."""
+    subprocess.run([sys.executable, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "10000", "--out", str(tmp_path)],
+                   check=True, capture_output=True, timeout=600)
+    script = textwrap.dedent(f"""
+        import time, whirl
+        model = whirl.load_model({str(tmp_path / "model.toml")!r})
+        t0 = time.monotonic()
+        whirl.hopf(model)
+        print("whole", time.monotonic() - t0, flush=True)
+        print("start", flush=True)
+        t0 = time.monotonic()
+        try:
+            whirl.hopf(model)
+            print("finished after", time.monotonic() - t0)
+        except KeyboardInterrupt:
+            print("interrupted after", time.monotonic() - t0, flush=True)
+    """)
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         env=os.environ)
+    whole = p.stdout.readline().split()
+    assert whole[0] == "whole" and p.stdout.readline().strip() == "start"
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    assert out.startswith("interrupted after"), out + err
+    assert float(out.split()[2]) < 0.6 * float(whole[1]), f"whole {whole[1]} s, {out}"
 
 
 def test_study_refuses_an_fe_model(tmp_path):

@@ -122,16 +122,16 @@ class ShiftInvert {
 };
 
 /// Spectra's GenEigsComplexShiftSolver, but with the two eigenvalues lambda of a Ritz value nu
-/// told apart by the quadratic residual |Q(lambda) u| of its Ritz vector: Spectra's own test
-/// factorises the operator again at a random real shift, which doubled the band's LUs and
-/// left the pencil factorised at that shift.
+/// told apart by the first-order form's own relation v = lambda u in its Ritz vector (u, v),
+/// O(n): Spectra's own test factorises the operator again at a random real shift, which
+/// doubled the band's LUs and left the pencil factorised at that shift.
 class BandArnoldi : public Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBOp> {
   using Base = Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBOp>;
   using Complex = std::complex<double>;  // Spectra's base has a private one
 
  public:
-  BandArnoldi(ShiftInvert& op, const QuadraticPencil& pencil, Eigen::Index nev, Eigen::Index ncv, Complex sigma)
-      : Base(op, Spectra::IdentityBOp(), nev, ncv), pencil_(pencil), sigma_(sigma) {
+  BandArnoldi(ShiftInvert& op, Eigen::Index nev, Eigen::Index ncv, Complex sigma)
+      : Base(op, Spectra::IdentityBOp(), nev, ncv), sigma_(sigma) {
     op.set_shift(sigma.real(), sigma.imag());
   }
 
@@ -146,15 +146,14 @@ class BandArnoldi : public Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBO
       const Complex half = 0.5 * std::sqrt(1.0 - 4.0 * sigma_.imag() * sigma_.imag() * nu * nu) / nu;
       const Eigen::VectorXcd y = m_fac.matrix_V() * m_ritz_vec.col(i).real() +
                                  Complex(0.0, 1.0) * (m_fac.matrix_V() * m_ritz_vec.col(i).imag());
-      const Eigen::VectorXcd u = y.head(n);
-      const Complex lambda = pencil_.residual(mid + half, u) <= pencil_.residual(mid - half, u) ? mid + half : mid - half;
+      const auto misfit = [&](Complex l) { return (y.tail(n) - l * y.head(n)).norm(); };
+      const Complex lambda = misfit(mid + half) <= misfit(mid - half) ? mid + half : mid - half;
       m_ritz_val[i] = lambda;
       if (std::abs(lambda.imag()) > std::numeric_limits<double>::epsilon()) m_ritz_val[++i] = std::conj(lambda);  // its pair
     }
     Base::sort_ritzpair(rule);
   }
 
-  const QuadraticPencil& pencil_;
   Complex sigma_;
 };
 
@@ -205,7 +204,7 @@ std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index
   ShiftInvert op(pencil, n);
   const Eigen::Index nev = std::min<Eigen::Index>(count, 2 * n - 3);
   const Eigen::Index ncv = std::min<Eigen::Index>(std::max<Eigen::Index>(2 * nev + 1, 20), 2 * n);
-  BandArnoldi eigs(op, pencil, nev, ncv, sigma);
+  BandArnoldi eigs(op, nev, ncv, sigma);
   eigs.init();
   eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
   std::vector<QuadraticEigenpair> out;

@@ -146,8 +146,6 @@ Json branch_checks(const BranchResult& r) {
   return checks;
 }
 
-/// An FE study point's own parts: the full model's Hopf point, the reduction's size, and the
-/// cycles' amplitudes in the full DOFs (null without a cycle).
 /// "dofs" and "linear_solver" of the path a command took.
 Json annotated(Json j, const PathTaken& path) {
   j.update(to_json(path));
@@ -159,6 +157,8 @@ Json reduction_json(const Reduction& r) {
           {"mode_frequencies_hz", r.mode_frequencies_hz}};
 }
 
+/// An FE study point's own parts: the full model's Hopf point, the reduction's size, and the
+/// cycles' amplitudes in the full DOFs (null without a cycle).
 Json study_fe_json(const StudyPoint& p, const std::vector<std::string>& dofs) {
   Json full;
   if (p.full_hopf) full = summary_json(*p.full_hopf);

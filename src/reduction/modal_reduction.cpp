@@ -98,7 +98,7 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
   }
   out.modes = static_cast<int>(values.size());
   candidates.push_back(eq.q);  // the static shape: the reduced equilibrium is then the full one
-  if (options.static_modes) {  // K_s^-1 of each contact point's gap direction, in one solve
+  if (options.static_modes) {  // K_s^-1 of each contact point's force vector b, in one solve
     Eigen::Index points = 0;
     for (const auto& el : s.elements) points += static_cast<Eigen::Index>(el.points.size());
     Eigen::MatrixXd F = Eigen::MatrixXd::Zero(s.size(), points);

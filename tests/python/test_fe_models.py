@@ -159,3 +159,17 @@ def test_lumped_model_on_the_sparse_path_is_the_cli(two_dof):
     expected = cli_json("hopf", "--model", "two-dof-mode-coupling", "--linear-solver", "sparse", "--band-max-hz", "1")
     assert first_difference(h.to_dict(), expected) is None
     assert h.linear_solver == "sparse" and h.dofs == 2
+
+
+def test_a_reduction_of_an_indefinite_stiffness_is_refused(tmp_path):
+    """The reduction's modes come from a Cholesky factor of the symmetric stiffness (CHOLMOD):
+    a stiffness that is not positive definite is an error that says so, not modes of it."""
+    scipy_io = pytest.importorskip("scipy.io")
+    import scipy.sparse as sp
+    for name, a in (("m", [[1.0, 0.0], [0.0, 1.0]]), ("k", [[2.0, 0.0], [0.0, -1.0]])):
+        scipy_io.mmwrite(str(tmp_path / f"{name}.mtx"), sp.coo_matrix(np.array(a)), symmetry="symmetric")
+    (tmp_path / "dofs.dof").write_text("1.1\n2.1\n")
+    (tmp_path / "model.toml").write_text('[parameters]\nmu = 0.5\n[matrices]\nformat = "matrix-market"\n'
+                                         'dofs = "dofs.dof"\nmass = "m.mtx"\nstiffness = "k.mtx"\n')
+    with pytest.raises(Exception, match="not positive definite"):
+        whirl.hopf(str(tmp_path / "model.toml"), modes=1)

@@ -262,20 +262,13 @@ void add_study(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& command
     options.cycle.method = parse_limit_cycle_method(*method);
     options.limit_cycles = !*no_cycles;
     options.reduced_too = !*no_reduced;
-    const LinearPath staged = path->staged(*c);
-    options.fe.enabled = staged.sparse(model);
-    options.fe.reduction = *ro;
-    options.fe.band = staged.band;
-    options.fe.reduced_hopf_in_band = staged.band_given;
     Progress progress("study", !c->quiet);
     options.progress = [&](int done, int total) { progress(done, total); };
-    const StudyResult r = run_study(model, options);
+    const OnPath<StudyResult> r = run_study(model, options, path->staged(*c), *ro);
     progress.finish();
     if (!out->empty()) write_study_csv(*out, r, options.cycle.parameter);
     if (c->json) {
-      Json j = to_json(r, model);
-      j.update(to_json(staged.taken(model)));
-      print_json(j);
+      print_json(to_json(r, model));
     } else {
       std::cout << "model " << model.name() << '\n' << r.report();
     }

@@ -25,6 +25,7 @@
 #include "whirl/simulate.hpp"
 #include "whirl/sparse_eigen.hpp"
 #include "whirl/sparse_system.hpp"
+#include "whirl/study.hpp"
 
 namespace whirl {
 
@@ -90,25 +91,32 @@ struct HopfOnPath : HopfResult {
 [[nodiscard]] HopfOnPath run_hopf(const Model& model, HopfOptions options, const LinearPath& path,
                                   const std::optional<ReductionOptions>& reduction = std::nullopt);
 
-/// `whirl limit-cycle`: an FE model's cycle is that of its reduction, from the reduction's
-/// Hopf point, with the half peak-to-peak of every full DOF.
+/// `whirl limit-cycle`: on the sparse path (an FE model's default) the cycle is that of the
+/// model's reduction, from the reduction's Hopf point, with the half peak-to-peak of every
+/// full DOF; on the dense path that of the whole model.
 struct CycleOnPath : LimitCycleResult {
   std::optional<Reduction> reduction;
   Eigen::VectorXd full_half_peak_to_peak;  ///< of the full DOFs (reduction only, when converged)
-  std::optional<PathTaken> path;           ///< set for an FE model
+  std::optional<PathTaken> path;           ///< set for a model with [matrices]
 };
 [[nodiscard]] CycleOnPath run_limit_cycle(const Model& model, LimitCycleOptions options, const LinearPath& path,
                                           const ReductionOptions& reduction = {});
 
-/// `whirl branch`: an FE model's branch is that of its reduction, its amplitudes in the full DOFs.
+/// `whirl branch`: on the sparse path the branch of the model's reduction, its amplitudes in
+/// the full DOFs; on the dense path the whole model's.
 struct BranchOnPath : BranchResult {
   std::optional<Reduction> reduction;
   std::vector<std::string> amplitude_dofs;  ///< the DOFs of `amplitudes`: the full model's
   std::vector<Eigen::VectorXd> amplitudes;  ///< per point: half peak-to-peak in amplitude_dofs
-  std::optional<PathTaken> path;            ///< set for an FE model
+  std::optional<PathTaken> path;            ///< set for a model with [matrices]
 };
 [[nodiscard]] BranchOnPath run_branch(const Model& model, const ContinuationOptions& options, const LinearPath& path,
                                       const ReductionOptions& reduction = {});
+
+/// `whirl study`: on the sparse path each value's reduction (`reduction`) and its cycles, with
+/// the full model's own Hopf point in `path.band` (options.fe is set from the arguments).
+[[nodiscard]] OnPath<StudyResult> run_study(const Model& model, StudyOptions options, const LinearPath& path,
+                                            const ReductionOptions& reduction = {});
 
 /// The indices of the DOFs `names` in `all` (every DOF when `names` is empty); throws
 /// std::invalid_argument naming an unknown one and listing `all`.

@@ -115,15 +115,16 @@ inline constexpr std::size_t kFullVectorDofs = 1000;
 /// With a reduction: the reduction's Hopf object, linear_solver "dense" and "reduction"
 /// (modes, static_modes, coordinates).
 [[nodiscard]] Json to_json(const HopfOnPath& r, const Model& model);
-/// An FE model's cycle: the reduction's cycle object, then "reduction" (modes,
+/// A cycle of a reduction: the reduction's cycle object, then "reduction" (modes,
 /// static_modes, coordinates, mode_frequencies_hz), "physical" (half_peak_to_peak of the
-/// full DOFs, null unless converged), "dofs" and "linear_solver"; a lumped model's: the
-/// limit-cycle object alone.
+/// full DOFs, null unless converged), "dofs" and "linear_solver"; a whole model's: the
+/// limit-cycle object, then "dofs" and "linear_solver" for a model with [matrices].
 [[nodiscard]] Json to_json(const CycleOnPath& r, const Model& model);
-/// An FE model's branch: the reduction's branch object, then "reduction", "physical"
+/// A branch of a reduction: the reduction's branch object, then "reduction", "physical"
 /// (largest_half_peak_to_peak: per point the full DOF of largest amplitude), "dofs" and
-/// "linear_solver"; a lumped model's: the branch object alone.
+/// "linear_solver"; a whole model's: the branch object, with the path as for a cycle.
 [[nodiscard]] Json to_json(const BranchOnPath& r, const Model& model);
+[[nodiscard]] Json to_json(const OnPath<StudyResult>& r, const Model& model);
 
 /// The compact forms in the report's summary.json.
 /// The Hopf point: status, message and, when found, p0, frequency, transversality,

@@ -54,6 +54,7 @@ struct StudyPoint {
   // FE models only: `hopf`, `cycle` and `reduced` are those of the reduction made at this value.
   std::optional<HopfResult> full_hopf;      ///< the full model's own Hopf point, the reference
   Eigen::Index coordinates = 0;             ///< of the reduction
+  std::optional<Model> reduced_model;       ///< the reduction's model at this value (coordinates z1..zr)
   /// Half peak-to-peak amplitudes (m) of `cycle` and `reduced` in the full DOFs (empty without).
   Eigen::VectorXd full_cycle_amplitudes, full_reduced_amplitudes;
   /// The first stage that failed, in the order full-hopf, hopf, cycle, reduced, with its

@@ -81,25 +81,28 @@ struct BranchRun : Run<BranchOnPath> {
   Eigen::MatrixXd amplitudes;  ///< points x amplitude_dofs: half peak-to-peak (an FE model's: of its full DOFs)
 };
 
-/// One value of a study, each result with the model at that value.
+/// One value of a study, each result with the model it was computed on: the model at that
+/// value, or for an FE model the reduction made there (and the full model for full_hopf).
 struct StudyPointRun {
   double value = 0.0;
   HopfRun hopf;
   std::optional<LimitCycleRun> cycle, reduced;
+  std::optional<HopfRun> full_hopf;  ///< an FE model's own Hopf point (sparse path)
+  /// An FE model's: the reduction's size (0 when it failed), the cycles' half peak-to-peak
+  /// amplitudes in the full DOFs (empty without a cycle).
+  Eigen::Index reduction_coordinates = 0;
+  Eigen::VectorXd full_cycle_half_peak_to_peak, full_reduced_half_peak_to_peak;
 };
 
-struct StudyRun : Run<StudyResult> {
-  StudyRun(StudyResult r, Model m);
+struct StudyRun : Run<OnPath<StudyResult>> {
+  StudyRun(OnPath<StudyResult> r, Model m);
   std::vector<StudyPointRun> point_runs;
-  PathTaken path;  ///< the dense path (an FE model's study is refused)
 };
 
 using ReportRun = Run<ReportResult>;
 
 /// The --json object of a result (whirl/json.hpp).
 [[nodiscard]] Json json_of(const MapRun& r);
-/// A study runs on the dense path (an FE model's is refused): the CLI's object says so.
-[[nodiscard]] Json json_of(const StudyRun& r);
 template <class R>
 [[nodiscard]] Json json_of(const Run<R>& r) {
   return to_json(static_cast<const R&>(r), r.model);

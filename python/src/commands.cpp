@@ -219,7 +219,7 @@ const Keywords<ReportOptions>& report_keywords() {
 struct PathChoice {
   LinearPath path;
   ReductionOptions reduction;
-  bool reduce = false;  ///< hopf: `modes` given (limit_cycle and branch always reduce an FE model)
+  bool reduce = false;  ///< hopf: `modes` given (limit_cycle, branch and study reduce on the sparse path)
   std::vector<std::string> record_dofs;  ///< simulate on the sparse path: the DOFs recorded
 };
 
@@ -283,7 +283,7 @@ const Keywords<PathChoice>& path_keywords(const std::string& command) {
                                      "pairs and the largest component of the least stable mode); the dense path "
                                      "records every DOF"));
     t.emplace("hopf", make_path_keywords("hopf", Reducing::Optional));
-    for (const char* c : {"limit_cycle", "branch"}) t.emplace(c, make_path_keywords(c, Reducing::Always));
+    for (const char* c : {"limit_cycle", "branch", "study"}) t.emplace(c, make_path_keywords(c, Reducing::Always));
     return t;
   }();
   return tables.at(command);
@@ -318,17 +318,21 @@ py::object run_command(const char* name, py::handle model_arg, py::kwargs& kwarg
                                                             std::declval<const PathChoice&>()))&) = nullptr) {
   bool raise_on_failure = true;
   if (kwargs.contains("raise_on_failure")) raise_on_failure = kwargs.attr("pop")("raise_on_failure").cast<bool>();
-  py::object progress = attach ? kwargs.attr("pop")("progress", py::none()) : py::none();
-  if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
-    throw py::type_error(std::string(name) + "(): progress must be callable or None");
+  auto callable = [&](const char* keyword, bool has) {
+    py::object f = has ? kwargs.attr("pop")(keyword, py::none()) : py::none();
+    if (!f.is_none() && !PyCallable_Check(f.ptr()))
+      throw py::type_error(std::string(name) + "(): " + keyword + " must be callable or None");
+    return f;
+  };
+  py::object progress = callable("progress", attach != nullptr), stage = callable("stage", path != nullptr);
   PathChoice choice = path ? path->take(kwargs) : PathChoice{};
   O options = keywords.parse(kwargs);
   const Model model = to_model(model_arg);
-  Session session{progress};
+  Session session{progress, stage};
   if (attach) attach(options, session);
-  // Ctrl-C at each stage of a sparse run ("band: shift 2/4 at 3000 Hz": seconds apart at 10^4
-  // DOFs); the stage lines do not reach `progress`, whose arguments are the command's own.
-  if (path) choice.path.band.stage = session.callback<const std::string&>(false);
+  // The long stages of a sparse run ("band: shift 2/4 at 3750 Hz", seconds apart at 10^4
+  // DOFs, the lines the CLI prints on stderr) go to `stage`, with a check for Ctrl-C.
+  if (path) choice.path.band.stage = session.callback<const std::string&>(Relay::Stage);
   auto run = [&] {
     try {
       return session.run([&] { return compute(model, options, choice); });
@@ -453,7 +457,7 @@ py::object branch(py::handle m, py::kwargs kw) {
       "branch", m, kw, branch_keywords(), &path_keywords("branch"),
       [](ContinuationOptions& o, Session& s) {
         o.progress = s.callback<const BranchPoint&>();
-        o.check_integration.progress = s.callback<double, double>(false);  // Ctrl-C only
+        o.check_integration.progress = s.callback<double, double>(Relay::None);  // Ctrl-C only
       },
       [](const Model& model, const ContinuationOptions& o, const PathChoice& p) {
         return BranchRun(run_branch(model, o, p.path, p.reduction), model);
@@ -462,14 +466,10 @@ py::object branch(py::handle m, py::kwargs kw) {
 
 py::object study(py::handle m, py::kwargs kw) {
   return run_command<StudyOptions>(
-      "study", m, kw, study_keywords(), nullptr, [](StudyOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
-      [](const Model& model, const StudyOptions& o, const PathChoice&) {
-        if (model.has_matrices())  // its points are those of reductions, which StudyRun does not carry
-          throw std::invalid_argument(
-              "study(): a model with [matrices] (an FE model) is not studied by the Python module: its study is one "
-              "of reductions, whose results whirl.StudyResult does not hold; run `whirl study` on it "
-              "(docs/fe-models.md), or whirl.hopf / whirl.limit_cycle at each value");
-        return StudyRun(run_study(model, o), model);
+      "study", m, kw, study_keywords(), &path_keywords("study"),
+      [](StudyOptions& o, Session& s) { o.progress = s.callback<int, int>(); },
+      [](const Model& model, const StudyOptions& o, const PathChoice& p) {
+        return StudyRun(run_study(model, o, p.path, p.reduction), model);
       });
 }
 
@@ -498,13 +498,14 @@ struct Command {
   const char* returns;
   py::list keywords;
   std::string keyword_doc;
+  bool path;  ///< the path keywords and `stage`
 };
 
 /// A command with keywords `k` (none: no_keywords) and the path keywords of `name` when `path`.
 template <class O>
 Command make(const char* name, const char* cli, Function f, const char* summary, const char* progress,
              const char* returns, const Keywords<O>& k, bool path = false) {
-  Command c{name, cli, f, summary, progress, returns, k.describe(), k.doc()};
+  Command c{name, cli, f, summary, progress, returns, k.describe(), k.doc(), path};
   if (path) {
     for (auto item : path_keywords(name).describe()) c.keywords.append(item);
     c.keyword_doc += path_keywords(name).doc();
@@ -546,7 +547,7 @@ std::vector<Command> commands() {
            "(point): each accepted BranchPoint", "BranchResult", branch_keywords(), true),
       make("study", "study", study,
            "Parametric study: the Hopf point and the limit cycle for each value of a parameter (Table 2, Figs 21-22).",
-           "(done, total): values done", "StudyResult", study_keywords()),
+           "(done, total): values done", "StudyResult", study_keywords(), true),
       make("report", "report", report,
            "Every figure of the paper for a model: CSV data, summary.json, PNG figures (matplotlib) and index.html.",
            "(stage, done, total): each stage's progress in its own units", "ReportResult", report_keywords()),
@@ -560,6 +561,10 @@ std::string docstring(const Command& c) {
   if (c.progress)
     doc += std::string("progress : callable, optional\n    called as progress") + c.progress +
            "; an exception it raises (and Ctrl-C) stops the computation and is raised here\n";
+  if (c.path)
+    doc += "stage : callable, optional\n    called as stage(text) at each long stage of a sparse run (the lines "
+           "`whirl` prints on stderr, e.g. 'band: shift 2/4 at 3750 Hz'); an exception it raises (and Ctrl-C) "
+           "stops the computation and is raised here\n";
   doc += kCommonDoc;
   doc += std::string("\nReturns\n-------\n") + c.returns + "\n    to_dict() gives the CLI's `whirl " + c.cli +
          " --json` object\n";
@@ -575,7 +580,8 @@ void bind_commands(py::module_& m) {
   for (const auto& c : commands()) {
     const std::string doc = docstring(c);
     m.def(("_" + std::string(c.name)).c_str(), c.function, py::arg("model") = kDefaultModel, doc.c_str());
-    table[c.name] = py::make_tuple(m.attr(("_" + std::string(c.name)).c_str()), c.keywords, c.progress != nullptr);
+    table[c.name] =
+        py::make_tuple(m.attr(("_" + std::string(c.name)).c_str()), c.keywords, c.progress != nullptr, c.path);
   }
   m.attr("_commands") = table;
 }

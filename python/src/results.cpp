@@ -68,23 +68,21 @@ BranchRun::BranchRun(BranchOnPath r, Model m) : Run(std::move(r), std::move(m)) 
   }
 }
 
-StudyRun::StudyRun(StudyResult r, Model m) : Run(std::move(r), std::move(m)), path{model.dof_count(), false} {
+StudyRun::StudyRun(OnPath<StudyResult> r, Model m) : Run(std::move(r), std::move(m)) {
+  const PathTaken dense{path.dofs, false};  // a lumped model's path, and an FE reduction's Hopf search
   for (const auto& p : points) {
     Model at = model;
     at.set(parameter, p.value);
-    // A lumped model's (an FE model's study is refused): the dense path's results.
-    StudyPointRun run{p.value, HopfRun(HopfOnPath{p.hopf, std::nullopt, path}, at), std::nullopt,
-                      std::nullopt};
-    if (p.cycle) run.cycle.emplace(CycleOnPath{*p.cycle, std::nullopt, {}, std::nullopt}, at);
-    if (p.reduced) run.reduced.emplace(CycleOnPath{*p.reduced, std::nullopt, {}, std::nullopt}, at);
+    const Model& on = p.reduced_model ? *p.reduced_model : at;
+    StudyPointRun run{p.value,       HopfRun(HopfOnPath{p.hopf, std::nullopt, dense}, on),
+                      std::nullopt,  std::nullopt,
+                      std::nullopt,  p.coordinates,
+                      p.full_cycle_amplitudes, p.full_reduced_amplitudes};
+    if (p.cycle) run.cycle.emplace(CycleOnPath{*p.cycle, std::nullopt, {}, std::nullopt}, on);
+    if (p.reduced) run.reduced.emplace(CycleOnPath{*p.reduced, std::nullopt, {}, std::nullopt}, on);
+    if (p.full_hopf) run.full_hopf.emplace(HopfOnPath{*p.full_hopf, std::nullopt, path}, at);
     point_runs.push_back(std::move(run));
   }
-}
-
-Json json_of(const StudyRun& r) {
-  Json j = to_json(static_cast<const StudyResult&>(r), r.model);
-  j.update(to_json(r.path));
-  return j;
 }
 
 Json json_of(const MapRun& r) {
@@ -563,19 +561,45 @@ void bind_branch(py::module_& m) {
       });
 }
 
+/// A study point's amplitudes in the full DOFs, a view into `self`; None when empty.
+py::object full_amplitudes(py::object self, Eigen::VectorXd StudyPointRun::*member) {
+  const Eigen::VectorXd& a = self.cast<const StudyPointRun&>().*member;
+  return a.size() ? py::cast(a, kView, self) : py::object(py::none());
+}
+
 void bind_study(py::module_& m) {
   py::class_<StudyPointRun>(m, "StudyPoint",
-                            "One value of a study: the Hopf point and the cycles, each with the model at that value.")
+                            "One value of a study: the Hopf point and the cycles, each with the model it was computed "
+                            "on (an FE model's: the reduction made at that value, docs/fe-models.md).")
       .def_readonly("value", &StudyPointRun::value, "the studied parameter's value")
-      .def_readonly("hopf", &StudyPointRun::hopf, "HopfResult")
+      .def_readonly("hopf", &StudyPointRun::hopf, "HopfResult (an FE model's: of its reduction)")
       .def_readonly("cycle", &StudyPointRun::cycle, "LimitCycleResult of the chosen method, or None")
       .def_readonly("reduced", &StudyPointRun::reduced, "LimitCycleResult of the paper's chain, or None")
+      .def_readonly("full_hopf", &StudyPointRun::full_hopf,
+                    "an FE model's own Hopf point (HopfResult, sparse path, in the band), the reference for the "
+                    "reduction's; None for a lumped model")
+      .def_property_readonly(
+          "reduction_coordinates",
+          [](const StudyPointRun& p) { return p.full_hopf ? py::cast(p.reduction_coordinates) : py::object(py::none()); },
+          "an FE model's: the coordinates of the reduction made at this value (0: it failed); None for a lumped "
+          "model")
+      .def_property_readonly(
+          "full_cycle_half_peak_to_peak",
+          [](py::object self) { return full_amplitudes(self, &StudyPointRun::full_cycle_half_peak_to_peak); },
+          "an FE model's: (full DOFs,) half peak-to-peak (m) of `cycle` in the full model's DOFs "
+          "(StudyResult.dof_names); None without a cycle or for a lumped model")
+      .def_property_readonly(
+          "full_reduced_half_peak_to_peak",
+          [](py::object self) { return full_amplitudes(self, &StudyPointRun::full_reduced_half_peak_to_peak); },
+          "the same for `reduced`, the paper's chain")
       .def("__repr__", [](const StudyPointRun& p) { return "StudyPoint(" + number(p.value) + ")"; });
   result_class<StudyRun>(m, "StudyResult",
                          "A parametric study (paper Table 2, Figs 21-22), from whirl.study().",
                          [](const StudyRun& r) { return "model " + r.model.name() + "\n" + r.report(); })
       .def_readonly("parameter", &StudyResult::parameter, "the studied parameter")
       .def_readonly("points", &StudyRun::point_runs, "list of StudyPoint")
+      .def_readonly("fe", &StudyResult::fe, "an FE model studied on its reductions (docs/fe-models.md)")
+      .def_readonly("dof_names", &StudyResult::dof_names, "the model's DOFs (an FE model's: its full ones)")
       .def_property_readonly(
           "values",
           [](const StudyRun& r) {

@@ -34,18 +34,24 @@ namespace py = pybind11;
 /// Thrown from a progress callback to unwind the library after a Python exception.
 struct Interrupted {};
 
+/// Which of the user's callables a library callback calls.
+enum class Relay { Progress, Stage, None };
+
 class Session {
  public:
-  /// `progress`: None or a Python callable, called with the library's progress arguments.
-  explicit Session(py::object progress) : progress_(std::move(progress)) {}
+  /// `progress`: None or a Python callable, called with the library's progress arguments;
+  /// `stage`: None or a callable called with the text of each long stage (a sparse run's).
+  explicit Session(py::object progress, py::object stage = py::none())
+      : progress_(std::move(progress)), stage_(std::move(stage)) {}
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
-  /// A library progress callback taking `Args`: calls the user's callable with them
-  /// (converted to Python) when `to_user`, then checks for Ctrl-C.
+  /// A library progress callback taking `Args`: calls the user's callable `to` with them
+  /// (converted to Python; none for Relay::None), then checks for Ctrl-C.
   template <class... Args>
-  auto callback(bool to_user = true) {
-    return [this, to_user](Args... args) {
+  auto callback(Relay to = Relay::Progress) {
+    const py::object* user = to == Relay::Progress ? &progress_ : to == Relay::Stage ? &stage_ : nullptr;
+    return [this, user](Args... args) {
       const bool owner = std::this_thread::get_id() == owner_;
       if (stop_.load()) {
         if (owner) throw Interrupted{};
@@ -53,7 +59,7 @@ class Session {
       }
       py::gil_scoped_acquire gil;
       try {
-        if (to_user && !progress_.is_none()) progress_(args...);
+        if (user && !user->is_none()) (*user)(args...);
         if (PyErr_CheckSignals() != 0) throw py::error_already_set();
       } catch (py::error_already_set& e) {
         remember(std::move(e));
@@ -85,7 +91,7 @@ class Session {
     stop_.store(true);
   }
 
-  py::object progress_;
+  py::object progress_, stage_;
   std::thread::id owner_;
   std::atomic<bool> stop_{false};
   std::mutex mutex_;

@@ -18,7 +18,8 @@ Model.with_parameters(). Errors: ValueError for invalid input (the CLI's message
 NotFoundError and NotConvergedError for a failed status (the result is in the
 exception's `result`), AccuracyWarning for what the CLI prints as a warning. The
 GIL is released while the library computes; commands with a `progress` keyword
-call it as they go, and Ctrl-C stops them.
+call it as they go, those with the linear path's keywords call `stage` with the
+text of each long stage of a sparse run, and Ctrl-C stops them.
 """
 import inspect as _inspect
 
@@ -85,7 +86,7 @@ def model_to_toml(definition):
     return _dumps(definition)
 
 
-def _command(name, core, keywords, has_progress):
+def _command(name, core, keywords, has_progress, has_stage):
     """The public function `name`: the C++ command `core` with the signature of its keywords."""
 
     def command(model=DEFAULT_MODEL, **options):
@@ -97,6 +98,8 @@ def _command(name, core, keywords, has_progress):
         parameters.append(_inspect.Parameter(keyword, kw, default=_inspect.Parameter.empty if required else default))
     if has_progress:
         parameters.append(_inspect.Parameter("progress", kw, default=None))
+    if has_stage:
+        parameters.append(_inspect.Parameter("stage", kw, default=None))
     parameters.append(_inspect.Parameter("raise_on_failure", kw, default=True))
     command.__name__ = command.__qualname__ = name
     command.__module__ = __name__
@@ -105,9 +108,9 @@ def _command(name, core, keywords, has_progress):
     return command
 
 
-for _name, (_core, _keywords, _has_progress) in _whirl._commands.items():
-    globals()[_name] = _command(_name, _core, _keywords, _has_progress)
-del _name, _core, _keywords, _has_progress
+for _name, (_core, _keywords, _has_progress, _has_stage) in _whirl._commands.items():
+    globals()[_name] = _command(_name, _core, _keywords, _has_progress, _has_stage)
+del _name, _core, _keywords, _has_progress, _has_stage
 
 for _class in (Bifurcation, BranchCheck, BranchPoint, BranchResult, Dof, EquilibriumResult, HopfResult,
                LimitCycleDiagnostics, LimitCycleResult, LyapunovCoefficient, MechanicalSystem, Mode, Model, Parameter,

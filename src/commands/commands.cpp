@@ -18,9 +18,11 @@ HopfOptions in_band(HopfOptions options, const LinearPath& path) {
   return options;
 }
 
+/// The reduction of a model on the sparse path (an FE model's, unless the dense path was
+/// chosen: then the non-linear commands run on the whole model, as for a lumped one).
 std::optional<ReducedHopf> reduce_fe_model(const Model& model, const std::string& parameter, const LinearPath& path,
                                            const ReductionOptions& reduction) {
-  if (!model.has_matrices()) return std::nullopt;
+  if (!path.sparse(model)) return std::nullopt;
   HopfOptions ho;
   ho.parameter = parameter;
   return reduce_with_hopf(model, reduction, in_band(ho, path));
@@ -120,6 +122,7 @@ CycleOnPath run_limit_cycle(const Model& model, LimitCycleOptions options, const
                             const ReductionOptions& reduction) {
   CycleOnPath out;
   std::optional<ReducedHopf> reduced = reduce_fe_model(model, options.parameter, path, reduction);
+  if (model.has_matrices()) out.path = path.taken(model);
   if (!reduced) {
     static_cast<LimitCycleResult&>(out) = compute_limit_cycle(model, options);
     return out;
@@ -127,7 +130,6 @@ CycleOnPath run_limit_cycle(const Model& model, LimitCycleOptions options, const
   options.hopf = reduced->hopf;
   static_cast<LimitCycleResult&>(out) = compute_limit_cycle(reduced->reduction.model, options);
   if (out.ok()) out.full_half_peak_to_peak = full_half_peak_to_peak(reduced->reduction, out.displacements);
-  out.path = PathTaken{model.dof_count(), true};  // the reduction comes from the sparse path's modes
   out.reduction = std::move(reduced->reduction);
   return out;
 }
@@ -146,11 +148,18 @@ BranchOnPath run_branch(const Model& model, const ContinuationOptions& options, 
                                                                  reduced->reduction.basis.rows())
                                      : p.half_peak_to_peak);
   }
-  if (reduced) {
-    out.path = path.taken(model);
-    out.reduction = std::move(reduced->reduction);
-  }
+  if (model.has_matrices()) out.path = path.taken(model);
+  if (reduced) out.reduction = std::move(reduced->reduction);
   return out;
+}
+
+OnPath<StudyResult> run_study(const Model& model, StudyOptions options, const LinearPath& path,
+                              const ReductionOptions& reduction) {
+  options.fe.enabled = path.sparse(model);
+  options.fe.reduction = reduction;
+  options.fe.band = path.band;
+  options.fe.reduced_hopf_in_band = path.band_given;
+  return {run_study(model, options), path.taken(model)};
 }
 
 std::vector<Eigen::Index> dof_selection(const std::vector<std::string>& names, const std::vector<std::string>& all) {

@@ -454,17 +454,20 @@ Json to_json(const HopfOnPath& r, const Model& model) {
   return j;
 }
 
+/// `j` with the path, when the result has one (a model with [matrices]).
+Json annotated(Json j, const std::optional<PathTaken>& path) { return path ? annotated(std::move(j), *path) : j; }
+
 Json to_json(const CycleOnPath& r, const Model& model) {
-  if (!r.reduction) return to_json(static_cast<const LimitCycleResult&>(r), model);
+  if (!r.reduction) return annotated(to_json(static_cast<const LimitCycleResult&>(r), model), r.path);
   Json j = to_json(static_cast<const LimitCycleResult&>(r), r.reduction->model);
   j["reduction"] = reduction_json(*r.reduction);
   j["physical"] = r.ok() ? Json{{"half_peak_to_peak", dof_vector(r.reduction->full_dofs, r.full_half_peak_to_peak)}}
                          : Json();
-  return annotated(j, *r.path);
+  return annotated(j, r.path);
 }
 
 Json to_json(const BranchOnPath& r, const Model& model) {
-  if (!r.reduction) return to_json(static_cast<const BranchResult&>(r), model);
+  if (!r.reduction) return annotated(to_json(static_cast<const BranchResult&>(r), model), r.path);
   Json j = to_json(static_cast<const BranchResult&>(r), r.reduction->model);
   Json largest = Json::array();  // per branch point: the full DOF of largest amplitude
   for (const auto& a : r.amplitudes) {
@@ -474,7 +477,11 @@ Json to_json(const BranchOnPath& r, const Model& model) {
   }
   j["reduction"] = reduction_json(*r.reduction);
   j["physical"] = {{"largest_half_peak_to_peak", largest}};
-  return annotated(j, *r.path);
+  return annotated(j, r.path);
+}
+
+Json to_json(const OnPath<StudyResult>& r, const Model& model) {
+  return annotated(to_json(static_cast<const StudyResult&>(r), model), r.path);
 }
 
 Json to_json(const ReportStage& s) {

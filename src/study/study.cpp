@@ -64,6 +64,7 @@ StudyPoint fe_point(const Model& m, const StudyOptions& options) {
   if (!r) return p;
   p.hopf = r->hopf;
   p.coordinates = r->reduction.size();
+  p.reduced_model = r->reduction.model;
   if (!p.hopf.ok() || !options.limit_cycles) return p;
   add_cycles(p, r->reduction.model, options);
   if (p.cycle->ok()) p.full_cycle_amplitudes = full_half_peak_to_peak(r->reduction, p.cycle->displacements);

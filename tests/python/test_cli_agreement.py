@@ -85,9 +85,6 @@ def test_report(tmp_path):
 # Python a progress callback that raises, or Ctrl-C, stops a run); every other
 # option is a keyword.
 OUTPUT_ONLY = {"help", "model", "set", "json", "quiet", "out", "boundary_out", "dofs", "modes", "time_limit"}
-# An FE model's study (on its reductions, docs/fe-models.md) is the CLI's only: whirl.study
-# refuses a model with [matrices], so it has none of the path's and the reduction's options.
-CLI_ONLY_FE = {"study": {"linear_solver", "band_max_hz", "band_shifts", "modes", "static_modes"}}
 # CLI11's `  -p,--parameter TEXT=mu      help` -> ("parameter", "mu")
 HELP_DEFAULT = re.compile(r"^\s+(?:-\w+,)?--([\w-]+)\s+[A-Z]+=(\S+)")
 
@@ -104,7 +101,7 @@ def test_every_cli_option_is_a_keyword(function):
 
     python = set(inspect.signature(getattr(whirl, function)).parameters)
     options = {"from_" if o == "from" else o for o in cli_options(cli_command(function))}
-    missing = options - OUTPUT_ONLY - CLI_ONLY_FE.get(function, set()) - python
+    missing = options - OUTPUT_ONLY - python
     assert not missing, f"options of `whirl {cli_command(function)}` without a keyword in whirl.{function}: {missing}"
     if function == "report":
         assert "out" in python  # the report's --out is its directory, not a CSV file
@@ -138,8 +135,6 @@ def test_defaults_are_the_cli_defaults(function):
     python = {name: p.default for name, p in inspect.signature(getattr(whirl, function)).parameters.items()}
     assert python["model"] == cli.pop("model") == "brake-sinou2004"
     for name, text in cli.items():
-        if name in CLI_ONLY_FE.get(function, set()):
-            continue
         key = "from_" if name == "from" else name
         assert key in python, f"--{name} of `whirl {cli_command(function)}` has no keyword in whirl.{function}"
         assert same_default(text, python[key]), f"{function}: --{name}={text} but {key}={python[key]!r}"

@@ -214,19 +214,3 @@ def test_ctrl_c_interrupts_a_sparse_run(tmp_path):
     out, err = p.communicate(timeout=120)
     assert out.startswith("interrupted after"), out + err
     assert float(out.split()[2]) < 0.6 * float(whole[1]), f"whole {whole[1]} s, {out}"
-
-
-def test_study_refuses_an_fe_model(tmp_path):
-    """whirl.study does not study an FE model ([matrices]) on its reductions (the CLI does): it is
-    refused, not studied densely."""
-    scipy_io = pytest.importorskip("scipy.io")
-    import numpy as np
-    import scipy.sparse as sp
-    for name, a in (("m", [[1.0, 0.2], [0.2, 1.0]]), ("k", [[2.0, -1.0], [-1.0, 2.0]])):
-        scipy_io.mmwrite(str(tmp_path / f"{name}.mtx"), sp.coo_matrix(np.array(a)), symmetry="symmetric")
-    (tmp_path / "dofs.dof").write_text("1.1\n2.1\n")
-    (tmp_path / "model.toml").write_text('[parameters]\nmu = 0.5\nP = 1.0\n[matrices]\nformat = "matrix-market"\n'
-                                         'dofs = "dofs.dof"\nmass = "m.mtx"\nstiffness = "k.mtx"\n')
-    model = whirl.load_model(str(tmp_path / "model.toml"))
-    with pytest.raises(ValueError, match="whirl study"):
-        whirl.study(model, parameter="P", values=[1.0])

@@ -64,8 +64,8 @@ def test_sparse_hopf_without_elements_finds_the_crossing(tmp_path_factory, two_d
     assert "CHOLMOD" not in capfd.readouterr().err
 
 
-def same_as_cli(result, *cli_args):
-    expected = cli_json(*cli_args, "--model", result.model.origin)
+def same_as_cli(result, *cli_args, expect=0):
+    expected = cli_json(*cli_args, "--model", result.model.origin, expect=expect)
     difference = first_difference(without_timings(result.to_dict()), without_timings(expected))
     assert difference is None, difference
     return expected
@@ -122,6 +122,66 @@ def test_limit_cycle_of_the_reduction_is_the_cli(fe_brake):
     assert expected["reduction"]["modes"] == 10 and expected["reduction"]["static_modes"] > 0
     assert cycle.full_half_peak_to_peak.shape == (1077,) and len(cycle.full_dof_names) == 1077
     assert cycle.full_half_peak_to_peak.max() == expected["physical"]["half_peak_to_peak"]["max_abs"]
+
+
+def test_limit_cycle_on_the_dense_path_is_the_whole_models(matrix_model, two_dof):
+    """linear_solver='dense' on a model with [matrices] runs the harmonic balance of the whole
+    model, as on the typed model it was written from, and says so. (It reduced the model on
+    the sparse path whatever was chosen.)"""
+    args = {"harmonics": 3, "mu_factor": 1.05}
+    dense = whirl.limit_cycle(matrix_model, linear_solver="dense", **args)
+    typed = whirl.limit_cycle(two_dof, **args)
+    assert dense.linear_solver == "dense" and dense.dof_names == ["1.1", "2.1"]  # not the reduction's z1...
+    assert dense.critical_value == pytest.approx(typed.critical_value, rel=1e-6)
+    np.testing.assert_allclose(dense.half_peak_to_peak, typed.half_peak_to_peak, rtol=1e-5)
+    same_as_cli(dense, "limit-cycle", "--linear-solver", "dense", "-H", "3", "--mu-factor", "1.05")
+    branch = whirl.branch(matrix_model, linear_solver="dense", harmonics=3, to_factor=1.05, no_checks=True)
+    assert branch.linear_solver == "dense" and branch.half_peak_to_peak.shape[1] == 2
+    with pytest.raises(ValueError, match="a reduction needs"):  # the sparse path (auto) reduces: not with typed springs
+        whirl.branch(matrix_model, harmonics=3, to_factor=1.05, no_checks=True)
+
+
+@pytest.mark.filterwarnings("ignore:the discs separate:whirl.AccuracyWarning")  # the cycle at 1.2 MPa
+def test_study_of_an_fe_model_is_the_cli(fe_brake):
+    """study() on an FE model: at each pressure the reduction made there (its Hopf point and
+    cycle, those of hopf(modes=...) and limit_cycle(modes=...) at that pressure) and the full
+    model's own Hopf point (that of hopf() at that pressure), as `whirl study --json`."""
+    reduced = {"modes": 10, "harmonics": 3, "mu_factor": 1.05}
+    study = whirl.study(fe_brake, parameter="P", values=[1e6, 1.2e6], no_reduced=True, raise_on_failure=False,
+                        **reduced)
+    same_as_cli(study, "study", "-p", "P", "--values", "1e6,1.2e6", "--no-reduced", "--modes", "10", "-H", "3",
+                "--mu-factor", "1.05", expect=3)  # 1 MPa: the reduction's Hopf point is subcritical, no cycle
+    assert study.fe and study.linear_solver == "sparse" and len(study.dof_names) == 1077
+    for point in study.points:
+        at = whirl.load_model(fe_brake).with_parameters(P=point.value)
+        assert point.full_hopf.critical_value == pytest.approx(whirl.hopf(at).critical_value, rel=1e-10)
+        assert point.full_hopf.linear_solver == "sparse" and point.hopf.dof_names == [f"z{i}" for i in range(1, 12)]
+        assert point.reduction_coordinates == 11
+        assert point.hopf.critical_value == pytest.approx(whirl.hopf(at, modes=10).critical_value, rel=1e-12)
+        cycle = whirl.limit_cycle(at, raise_on_failure=False, **reduced)
+        assert (point.cycle.status, point.full_cycle_half_peak_to_peak is None) == (cycle.status, not cycle.ok)
+        if cycle.ok:
+            np.testing.assert_allclose(point.full_cycle_half_peak_to_peak, cycle.full_half_peak_to_peak, rtol=1e-9)
+    assert [p.cycle.ok for p in study.points] == [False, True]
+
+
+def test_stages_of_a_sparse_run_reach_stage(fe_brake):
+    """`stage` receives the stage lines the CLI prints on stderr, in order; an exception it
+    raises stops the run and is raised."""
+    lines = []
+    whirl.hopf(fe_brake, stage=lines.append)
+    cli = run_cli("hopf", "--model", fe_brake).stderr.splitlines()
+    assert lines and [f"whirl: {line}" for line in lines] == cli
+    assert any(line.startswith("band: shift") for line in lines)
+
+    def stop_at_the_band(line):
+        if line.startswith("band:"):
+            raise KeyboardInterrupt(line)
+
+    with pytest.raises(KeyboardInterrupt, match="band: shift 1/"):
+        whirl.hopf(fe_brake, stage=stop_at_the_band)
+    with pytest.raises(TypeError, match="stage must be callable"):
+        whirl.eigen(fe_brake, stage="loud")
 
 
 @pytest.mark.parametrize("function,kwargs", [

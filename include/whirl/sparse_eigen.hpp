@@ -37,14 +37,18 @@ struct BandOptions {
 struct QuadraticEigenpair {
   bool converged = false;
   int iterations = 0;
+  int factorisations = 0;  ///< sparse LUs it took (refine_quadratic_eigenpair)
   std::complex<double> value;
   Eigen::VectorXcd u;      ///< displacement eigenvector, c^H u = 1 for the start c
   double residual = 0.0;   ///< |Q(lambda) u| / (|K_t| |u|), |.| the 1-norms of the entries
 };
 
-/// Newton on Q(lambda) u = 0, c^H u = 1 (c = start): u <- Q(lambda)^-1 Q'(lambda) u scaled,
-/// lambda <- lambda - 1 / (c^H Q^-1 Q' u); one sparse complex LU per iteration. Converged
-/// when the step in lambda is below 1e-13 |lambda|.
+/// The eigenpair of Q(lambda) u = 0 (c^H u = 1, c = start) nearest the guess: residual inverse
+/// iteration on one sparse complex LU of Q(guess) (lambda from the Rayleigh functional
+/// u^H Q(lambda) u = 0, u <- u - Q(guess)^-1 Q(lambda) u), enough for a guess from a nearby
+/// parameter; where it stalls, Newton (u <- Q(lambda)^-1 Q'(lambda) u scaled, lambda <- lambda
+/// - 1 / (c^H Q^-1 Q' u), one LU per step). Converged when the step in lambda is below
+/// 1e-13 |lambda|.
 [[nodiscard]] QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent,
                                                             std::complex<double> guess, const Eigen::VectorXcd& start);
 

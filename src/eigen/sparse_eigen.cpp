@@ -75,6 +75,7 @@ class QuadraticPencil {
   [[nodiscard]] Eigen::VectorXcd slope(Complex s, const Eigen::VectorXcd& u) const { return 2.0 * s * (M_ * u) + C_ * u; }
   [[nodiscard]] const SparseMatrix& mass() const { return M_; }
   [[nodiscard]] const SparseMatrix& damping() const { return C_; }
+  [[nodiscard]] const SparseMatrix& stiffness() const { return K_; }
   /// |Q(s) u| / ((|K_t| + |s| |C| + |s|^2 |M|) |u|), entry-wise 1-norms.
   [[nodiscard]] double residual(Complex s, const Eigen::VectorXcd& u) const {
     const double a = std::abs(s);
@@ -157,13 +158,50 @@ class BandArnoldi : public Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBO
   Complex sigma_;
 };
 
+/// Residual inverse iteration (Neumaier, SIAM J. Numer. Anal. 22, 1985) on the one LU of
+/// Q(sigma), sigma the guess: lambda the root nearest of c^H Q(sigma)^-1 Q(lambda) u = 0 (a
+/// quadratic, from the solves x_M, x_C, x_K of M u, C u and K_t u), then u -= Q(sigma)^-1
+/// Q(lambda) u = lambda^2 x_M + lambda x_C + x_K, which keeps c^H u = 1. It converges
+/// linearly, at a rate of about |lambda - sigma| over the distance to the next eigenvalue: a
+/// guess from a nearby parameter needs a few solves where Newton needs an LU per step. True
+/// once a step of lambda is below 1e-13 |lambda| while contracting at least twofold; false
+/// when it stalls first (then (lambda, u) is the last iterate, for Newton to finish).
+bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen::VectorXcd& u,
+                                const Eigen::VectorXcd& c, int& iterations) {
+  if (!pencil.factorise(lambda)) return false;
+  double previous = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 20; ++it) {
+    ++iterations;
+    const Eigen::VectorXcd xm = pencil.solve(pencil.mass() * u), xc = pencil.solve(pencil.damping() * u),
+                           xk = pencil.solve(pencil.stiffness() * u);
+    const Complex a = c.dot(xm), b = c.dot(xc), k = c.dot(xk);
+    const Complex root = std::sqrt(b * b - 4.0 * a * k);
+    const Complex plus = (-b + root) / (2.0 * a), minus = (-b - root) / (2.0 * a);
+    const Complex next = std::abs(plus - lambda) <= std::abs(minus - lambda) ? plus : minus;
+    if (!std::isfinite(std::abs(next))) return false;
+    u -= (next * next) * xm + next * xc + xk;
+    if (!u.allFinite()) return false;
+    const double size = std::abs(next - lambda) / std::abs(next);
+    lambda = next;
+    if (size <= 1e-13) return true;
+    if (size > 0.5 * previous) return false;
+    previous = size;
+  }
+  return false;
+}
+
 QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::VectorXcd& start) {
   QuadraticEigenpair out;
   const Eigen::VectorXcd c = start / start.squaredNorm();  // c^H start = 1
   Eigen::VectorXcd u = start;
+  int iterations = 0;
+  const int lus = pencil.factorisations();
+  out.converged = residual_inverse_iteration(pencil, lambda, u, c, iterations);
+  out.iterations = iterations;
+  // Else Newton on (lambda, u) with c^H u = 1, one LU per step.
   double previous = std::numeric_limits<double>::infinity();
-  for (int it = 0; it < 30; ++it) {
-    out.iterations = it + 1;
+  for (int it = 0; it < 30 && !out.converged; ++it) {
+    out.iterations = iterations + it + 1;
     if (!pencil.factorise(lambda)) {  // lambda is an eigenvalue to round-off
       out.converged = true;
       break;
@@ -186,6 +224,7 @@ QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::
   out.value = lambda;
   out.u = u;
   out.residual = pencil.residual(lambda, u);
+  out.factorisations = pencil.factorisations() - lus;
   return out;
 }
 

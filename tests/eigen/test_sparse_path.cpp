@@ -85,6 +85,48 @@ TEST(SparsePath, AnUncoveredBandIsNotConverged) {
   EXPECT_NE(sparse.message.find("did not cover their share of the band"), std::string::npos) << sparse.message;
 }
 
+/// The followed pair of the Hopf search: the least stable band eigenpair at mu = 0.45 as the
+/// guess at `mu`, refined on the sparse pencil there, and the dense eigenvalue nearest it.
+struct Followed {
+  whirl::QuadraticEigenpair pair;
+  std::complex<double> dense;
+};
+
+Followed follow_to(double mu, double guess_shift) {
+  whirl::Model model = brake();
+  model.set("mu", 0.45);
+  whirl::BandOptions band;
+  band.max_hz = 2000.0;
+  const whirl::StabilityResult at = whirl::analyse_stability_sparse(model, band);
+  const whirl::Mode& start = at.modes[at.least_stable];
+  model.set("mu", mu);
+  const whirl::SparseSystem system = model.assemble_sparse();
+  const auto eq = whirl::solve_equilibrium(system);
+  Followed out;
+  out.pair = whirl::refine_quadratic_eigenpair(system, system.tangent_stiffness(eq.q), start.eigenvalue * guess_shift,
+                                               start.state_vector.head(system.size()));
+  const whirl::StabilityResult dense = whirl::analyse_stability(model);
+  double best = 1e300;
+  for (const auto& m : dense.modes)
+    if (std::abs(m.eigenvalue - out.pair.value) < best) best = std::abs(m.eigenvalue - out.pair.value), out.dense = m.eigenvalue;
+  return out;
+}
+
+// From the pair at a nearby parameter (the Hopf search's steps), residual inverse iteration
+// on one LU gives the eigenvalue of the dense QR; from a poor guess (2 % off) it stalls and
+// Newton finishes, with an LU per step, to the same accuracy.
+TEST(SparsePath, FollowedPairTakesOneLuFromANearbyGuess) {
+  const Followed near = follow_to(0.451, 1.0);
+  ASSERT_TRUE(near.pair.converged);
+  EXPECT_EQ(near.pair.factorisations, 1);
+  EXPECT_LE(std::abs(near.pair.value - near.dense), 1e-9 * std::abs(near.dense));
+  EXPECT_LE(near.pair.residual, 1e-12);
+  const Followed poor = follow_to(0.451, 1.02);
+  ASSERT_TRUE(poor.pair.converged);
+  EXPECT_GT(poor.pair.factorisations, 1);
+  EXPECT_LE(std::abs(poor.pair.value - near.pair.value), 1e-11 * std::abs(near.dense));
+}
+
 TEST(SparsePath, HopfPointEqualsDense) {
   const whirl::Model model = brake();
   const whirl::HopfResult dense = whirl::find_hopf(model);

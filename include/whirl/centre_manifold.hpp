@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "whirl/lyapunov.hpp"
 #include "whirl/polynomial_system.hpp"
 #include "whirl/series.hpp"
 #include "whirl/status.hpp"
@@ -95,37 +96,6 @@ struct LiftedState {
 struct LiftedStates {
   Eigen::MatrixXd states;       ///< column k: Re(y) at point k
   double imaginary_norm = 0.0;  ///< max over the points of ||Im(y)||_2
-};
-
-/// The first Lyapunov coefficient of the Hopf point (docs/method.md section 12),
-/// computed from the reduced series at p0 written as
-/// vc1' = i omega0 vc1 + sum f_ij vc1^i vc2^j:
-///
-///     c1 = f21 + (i / omega0) (f20 f11 - |f11|^2 - (2/3) |f02|^2)
-///
-/// (Kuznetsov's c1(0) = i/(2 omega0) (g20 g11 - 2|g11|^2 - |g02|^2/3) + g21/2 with
-/// g_ij = i! j! f_ij). The normal form is w' = (lambda(p) + c1 |w|^2) w with w = vc1
-/// to leading order; vc1 is measured against the unit-2-norm critical eigenvector
-/// (c1 scales with |scale|^2 under another normalisation, Re c1's sign does not).
-struct LyapunovCoefficient {
-  std::complex<double> c1;   ///< the cubic normal-form coefficient (1/(s * |vc1|^2))
-  double l1 = 0.0;           ///< Re(c1) / omega0, the first Lyapunov coefficient (Kuznetsov's normalisation)
-  double omega0 = 0.0;       ///< Im(lambda1) at p0 (rad/s)
-  std::complex<double> f20;  ///< coefficient of vc1^2 in f1
-  std::complex<double> f11;  ///< coefficient of vc1 vc2 in f1
-  std::complex<double> f02;  ///< coefficient of vc2^2 in f1
-  std::complex<double> f21;  ///< coefficient of vc1^2 vc2 in f1
-  bool supercritical = false;  ///< Re(c1) < 0: a stable cycle is born where the equilibrium loses stability
-
-  /// Small-amplitude law |vc1| = sqrt(-dsigma_dp * p_hat / Re c1), with dsigma_dp =
-  /// d Re(lambda1)/dp at p0 (transversality, 1/s per parameter unit). NaN when the
-  /// argument is negative (no small cycle on that side of p0). The physical
-  /// amplitude of state component r is 2 |phi_r| |vc1| to leading order.
-  [[nodiscard]] double amplitude(double p_hat, double dsigma_dp) const;
-  /// Normal-form frequency omega0 + (domega_dp - dsigma_dp Im c1 / Re c1) p_hat (rad/s).
-  [[nodiscard]] double frequency(double p_hat, double dsigma_dp, double domega_dp) const;
-  /// One line: c1, l1, super/subcritical.
-  [[nodiscard]] std::string report() const;
 };
 
 namespace detail {

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "whirl/lyapunov.hpp"
 #include "whirl/model.hpp"
 #include "whirl/sparse_eigen.hpp"
 #include "whirl/status.hpp"
@@ -60,6 +61,9 @@ struct HopfResult {
   int evaluations = 0;          ///< linearisations with an eigenvalue problem (full or tracked)
   int full_eigen_problems = 0;  ///< of which full eigen-decompositions (the scan, the final check)
   int iterations = 0;           ///< Brent iterations
+  /// The sparse path's: the full model's first Lyapunov coefficient (sparse_lyapunov); unset
+  /// on the dense path, or where it cannot be computed (the message says why).
+  std::optional<LyapunovCoefficient> lyapunov;
   [[nodiscard]] bool ok() const { return status == Status::Converged; }
   [[nodiscard]] std::string report() const;
 };

@@ -282,6 +282,9 @@ void bind_linear(py::module_& m) {
       .def_readonly("evaluations", &HopfResult::evaluations, "linearisations with an eigenvalue problem")
       .def_readonly("full_eigen_problems", &HopfResult::full_eigen_problems, "of which full eigen-decompositions")
       .def_readonly("iterations", &HopfResult::iterations, "Brent iterations")
+      .def_readonly("lyapunov", &HopfResult::lyapunov,
+                    "LyapunovCoefficient of the full model's normal form (the sparse path; None on the dense path and "
+                    "where it cannot be computed: the message says why)")
       .def("__repr__", [](const HopfRun& r) {
         if (!r.ok()) return "HopfResult(" + std::string(to_string(r.status)) + ": " + r.message + ")";
         return "HopfResult(" + r.parameter + "0 = " + number(r.critical_value) + ", " + number(r.frequency_hz) +
@@ -409,7 +412,7 @@ void bind_simulation(py::module_& m) {
 }
 
 void bind_limit_cycle(py::module_& m) {
-  py::class_<LyapunovCoefficient>(m, "LyapunovCoefficient", "The normal form of the Hopf point (centre manifold at p0).")
+  py::class_<LyapunovCoefficient>(m, "LyapunovCoefficient", "The normal form of the Hopf point (centre manifold at p0, or the sparse path's full model).")
       .def_readonly("c1", &LyapunovCoefficient::c1, "the cubic normal-form coefficient (complex)")
       .def_readonly("l1", &LyapunovCoefficient::l1, "first Lyapunov coefficient Re(c1) / omega0")
       .def_readonly("omega0", &LyapunovCoefficient::omega0, "rad/s")

@@ -1,6 +1,7 @@
 // Eigenvalues of a sparse model near the imaginary axis (docs/fe-models.md "Sparse path"):
 // shift-invert Arnoldi (Spectra) on the first-order form, one UMFPACK complex LU of
-// Q(sigma) = sigma^2 M + sigma C + K_t per shift, then Newton on each eigenpair.
+// Q(sigma) = sigma^2 M + sigma C + K_t per shift; a followed eigenpair refined by residual
+// inverse iteration on one LU, or Newton.
 
 #include "whirl/sparse_eigen.hpp"
 

@@ -1,1 +1,1 @@
-target_sources(whirl PRIVATE hopf.cpp sparse_hopf.cpp map.cpp hopf_curve.cpp)
+target_sources(whirl PRIVATE hopf.cpp sparse_hopf.cpp sparse_lyapunov.cpp map.cpp hopf_curve.cpp)

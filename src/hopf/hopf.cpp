@@ -255,8 +255,12 @@ std::string HopfResult::report() const {
      << "  " << parameter << "0 = " << critical_value << "   (searched [" << range_from << ", " << range_to << "])\n"
      << "  frequency = " << std::setprecision(7) << frequency_hz << " Hz  (omega0 = " << omega_rad_s << " rad/s)\n"
      << "  transversality d(sigma)/d" << parameter << " = " << transversality << " 1/s  -> " << direction
-     << " with increasing " << parameter << "\n"
-     << "  margin to the other eigenvalues = " << margin << " 1/s  (nearest: " << nearest_other_eigenvalue.real()
+     << " with increasing " << parameter << "\n";
+  if (lyapunov)
+    os << "  first Lyapunov coefficient l1 = " << lyapunov->l1 << "  (c1 = " << lyapunov->c1.real()
+       << (lyapunov->c1.imag() < 0 ? " - " : " + ") << std::abs(lyapunov->c1.imag()) << "i, the full model's normal form): "
+       << (lyapunov->supercritical ? "supercritical" : "subcritical") << " (modes above the band not checked)\n";
+  os << "  margin to the other eigenvalues = " << margin << " 1/s  (nearest: " << nearest_other_eigenvalue.real()
      << (nearest_other_eigenvalue.imag() < 0 ? " - " : " + ") << std::abs(nearest_other_eigenvalue.imag()) << "i)\n"
      << "  critical mode, dominant DOFs:";
   for (std::size_t k = 0; k < 4 && k < dominant_dofs.size(); ++k)

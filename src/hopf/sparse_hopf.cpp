@@ -1,6 +1,6 @@
 // The Hopf point of a sparse model (docs/fe-models.md "Sparse path"): a scan of the band's
-// largest real part, then Brent on the real part of the critical pair, followed by Newton
-// on the quadratic eigenproblem with sparse LUs.
+// largest real part, then Brent on the real part of the critical pair, followed from value
+// to value on the quadratic eigenproblem (refine_quadratic_eigenpair: one sparse LU each).
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +12,7 @@
 
 #include "brent.hpp"
 #include "whirl/hopf.hpp"
+#include "whirl/lyapunov.hpp"
 #include "whirl/modal_reduction.hpp"
 
 namespace whirl {
@@ -54,7 +55,7 @@ struct Tracker {
   }
 };
 
-/// Relative accuracy of a followed eigenvalue (refine_quadratic_eigenpair's last steps).
+/// Relative accuracy of a followed eigenvalue (refine_quadratic_eigenpair's last step, 1e-13).
 constexpr double kEigenvalueAccuracy = 1e-12;
 
 /// Normal modes of the scan's reduction (with the contact pairs' static residual modes).
@@ -287,6 +288,11 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   out.status = Status::Converged;
   std::ostringstream os;
   os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
+  try {  // the criticality from the full model's own normal form
+    out.lyapunov = sparse_lyapunov(track.system, track.equilibrium.q, lambda, track.pair.u);
+  } catch (const std::runtime_error& e) {
+    os << "; no first Lyapunov coefficient: " << e.what();
+  }
   out.message = os.str();
   return out;
 }

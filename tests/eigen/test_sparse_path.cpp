@@ -12,6 +12,7 @@
 #include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
 #include "whirl/hopf.hpp"
+#include "whirl/limit_cycle.hpp"
 #include "whirl/sparse_eigen.hpp"
 #include "whirl/sparse_system.hpp"
 
@@ -139,6 +140,18 @@ TEST(SparsePath, HopfPointEqualsDense) {
   EXPECT_NEAR(sparse.transversality, dense.transversality, 1e-4 * std::abs(dense.transversality));
   EXPECT_EQ(sparse.direction, dense.direction);
   EXPECT_LE((sparse.equilibrium - dense.equilibrium).norm(), 1e-10 * dense.equilibrium.norm());
+  // The sparse normal form of the full system (Kuznetsov's formula, sparse solves) against the
+  // dense centre manifold's reduced series at p0: the same complex c1. 1e-5: the two p0
+  // differ by 1e-10 and the manifold's eigenvectors come from the QR of A.
+  ASSERT_TRUE(sparse.lyapunov.has_value()) << sparse.message;
+  whirl::LimitCycleOptions reduced;
+  reduced.method = whirl::LimitCycleMethod::Reduced;
+  reduced.hopf = dense;
+  const whirl::LimitCycleResult chain = whirl::compute_limit_cycle(model, reduced);
+  ASSERT_TRUE(chain.lyapunov.has_value()) << chain.message;
+  EXPECT_LE(std::abs(sparse.lyapunov->c1 - chain.lyapunov->c1), 1e-5 * std::abs(chain.lyapunov->c1));
+  EXPECT_EQ(sparse.lyapunov->supercritical, chain.lyapunov->supercritical);
+  EXPECT_FALSE(dense.lyapunov.has_value());  // the dense search has no normal form
 }
 
 }  // namespace

@@ -27,10 +27,11 @@ def fe_brake(tmp_path_factory):
     return str(d / "model.toml")
 
 
-def write_matrix_model(tmp_path_factory, two_dof, springs):
+def write_matrix_model(tmp_path_factory, two_dof, springs, law=(0.0, 0.0, 0.5)):
     """The two-DOF model as an FE model: M, C, K(mu = 0) and the friction stiffness
-    K(1) - K(0) in Matrix Market files (whirl's own numbers of the typed model), with its
-    cubic springs or without a non-linear element."""
+    K(1) - K(0) in Matrix Market files (whirl's own numbers of the typed model), with a
+    polynomial spring `law` on each DOF (the typed model's cubic) or without a non-linear
+    element."""
     scipy_io = pytest.importorskip("scipy.io")
     import scipy.sparse as sp
 
@@ -42,7 +43,7 @@ def write_matrix_model(tmp_path_factory, two_dof, springs):
     (d / "model.toml").write_text(f'[parameters]\nmu = {two_dof.parameter("mu")!r}\n[matrices]\n'
                                   'format = "matrix-market"\ndofs = "dofs.dof"\nmass = "m.mtx"\ndamping = "c.mtx"\n'
                                   'stiffness = "k0.mtx"\nfriction_stiffness = "kf.mtx"\nfriction = "mu"\n' +
-                                  "".join(f'[[polynomial_spring]]\ndofs = ["{dof}"]\nlaw = [0.0, 0.0, 0.5]\n'
+                                  "".join(f'[[polynomial_spring]]\ndofs = ["{dof}"]\nlaw = {list(law)}\n'
                                           for dof in ("1.1", "2.1") if springs))
     return str(d / "model.toml")
 
@@ -64,6 +65,19 @@ def test_sparse_hopf_without_elements_finds_the_crossing(tmp_path_factory, two_d
     assert "CHOLMOD" not in capfd.readouterr().err
 
 
+@pytest.mark.filterwarnings("ignore:the reduced model is out of its depth:whirl.AccuracyWarning")
+def test_sparse_normal_form_is_the_dense_centre_manifolds(tmp_path_factory, two_dof):
+    """The sparse path's first Lyapunov coefficient (Kuznetsov's formula on the full system,
+    sparse solves) equals the dense centre manifold's (the reduced series at p0), quadratic
+    and cubic springs both: the complex c1 and the criticality."""
+    model = write_matrix_model(tmp_path_factory, two_dof, springs=True, law=(0.0, 0.3, 0.5))
+    sparse = whirl.hopf(model, band_max_hz=1)
+    chain = whirl.limit_cycle(model, linear_solver="dense", method="reduced")
+    assert sparse.lyapunov.c1 == pytest.approx(chain.lyapunov.c1, rel=1e-6)
+    assert sparse.to_dict()["criticality"] == chain.criticality == "supercritical"
+    assert whirl.hopf(model, linear_solver="dense").lyapunov is None
+
+
 def same_as_cli(result, *cli_args, expect=0):
     expected = cli_json(*cli_args, "--model", result.model.origin, expect=expect)
     difference = first_difference(without_timings(result.to_dict()), without_timings(expected))
@@ -81,6 +95,7 @@ def test_hopf_sparse_is_the_cli(hopf_sparse):
     assert hopf_sparse.linear_solver == expected["linear_solver"] == "sparse"
     assert hopf_sparse.dofs == expected["dofs"] == 1077
     assert hopf_sparse.critical_value == pytest.approx(expected["critical_value"], rel=1e-10)
+    assert hopf_sparse.lyapunov.l1 == expected["lyapunov_coefficient"]  # the full model's normal form
 
 
 def test_dense_path_refused_as_by_the_cli(fe_brake):

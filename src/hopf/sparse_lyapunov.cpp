@@ -1,0 +1,99 @@
+// The first Lyapunov coefficient of a sparse model's Hopf point from its own matrices
+// (whirl/lyapunov.hpp; docs/fe-models.md "Criticality on the sparse path").
+
+#include <Eigen/UmfPackSupport>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "whirl/lyapunov.hpp"
+#include "whirl/polynomial_system.hpp"
+#include "whirl/sparse_system.hpp"
+
+namespace whirl {
+namespace {
+
+using Complex = std::complex<double>;
+
+/// The order-th derivative of f_nl at q0 applied to x[0..order-1]:
+/// sum over the force points of weight N^(order)(g0) (a.x1)...(a.x_order) b.
+Eigen::VectorXcd derivative(const SparseSystem& s, const Eigen::VectorXd& q0, const std::array<const Eigen::VectorXcd*, 3>& x,
+                            int order) {
+  Eigen::VectorXcd out = Eigen::VectorXcd::Zero(s.size());
+  for (const auto& el : s.elements)
+    for (const auto& p : el.points) {
+      const double g0 = sparse_dot(p.a, q0);
+      if (el.unilateral && g0 <= 0.0)
+        throw std::runtime_error("the contact '" + el.name +
+                                 "' is open or at its kink at the equilibrium: its force has no Taylor expansion there");
+      Complex f = p.weight * el.law_derivative(g0, order);
+      for (int k = 0; k < order; ++k) f *= sparse_dot(p.a, *x[static_cast<std::size_t>(k)]);
+      for (const auto& [i, v] : p.b) out[i] += f * v;
+    }
+  return out;
+}
+
+template <class Matrix>
+Eigen::VectorXcd solve(const Matrix& a, const Eigen::VectorXcd& rhs, const char* what) {
+  Eigen::UmfPackLU<Matrix> lu(a);
+  if (lu.info() != Eigen::Success) throw std::runtime_error(std::string("the normal form: ") + what + " is singular");
+  if constexpr (std::is_same_v<typename Matrix::Scalar, double>) {
+    Eigen::VectorXcd out(rhs.size());
+    out.real() = lu.solve(Eigen::VectorXd(rhs.real()));
+    out.imag() = lu.solve(Eigen::VectorXd(rhs.imag()));
+    return out;
+  } else {
+    return lu.solve(rhs);
+  }
+}
+
+}  // namespace
+
+LyapunovCoefficient sparse_lyapunov(const SparseSystem& system, const Eigen::VectorXd& q0, Complex lambda,
+                                    const Eigen::VectorXcd& u_in) {
+  const SparseMatrix kt = system.tangent_stiffness(q0);
+  const double omega = lambda.imag();
+  // The state vector (u, lambda u) of unit 2-norm, as the centre manifold's eigenvector.
+  const Eigen::VectorXcd u = u_in / (u_in.norm() * std::sqrt(1.0 + std::norm(lambda)));
+  // The left eigenvector, Q(lambda)^H w = 0: inverse iteration on Q(lambda)^H shifted by
+  // 1e-7 |lambda| (Q(lambda) itself is singular to round-off), from conj(u), the left
+  // vector of a symmetric pencil. Each step shrinks the other eigenvectors' part by about
+  // 1e-7 |lambda| over their distance.
+  const Complex sigma = std::conj(lambda) + 1e-7 * std::abs(lambda);
+  Eigen::SparseMatrix<Complex> qh = (sigma * sigma) * Eigen::SparseMatrix<Complex>(system.mass.transpose().cast<Complex>()) +
+                                    sigma * Eigen::SparseMatrix<Complex>(system.damping.transpose().cast<Complex>()) +
+                                    Eigen::SparseMatrix<Complex>(kt.transpose().cast<Complex>());
+  qh.makeCompressed();
+  const Eigen::UmfPackLU<Eigen::SparseMatrix<Complex>> lu(qh);
+  if (lu.info() != Eigen::Success) throw std::runtime_error("the normal form: Q(lambda)^H near lambda is singular");
+  Eigen::VectorXcd left = u.conjugate();
+  for (int it = 0; it < 4; ++it) left = lu.solve(left).normalized();
+  const Eigen::VectorXcd qhw = (std::conj(lambda) * std::conj(lambda)) * (system.mass.transpose() * left) +
+                               std::conj(lambda) * (system.damping.transpose() * left) + kt.transpose() * left;
+  if (!left.allFinite() || qhw.norm() > 1e-8 * (std::norm(lambda) * system.mass.norm() + std::abs(lambda) * system.damping.norm() + kt.norm()))
+    throw std::runtime_error("the normal form: the left eigenvector of the critical pair was not found");
+  const Eigen::VectorXcd slope = 2.0 * lambda * (system.mass * u) + system.damping * u;
+  const Eigen::VectorXcd w = left / std::conj(left.dot(slope));  // w^H Q'(lambda) u = 1
+
+  const Eigen::VectorXcd ubar = u.conjugate();
+  const Eigen::VectorXcd h11 = solve(kt, derivative(system, q0, {&u, &ubar, nullptr}, 2), "K_t");
+  const Complex s2(0.0, 2.0 * omega);
+  Eigen::SparseMatrix<Complex> q2 = (s2 * s2) * system.mass.cast<Complex>() + s2 * system.damping.cast<Complex>() +
+                                    kt.cast<Complex>();
+  q2.makeCompressed();
+  const Eigen::VectorXcd h20 = solve(q2, derivative(system, q0, {&u, &u, nullptr}, 2), "Q(2 i omega0)");
+  const Complex c1 = 0.5 * (w.dot(derivative(system, q0, {&u, &u, &ubar}, 3)) +
+                            2.0 * w.dot(derivative(system, q0, {&u, &h11, nullptr}, 2)) +
+                            w.dot(derivative(system, q0, {&ubar, &h20, nullptr}, 2)));
+  LyapunovCoefficient out;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.f20 = out.f11 = out.f02 = out.f21 = Complex(nan, nan);
+  out.c1 = c1;
+  out.omega0 = omega;
+  out.l1 = c1.real() / omega;
+  out.supercritical = c1.real() < 0.0;
+  return out;
+}
+
+}  // namespace whirl

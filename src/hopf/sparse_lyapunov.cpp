@@ -48,6 +48,28 @@ Eigen::VectorXcd solve(const Matrix& a, const Eigen::VectorXcd& rhs, const char*
   }
 }
 
+/// The left eigenvector, Q(lambda)^H w = 0: inverse iteration on Q^H at conj(lambda) shifted
+/// by 1e-7 |lambda| (Q(lambda) itself is singular to round-off), from conj(u), the left
+/// vector of a symmetric pencil. Each step shrinks the other eigenvectors' part by about
+/// 1e-7 |lambda| over their distance; four steps, then the residual is checked.
+Eigen::VectorXcd left_eigenvector(const SparseSystem& s, const SparseMatrix& kt, Complex lambda,
+                                  const Eigen::VectorXcd& u) {
+  using ComplexSparse = Eigen::SparseMatrix<Complex>;
+  const ComplexSparse mt = s.mass.transpose().cast<Complex>(), ct = s.damping.transpose().cast<Complex>(),
+                      kt_t = kt.transpose().cast<Complex>();
+  const Complex l = std::conj(lambda), sigma = l + 1e-7 * std::abs(lambda);
+  ComplexSparse qh = (sigma * sigma) * mt + sigma * ct + kt_t;
+  qh.makeCompressed();
+  const Eigen::UmfPackLU<ComplexSparse> lu(qh);
+  if (lu.info() != Eigen::Success) throw std::runtime_error("the normal form: Q(lambda)^H near lambda is singular");
+  Eigen::VectorXcd w = u.conjugate();
+  for (int it = 0; it < 4; ++it) w = lu.solve(w).normalized();
+  const double scale = std::norm(lambda) * s.mass.norm() + std::abs(lambda) * s.damping.norm() + kt.norm();
+  if (!w.allFinite() || ((l * l) * (mt * w) + l * (ct * w) + kt_t * w).norm() > 1e-8 * scale)
+    throw std::runtime_error("the normal form: the left eigenvector of the critical pair was not found");
+  return w;
+}
+
 }  // namespace
 
 LyapunovCoefficient sparse_lyapunov(const SparseSystem& system, const Eigen::VectorXd& q0, Complex lambda,
@@ -56,31 +78,15 @@ LyapunovCoefficient sparse_lyapunov(const SparseSystem& system, const Eigen::Vec
   const double omega = lambda.imag();
   // The state vector (u, lambda u) of unit 2-norm, as the centre manifold's eigenvector.
   const Eigen::VectorXcd u = u_in / (u_in.norm() * std::sqrt(1.0 + std::norm(lambda)));
-  // The left eigenvector, Q(lambda)^H w = 0: inverse iteration on Q(lambda)^H shifted by
-  // 1e-7 |lambda| (Q(lambda) itself is singular to round-off), from conj(u), the left
-  // vector of a symmetric pencil. Each step shrinks the other eigenvectors' part by about
-  // 1e-7 |lambda| over their distance.
-  const Complex sigma = std::conj(lambda) + 1e-7 * std::abs(lambda);
-  Eigen::SparseMatrix<Complex> qh = (sigma * sigma) * Eigen::SparseMatrix<Complex>(system.mass.transpose().cast<Complex>()) +
-                                    sigma * Eigen::SparseMatrix<Complex>(system.damping.transpose().cast<Complex>()) +
-                                    Eigen::SparseMatrix<Complex>(kt.transpose().cast<Complex>());
-  qh.makeCompressed();
-  const Eigen::UmfPackLU<Eigen::SparseMatrix<Complex>> lu(qh);
-  if (lu.info() != Eigen::Success) throw std::runtime_error("the normal form: Q(lambda)^H near lambda is singular");
-  Eigen::VectorXcd left = u.conjugate();
-  for (int it = 0; it < 4; ++it) left = lu.solve(left).normalized();
-  const Eigen::VectorXcd qhw = (std::conj(lambda) * std::conj(lambda)) * (system.mass.transpose() * left) +
-                               std::conj(lambda) * (system.damping.transpose() * left) + kt.transpose() * left;
-  if (!left.allFinite() || qhw.norm() > 1e-8 * (std::norm(lambda) * system.mass.norm() + std::abs(lambda) * system.damping.norm() + kt.norm()))
-    throw std::runtime_error("the normal form: the left eigenvector of the critical pair was not found");
+  const Eigen::VectorXcd left = left_eigenvector(system, kt, lambda, u);
   const Eigen::VectorXcd slope = 2.0 * lambda * (system.mass * u) + system.damping * u;
   const Eigen::VectorXcd w = left / std::conj(left.dot(slope));  // w^H Q'(lambda) u = 1
 
   const Eigen::VectorXcd ubar = u.conjugate();
   const Eigen::VectorXcd h11 = solve(kt, derivative(system, q0, {&u, &ubar, nullptr}, 2), "K_t");
   const Complex s2(0.0, 2.0 * omega);
-  Eigen::SparseMatrix<Complex> q2 = (s2 * s2) * system.mass.cast<Complex>() + s2 * system.damping.cast<Complex>() +
-                                    kt.cast<Complex>();
+  Eigen::SparseMatrix<Complex> q2 =
+      (s2 * s2) * system.mass.cast<Complex>() + s2 * system.damping.cast<Complex>() + kt.cast<Complex>();
   q2.makeCompressed();
   const Eigen::VectorXcd h20 = solve(q2, derivative(system, q0, {&u, &u, nullptr}, 2), "Q(2 i omega0)");
   const Complex c1 = 0.5 * (w.dot(derivative(system, q0, {&u, &u, &ubar}, 3)) +

@@ -249,8 +249,10 @@ namespace {
 /// y*(t) of a Fourier series (n x (2H+1)) at phase theta = w t.
 Eigen::VectorXd fourier_value(const Eigen::MatrixXd& c, double theta) {
   Eigen::VectorXd y = c.col(0);
-  for (Eigen::Index k = 1; 2 * k < c.cols(); ++k)
-    y += std::cos(k * theta) * c.col(2 * k - 1) + std::sin(k * theta) * c.col(2 * k);
+  for (Eigen::Index k = 1; 2 * k < c.cols(); ++k) {
+    const double kt = static_cast<double>(k) * theta;
+    y += std::cos(kt) * c.col(2 * k - 1) + std::sin(kt) * c.col(2 * k);
+  }
   return y;
 }
 

@@ -162,6 +162,11 @@ Json reduction_json(const Reduction& r) {
 Json study_fe_json(const StudyPoint& p, const std::vector<std::string>& dofs) {
   Json full;
   if (p.full_hopf) full = summary_json(*p.full_hopf);
+  if (p.full_hopf && p.full_hopf->ok()) {  // the full model's normal form (null where not computed)
+    const auto& l = p.full_hopf->lyapunov;
+    full["lyapunov_coefficient"] = l ? Json(l->l1) : Json();
+    full["criticality"] = l ? Json(l->supercritical ? "supercritical" : "subcritical") : Json();
+  }
   auto amplitudes = [&](const Eigen::VectorXd& a) { return a.size() ? dof_vector(dofs, a) : Json(); };
   return {{"full_hopf", full},
           {"reduction_coordinates", p.coordinates},

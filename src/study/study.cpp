@@ -149,7 +149,7 @@ void cycle_columns(std::ostream& os, const StudyResult& r, const StudyPoint& p, 
 /// when the two crossings' frequencies differ by more than 2 % (not the same mode).
 void full_hopf_columns(std::ostream& os, const StudyPoint& p) {
   if (!p.full_hopf || !p.full_hopf->ok()) {
-    os << std::setw(14) << "-" << std::setw(14) << "-" << std::setw(12) << "-";
+    os << std::setw(14) << "-" << std::setw(14) << "-" << std::setw(12) << "-" << std::setw(15) << "-";
     return;
   }
   const HopfResult& full = *p.full_hopf;
@@ -160,6 +160,7 @@ void full_hopf_columns(std::ostream& os, const StudyPoint& p) {
   else
     os << std::setprecision(2) << std::scientific << (p.hopf.critical_value - full.critical_value) / full.critical_value
        << std::defaultfloat;
+  os << std::setw(15) << (full.lyapunov ? (full.lyapunov->supercritical ? "supercritical" : "subcritical") : "-");
 }
 
 /// The variant of the first converged cycle ("hb", "reduced"), for the footnote.
@@ -179,7 +180,9 @@ std::string StudyResult::report() const {
   const bool cycles = points.front().cycle.has_value();
   const std::vector<std::string> shown = shown_dofs(*this);
   os << "  " << std::setw(12) << parameter << std::setw(14) << bp + "0" << std::setw(14) << "f0 (Hz)";
-  if (fe) os << std::setw(14) << bp + "0 full" << std::setw(14) << "f0 full" << std::setw(12) << "error";
+  if (fe)
+    os << std::setw(14) << bp + "0 full" << std::setw(14) << "f0 full" << std::setw(12) << "error" << std::setw(15)
+       << "full crit.";
   if (cycles) os << std::setw(14) << "f cycle (Hz)";
   for (const auto& n : shown) os << std::setw(13) << n;
   if (cycles && fe) os << std::setw(13) << "largest (m)" << std::setw(10) << "at DOF";
@@ -204,7 +207,8 @@ std::string StudyResult::report() const {
   if (fe)
     os << "  (" << bp << "0, f0 and the cycles: the reduction's; " << bp
        << "0 full, f0 full: the full model's own Hopf point (sparse path, its band); error: the reduction's "
-       << bp << "0 relative to it, or 'other mode' where the two crossings are not the same mode)\n";
+       << bp << "0 relative to it, or 'other mode' where the two crossings are not the same mode; full crit.: "
+       << "the full model's normal form there, docs/fe-models.md)\n";
   if (cycles)
     os << "  (half peak-to-peak amplitudes of the " << cycle_variant(*this) << " cycles" << (fe ? ", largest over the full DOFs" : "")
        << "; margin: least contact stress over the cycle / static mean stress, < 0 where the discs "

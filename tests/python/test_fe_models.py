@@ -78,6 +78,34 @@ def test_sparse_normal_form_is_the_dense_centre_manifolds(tmp_path_factory, two_
     assert whirl.hopf(model, linear_solver="dense").lyapunov is None
 
 
+@pytest.fixture(scope="module")
+def cycle_check_brake(tmp_path_factory):
+    """The smallest FE brake of the cycle-check variant, whose first crossing over all
+    frequencies (15.4 kHz) is isolated: the reductions' centre manifold exists there."""
+    d = tmp_path_factory.mktemp("cycle_check")
+    subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--variant", "cycle-check", "--out",
+                    str(d)], check=True, capture_output=True, timeout=600)
+    return str(d / "model.toml")
+
+
+@pytest.mark.filterwarnings("ignore::whirl.AccuracyWarning")
+def test_sparse_normal_form_is_the_limit_of_the_reductions(cycle_check_brake):
+    """The full model's normal form (sparse) predicts the small cycle at 1.001 mu0,
+    2 |phi_r| sqrt(-dsigma/dmu (mu - mu0) / Re c1) in every full DOF; the reductions' own
+    chain (centre manifold, Pade, AFT on 80 and 160 modes with the static modes) converges
+    to it: its largest full amplitude within 1 % at 160 modes, closer than at 80."""
+    full = whirl.hopf(cycle_check_brake, band_max_hz=25000, band_shifts=8)
+    assert full.lyapunov.supercritical
+    n = len(full.dof_names)
+    phi = np.asarray(full.right_eigenvector)[:n]
+    predicted = 2 * np.abs(phi) * np.sqrt(-full.transversality * 1e-3 * full.critical_value / full.lyapunov.c1.real)
+    ratio = {}
+    for modes in (80, 160):
+        cycle = whirl.limit_cycle(cycle_check_brake, modes=modes, static_modes=True, method="reduced", mu_factor=1.001)
+        ratio[modes] = cycle.full_half_peak_to_peak.max() / predicted.max()
+    assert abs(ratio[160] - 1) < 0.01 and abs(ratio[160] - 1) < abs(ratio[80] - 1), ratio
+
+
 def same_as_cli(result, *cli_args, expect=0):
     expected = cli_json(*cli_args, "--model", result.model.origin, expect=expect)
     difference = first_difference(without_timings(result.to_dict()), without_timings(expected))

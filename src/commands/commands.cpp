@@ -18,11 +18,21 @@ HopfOptions in_band(HopfOptions options, const LinearPath& path) {
   return options;
 }
 
-/// The reduction of a model on the sparse path (an FE model's, unless the dense path was
-/// chosen: then the non-linear commands run on the whole model, as for a lumped one).
+/// Whether limit-cycle, branch and study reduce `model`: on the sparse path (an FE model's,
+/// unless the dense path was chosen: then they run on the whole model, as for a lumped one).
+/// A lumped model has no reduction: the sparse path is refused for it, saying why.
+bool reduces(const Model& model, const LinearPath& path) {
+  if (!path.sparse(model)) return false;
+  if (!model.has_matrices())
+    throw std::invalid_argument(
+        "--linear-solver sparse: limit-cycle, branch and study run on the sparse path on a reduction of the model, "
+        "which needs [matrices] (docs/fe-models.md); a lumped model's cycles are computed on the dense path");
+  return true;
+}
+
 std::optional<ReducedHopf> reduce_fe_model(const Model& model, const std::string& parameter, const LinearPath& path,
                                            const ReductionOptions& reduction) {
-  if (!path.sparse(model)) return std::nullopt;
+  if (!reduces(model, path)) return std::nullopt;
   HopfOptions ho;
   ho.parameter = parameter;
   return reduce_with_hopf(model, reduction, in_band(ho, path));
@@ -155,7 +165,7 @@ BranchOnPath run_branch(const Model& model, const ContinuationOptions& options, 
 
 OnPath<StudyResult> run_study(const Model& model, StudyOptions options, const LinearPath& path,
                               const ReductionOptions& reduction) {
-  options.fe.enabled = path.sparse(model);
+  options.fe.enabled = reduces(model, path);
   options.fe.reduction = reduction;
   options.fe.band = path.band;
   options.fe.reduced_hopf_in_band = path.band_given;

@@ -185,6 +185,19 @@ def test_limit_cycle_on_the_dense_path_is_the_whole_models(matrix_model, two_dof
 
 
 @pytest.mark.filterwarnings("ignore:the discs separate:whirl.AccuracyWarning")  # the cycle at 1.2 MPa
+def test_sparse_cycles_of_a_lumped_model_are_refused_as_by_the_cli(two_dof):
+    """limit_cycle, branch and study on the sparse path run on a reduction, which a lumped
+    model does not have: refused, saying so and what to do (limit_cycle ran the dense
+    harmonic balance whatever was chosen; later the reduction's own error said nothing of
+    the choice)."""
+    cli = run_cli("limit-cycle", "--model", "two-dof-mode-coupling", "--linear-solver", "sparse", "-q", expect=2)
+    for function in ("limit_cycle", "branch", "study"):
+        with pytest.raises(ValueError, match="a lumped model's cycles are computed on the dense path") as refused:
+            getattr(whirl, function)(two_dof, linear_solver="sparse", **({"parameter": "kc", "values": [1.0]}
+                                                                          if function == "study" else {}))
+    assert cli.stderr.strip() == f"whirl limit-cycle: {refused.value}"
+
+
 def test_study_of_an_fe_model_is_the_cli(fe_brake):
     """study() on an FE model: at each pressure the reduction made there (its Hopf point and
     cycle, those of hopf(modes=...) and limit_cycle(modes=...) at that pressure) and the full

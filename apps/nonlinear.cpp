@@ -181,7 +181,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     options.pade = parse_pade(*pade);
     // An FE model: the cycle of its reduction, from the reduction's Hopf point (within the
     // band when --band-max-hz is given), mapped back to the full DOFs.
-    const CycleOnPath r = run_limit_cycle(full, options, path->path, *ro);
+    const CycleOnPath r = run_limit_cycle(full, options, path->staged(*c), *ro);
     if (r.reduction) return report_reduced_cycle(*c, full, r, *out);
     if (!out->empty() && r.ok()) write_period_csv(*out, r.times_s, r.dof_names, r.displacements);
     if (c->json)
@@ -332,7 +332,7 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
     };
     // An FE model: the branch of its reduction, from the reduction's Hopf point, its
     // amplitudes mapped back to the full DOFs.
-    const BranchOnPath r = run_branch(full, options, path->path, *ro);
+    const BranchOnPath r = run_branch(full, options, path->staged(*c), *ro);
     if (!out->empty()) write_branch_csv(*out, r, r.amplitude_dofs, r.amplitudes);
     const Json j = to_json(r, full);
     if (c->json) {

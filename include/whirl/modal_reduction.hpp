@@ -9,6 +9,7 @@
 /// (Hopf, centre manifold, Pade, harmonic balance, branch, Floquet) runs on it unchanged.
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ namespace whirl {
 struct ReductionOptions {
   int modes = 20;             ///< normal modes kept (the lowest)
   bool static_modes = false;  ///< add the contact pairs' static residual modes
+  /// Optional: told each step of the reduction in one line, as BandOptions::stage (a
+  /// reduction of 10^4 DOFs takes seconds; the Python module checks for Ctrl-C here).
+  std::function<void(const std::string&)> stage;
   void validate() const;
 };
 

@@ -30,12 +30,18 @@ bool reduces(const Model& model, const LinearPath& path) {
   return true;
 }
 
+/// `reduction`, telling its steps where the path tells the sparse run's stages.
+ReductionOptions staged(ReductionOptions reduction, const LinearPath& path) {
+  if (!reduction.stage) reduction.stage = path.band.stage;
+  return reduction;
+}
+
 std::optional<ReducedHopf> reduce_fe_model(const Model& model, const std::string& parameter, const LinearPath& path,
                                            const ReductionOptions& reduction) {
   if (!reduces(model, path)) return std::nullopt;
   HopfOptions ho;
   ho.parameter = parameter;
-  return reduce_with_hopf(model, reduction, in_band(ho, path));
+  return reduce_with_hopf(model, staged(reduction, path), in_band(ho, path));
 }
 
 }  // namespace
@@ -119,7 +125,7 @@ HopfOnPath run_hopf(const Model& model, HopfOptions options, const LinearPath& p
   HopfOnPath out;
   out.path = path.taken(model);
   if (reduction) {
-    out.reduction = reduce(model, *reduction);
+    out.reduction = reduce(model, staged(*reduction, path));
     out.path.sparse = false;  // the reduction's Hopf point is found on the dense path
     static_cast<HopfResult&>(out) = find_hopf(out.reduction->model, in_band(options, path));
   } else {
@@ -166,7 +172,7 @@ BranchOnPath run_branch(const Model& model, const ContinuationOptions& options, 
 OnPath<StudyResult> run_study(const Model& model, StudyOptions options, const LinearPath& path,
                               const ReductionOptions& reduction) {
   options.fe.enabled = reduces(model, path);
-  options.fe.reduction = reduction;
+  options.fe.reduction = staged(reduction, path);
   options.fe.band = path.band;
   options.fe.reduced_hopf_in_band = path.band_given;
   return {run_study(model, options), path.taken(model)};

@@ -156,6 +156,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       ReductionOptions ro;
       ro.modes = kPredictorModes;
       ro.static_modes = true;
+      ro.stage = band.stage;
       if (band.stage) band.stage("Hopf: reduction for the scan (60 modes and the contact residual modes)");
       predictor = reduce(model, ro);
     } catch (const std::invalid_argument&) {
@@ -163,6 +164,9 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     }
   }
   for (int attempt = 0;; ++attempt) {
+    if (predictor && band.stage)
+      band.stage("Hopf: scanning " + options.parameter + " on the reduction (" + std::to_string(options.scan_steps) +
+                 " points)");
     double a = scan_lo, b = scan_lo, fb = 0.0;
     Mode mode_a, mode_b;  // the least stable modes at the bracket's ends
     bool bracketed = false;
@@ -289,6 +293,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   std::ostringstream os;
   os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
   try {  // the criticality from the full model's own normal form
+    if (band.stage) band.stage("Hopf: first Lyapunov coefficient (three sparse LUs)");
     out.lyapunov = sparse_lyapunov(track.system, track.equilibrium.q, lambda, track.pair.u);
   } catch (const std::runtime_error& e) {
     os << "; no first Lyapunov coefficient: " << e.what();

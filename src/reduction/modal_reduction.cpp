@@ -83,6 +83,10 @@ bool append_orthonormal(Eigen::MatrixXd& T, Eigen::Index& used, const SparseMatr
 
 Reduction reduce(const Model& model, const ReductionOptions& options) {
   options.validate();
+  const auto stage = [&](const std::string& text) {
+    if (options.stage) options.stage("reduction: " + text);
+  };
+  stage("assembly and static equilibrium");
   const SparseSystem s = model.assemble_sparse();
   const EquilibriumResult eq = solve_equilibrium(s);
   if (!eq.ok()) throw std::runtime_error("reduction: static equilibrium: " + eq.message);
@@ -90,6 +94,7 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
   const SparseMatrix Ks = 0.5 * (Kt + SparseMatrix(Kt.transpose()));
   Reduction out;
   CholeskyShiftInvert op(Ks, s.mass);
+  stage(std::to_string(options.modes) + " normal modes (shift-invert Lanczos)");
   const auto [values, vectors] = lowest_modes(op, s.mass, options.modes);
   std::vector<Eigen::VectorXd> candidates;
   for (Eigen::Index k = values.size() - 1; k >= 0; --k) {  // Spectra lists the largest 1/(lambda - 0) first
@@ -99,6 +104,7 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
   out.modes = static_cast<int>(values.size());
   candidates.push_back(eq.q);  // the static shape: the reduced equilibrium is then the full one
   if (options.static_modes) {  // K_s^-1 of each contact point's force vector b, in one solve
+    stage("contact residual modes");
     Eigen::Index points = 0;
     for (const auto& el : s.elements) points += static_cast<Eigen::Index>(el.points.size());
     Eigen::MatrixXd F = Eigen::MatrixXd::Zero(s.size(), points);
@@ -111,6 +117,7 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
     const Eigen::MatrixXd X = points > 0 ? op.solve(F) : F;  // CHOLMOD refuses a solve without columns
     for (Eigen::Index k = 0; k < X.cols(); ++k) candidates.push_back(X.col(k));
   }
+  stage("orthonormal basis and projection");
   Eigen::MatrixXd T(s.size(), static_cast<Eigen::Index>(candidates.size()));
   Eigen::Index used = 0;
   for (std::size_t k = 0; k < candidates.size(); ++k) {

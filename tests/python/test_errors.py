@@ -185,32 +185,35 @@ def test_ctrl_c_interrupts_a_long_run():
 
 
 def test_ctrl_c_interrupts_a_sparse_run(tmp_path):
-    """A sparse Hopf search (12 s on the 9449-DOF brake) checks for Ctrl-C at each of its
-    stages (the longest, the reduction for the scan, takes a third of it); it used to run to
-    its end, and Python raised KeyboardInterrupt only then. The search is timed once whole,
-    then interrupted 1 s into a second run: it must stop within 60 % of the whole."""
+    """A sparse Hopf search (11 s on the 9449-DOF brake, in some twenty stages) checks for
+    Ctrl-C at each of its stages, the reduction's steps and the scan on it included; it used
+    to run to its end, and Python raised KeyboardInterrupt only then. The run tells its stages
+    to `stage`; Ctrl-C is sent when the reduction starts its Lanczos step, and the run must
+    stop within two stages of it (the second only when the first ended before the signal
+    arrived), whatever the machine's load: no timing."""
     subprocess.run([sys.executable, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "10000", "--out", str(tmp_path)],
                    check=True, capture_output=True, timeout=600)
     script = textwrap.dedent(f"""
-        import time, whirl
+        import whirl
         model = whirl.load_model({str(tmp_path / "model.toml")!r})
-        t0 = time.monotonic()
-        whirl.hopf(model)
-        print("whole", time.monotonic() - t0, flush=True)
-        print("start", flush=True)
-        t0 = time.monotonic()
         try:
-            whirl.hopf(model)
-            print("finished after", time.monotonic() - t0)
+            whirl.hopf(model, stage=lambda line: print(line, flush=True))
+            print("finished", flush=True)
         except KeyboardInterrupt:
-            print("interrupted after", time.monotonic() - t0, flush=True)
+            print("interrupted", flush=True)
+        print(whirl.hopf(whirl.load_model("brake-sinou2004")).ok)
     """)
     p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          env=os.environ)
-    whole = p.stdout.readline().split()
-    assert whole[0] == "whole" and p.stdout.readline().strip() == "start"
-    time.sleep(1.0)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=120)
-    assert out.startswith("interrupted after"), out + err
-    assert float(out.split()[2]) < 0.6 * float(whole[1]), f"whole {whole[1]} s, {out}"
+    seen = []
+    while line := p.stdout.readline():
+        seen.append(line.strip())
+        if "normal modes" in line:
+            p.send_signal(signal.SIGINT)
+            break
+    rest, err = p.stdout.read().split("\n"), p.stderr.read()  # both pipes are left buffered: no communicate()
+    p.wait(timeout=60)
+    assert seen[-1].startswith("reduction:"), seen + rest + [err]
+    assert "interrupted" in rest, seen + rest + [err]
+    assert rest.index("interrupted") <= 2, f"stages after Ctrl-C: {rest}"
+    assert rest[rest.index("interrupted") + 1] == "True"  # the module is usable after the interruption

@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <chrono>
 #include <cmath>
 #include <complex>
 #include <map>
@@ -143,7 +142,6 @@ TEST(Report, MissingPythonFailsBeforeComputing) {
   ReportOptions o;
   o.directory = temp_dir("nopython").string();
   o.python = "/nonexistent/python3";
-  const auto t0 = std::chrono::steady_clock::now();
   try {
     (void)whirl::write_report(two_dof(), o);
     FAIL() << "expected a runtime_error";
@@ -153,7 +151,6 @@ TEST(Report, MissingPythonFailsBeforeComputing) {
   }
   // Checked first: nothing was computed (the directory is not even created).
   EXPECT_FALSE(fs::exists(o.directory));
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
 }
 
 TEST(Report, FindsItsScript) {

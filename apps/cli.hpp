@@ -55,6 +55,10 @@ struct PathOptions {
 /// Print a JSON document (one object on stdout); EnvironmentError when stdout cannot take it.
 void print_json(const Json& j);
 
+/// "model fe-brake (1077 DOFs), reduced to 21 coordinates (20 modes, the static shape, 0
+/// contact residual modes; docs/fe-models.md)": the first line of a command run on a reduction.
+[[nodiscard]] std::string reduced_model_line(const Model& full, const Reduction& reduction);
+
 /// An output file written whole or not at all: the text goes to a temporary file in the same
 /// folder, which commit() checks (every write and the flush: a full disk is an error) and
 /// renames onto the path; without commit() the temporary is removed. An existing path that is

@@ -156,9 +156,11 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
     if (f->count()) options.from = *from;
     if (t->count()) options.to = *to;
     const HopfOnPath h = run_hopf(full, options, path->staged(*c), modes->count() ? std::optional(*ro) : std::nullopt);
-    const Model& model = h.reduction ? h.reduction->model : full;
     if (c->json) print_json(to_json(h, full));
-    else if (h.ok()) std::cout << "model " << model.name() << '\n' << path->path.describe(model) << '\n' << h.report();
+    else if (h.ok() && h.reduction)
+      std::cout << reduced_model_line(full, *h.reduction) << "; its Hopf point, on the dense path:\n" << h.report();
+    else if (h.ok())
+      std::cout << "model " << full.name() << '\n' << path->path.describe(full) << '\n' << h.report();
     if (!h.ok()) std::cerr << "whirl hopf: " << h.message << '\n';
     return exit_code(h.status);
   });

@@ -132,10 +132,7 @@ int report_reduced_cycle(const Common& c, const Model& full, const CycleOnPath& 
   if (c.json) {
     print_json(j);
   } else {
-    std::cout << "model " << full.name() << " (" << full.dof_count() << " DOFs), reduced to " << reduction.size()
-              << " coordinates (" << reduction.modes << " modes, the static shape, " << reduction.static_modes
-              << " contact residual modes; docs/fe-models.md)\n"
-              << r.report();
+    std::cout << reduced_model_line(full, reduction) << '\n' << r.report();
     if (r.ok()) std::cout << "full DOFs, half peak-to-peak (m): " << j["physical"]["half_peak_to_peak"].dump() << '\n';
   }
   if (!r.ok()) std::cerr << "whirl limit-cycle: " << r.message << '\n';
@@ -339,9 +336,8 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
       print_json(j);
     } else {
       if (r.reduction)
-        std::cout << "model " << full.name() << " (" << full.dof_count() << " DOFs), reduced to "
-                  << r.reduction->size() << " coordinates (docs/fe-models.md); the amplitudes below are "
-                  << "of the mass-normalised reduced coordinates, those of the full DOFs are in --out and --json\n";
+        std::cout << reduced_model_line(full, *r.reduction) << "; the amplitudes below are of the "
+                  << "mass-normalised reduced coordinates, those of the full DOFs are in --out and --json\n";
       else
         std::cout << "model " << full.name() << '\n';
       std::cout << r.report();

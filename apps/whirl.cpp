@@ -65,6 +65,12 @@ LinearPath PathOptions::staged(const Common& common) const {
   return p;
 }
 
+std::string reduced_model_line(const Model& full, const Reduction& reduction) {
+  return "model " + full.name() + " (" + std::to_string(full.dof_count()) + " DOFs), reduced to " +
+         std::to_string(reduction.size()) + " coordinates (" + std::to_string(reduction.modes) + " modes, the static shape, " +
+         std::to_string(reduction.static_modes) + " contact residual modes; docs/fe-models.md)";
+}
+
 void print_json(const Json& j) {
   std::cout << j.dump(2) << std::endl;
   if (!std::cout) throw EnvironmentError("cannot write the JSON output to stdout");

@@ -124,9 +124,11 @@ HopfOnPath run_hopf(const Model& model, HopfOptions options, const LinearPath& p
                     const std::optional<ReductionOptions>& reduction) {
   HopfOnPath out;
   out.path = path.taken(model);
-  if (reduction) {
+  if (reduction) {  // as limit-cycle's: the sparse path's reduction, its Hopf point on the dense path
+    if (!reduces(model, path))
+      throw std::invalid_argument("--modes reduces the model on the sparse path; with --linear-solver dense the Hopf "
+                                  "point is the whole model's (docs/fe-models.md \"Reduction\")");
     out.reduction = reduce(model, staged(*reduction, path));
-    out.path.sparse = false;  // the reduction's Hopf point is found on the dense path
     static_cast<HopfResult&>(out) = find_hopf(out.reduction->model, in_band(options, path));
   } else {
     static_cast<HopfResult&>(out) = out.path.sparse ? find_hopf(model, options, path.band) : find_hopf(model, options);

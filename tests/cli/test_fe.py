@@ -175,6 +175,14 @@ def branch_of_reduction(d):
           f"{b['status']}: {b['critical_value']} vs {h['critical_value']}")
     check("fe brake: branch reports the reduction and the full model", b["dofs"] == h["dofs"] and
           b["reduction"]["coordinates"] == 11 and len(b["physical"]["largest_half_peak_to_peak"]) == len(b["points"]))
+    # hopf --modes once said "dense" in its JSON, and "linear solver: sparse (11 DOFs, ...)" in its text.
+    text = run("hopf", "-m", f"{d}/model.toml", *reduced, "-q").stdout.split("\n")[0]
+    check("fe brake: hopf --modes and branch --modes take the same path, and say so",
+          h["linear_solver"] == b["linear_solver"] == "sparse" and
+          text.startswith(f"model fe-brake ({h['dofs']} DOFs), reduced to 11 coordinates (10 modes"), text)
+    refused = run("hopf", "-m", f"{d}/model.toml", *reduced, "--linear-solver", "dense", "-q", expect=2)
+    check("fe brake: hopf --modes on the dense path is refused, saying why",
+          "--modes reduces the model on the sparse path" in refused.stderr, refused.stderr)
     amps = [n for n in rows.dtype.names if n.startswith("amp_")]
     largest = b["physical"]["largest_half_peak_to_peak"]
     ok = len(amps) == h["dofs"] and all(abs(max(row[a] for a in amps) - l["half_peak_to_peak"]) <=

@@ -165,6 +165,10 @@ def test_limit_cycle_of_the_reduction_is_the_cli(fe_brake):
     assert expected["reduction"]["modes"] == 10 and expected["reduction"]["static_modes"] > 0
     assert cycle.full_half_peak_to_peak.shape == (1077,) and len(cycle.full_dof_names) == 1077
     assert cycle.full_half_peak_to_peak.max() == expected["physical"]["half_peak_to_peak"]["max_abs"]
+    hopf = whirl.hopf(model, modes=10, static_modes=True)  # its Hopf point, on the same path
+    assert hopf.linear_solver == "sparse" and hopf.critical_value == expected["critical_value"]
+    with pytest.raises(ValueError, match="--modes reduces the model on the sparse path"):
+        whirl.hopf(model, modes=10, linear_solver="dense")
 
 
 def test_limit_cycle_on_the_dense_path_is_the_whole_models(matrix_model, two_dof):

@@ -15,7 +15,8 @@ target_link_libraries(whirl
           SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
           SUNDIALS::ida SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu Threads::Threads
           $<BUILD_INTERFACE:Spectra::Spectra> ${UMFPACK_LIBRARY} ${CHOLMOD_LIBRARY})
-target_include_directories(whirl PRIVATE ${UMFPACK_INCLUDE_DIR})
+# ${PROJECT_SOURCE_DIR}/src: the stages' internal headers shared between them (equilibrium/sparse_lu.hpp).
+target_include_directories(whirl PRIVATE ${UMFPACK_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(whirl PRIVATE
   WHIRL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   WHIRL_BINARY_DIR="${PROJECT_BINARY_DIR}"

@@ -6,7 +6,6 @@
 #include "whirl/sparse_eigen.hpp"
 
 #include <Eigen/QR>
-#include <Eigen/UmfPackSupport>
 #include <Spectra/GenEigsBase.h>
 #include <algorithm>
 #include <cmath>
@@ -16,6 +15,7 @@
 #include <stdexcept>
 
 #include "modes.hpp"
+#include "equilibrium/sparse_lu.hpp"
 
 namespace whirl {
 
@@ -45,6 +45,7 @@ class QuadraticPencil {
     // Q is structurally symmetric (FE matrices): the symmetric strategy orders by AMD on
     // the pattern of Q + Q^T and keeps the diagonal as pivots (far less fill than COLAMD).
     lu_.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
+    use_fill_reducing_ordering(lu_);
   }
 
   /// Factorise Q(s); false if singular. The LU of the last s is kept: a shift whose Arnoldi

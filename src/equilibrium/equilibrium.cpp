@@ -1,7 +1,6 @@
 #include "whirl/equilibrium.hpp"
 
 #include <Eigen/LU>
-#include <Eigen/UmfPackSupport>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -9,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "equilibrium/sparse_lu.hpp"
 #include "whirl/sparse_system.hpp"
 
 namespace whirl {
@@ -157,7 +157,10 @@ EquilibriumResult solve_equilibrium(const SparseSystem& system, const Equilibriu
   auto f = std::make_shared<Factor>();
   return solve(system, options, [f](const SparseSystem& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r) {
     f->K = s.tangent_stiffness(q);
-    if (!f->analysed) f->lu.analyzePattern(f->K);
+    if (!f->analysed) {
+      use_fill_reducing_ordering(f->lu);
+      f->lu.analyzePattern(f->K);
+    }
     f->analysed = true;
     auto* lu = &f->lu;
     lu->factorize(f->K);

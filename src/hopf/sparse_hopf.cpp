@@ -61,10 +61,21 @@ constexpr double kEigenvalueAccuracy = 1e-12;
 /// Normal modes of the scan's reduction (with the contact pairs' static residual modes).
 constexpr int kPredictorModes = 60;
 
-/// The reduction's modes at p within the band (dense), the state vectors in reduced coordinates.
-StabilityResult predict(Reduction& reduction, const std::string& parameter, double p, const BandOptions& band) {
+/// The reduction's modes at p within the band (dense), the state vectors in reduced
+/// coordinates; with `vectors` false their eigenvalues only: the scan and its Brent need no
+/// more, and the decomposition then takes about half as long (on the 99,090-DOF brake the
+/// reduction has 493 coordinates, and its scan took 80 s with the vectors).
+StabilityResult predict(Reduction& reduction, const std::string& parameter, double p, const BandOptions& band,
+                        bool vectors = true) {
   reduction.model.set(parameter, p);
-  StabilityResult st = analyse_stability(reduction.model);
+  StabilityResult st;
+  if (vectors) {
+    st = analyse_stability(reduction.model);
+  } else {
+    st.status = Status::Converged;
+    for (const std::complex<double>& l : eigen_decompose(linearise(reduction.model).state_matrix, false).values)
+      st.modes.push_back({l, l.real(), l.imag() / (2.0 * std::numbers::pi), -l.real() / std::abs(l), {}, {}});
+  }
   std::erase_if(st.modes, [&](const Mode& m) { return m.frequency_hz > band.max_hz || m.eigenvalue.imag() <= 0.0; });
   if (st.modes.empty()) {
     st.status = Status::NotFound;
@@ -88,7 +99,7 @@ void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& tra
                      const HopfOptions& options, double lo, double hi, std::optional<Eigen::VectorXd>& guess, double& a,
                      double& b, double& ta, double& tb) {
   int iterations = 0;
-  auto sigma = [&](double p) { return predict(reduction, options.parameter, p, band).max_real_part; };
+  auto sigma = [&](double p) { return predict(reduction, options.parameter, p, band, false).max_real_part; };
   const double pr = detail::brent(sigma, a, b, sigma(a), sigma(b), 1e-10, 0.0, 100, iterations);
   const StabilityResult predicted = predict(reduction, options.parameter, pr, band);
   const std::complex<double> target = predicted.modes[predicted.least_stable].eigenvalue;
@@ -173,7 +184,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     for (int k = 0; k < options.scan_steps && !bracketed; ++k) {
       const double p = scan_lo + (scan_hi - scan_lo) * k / (options.scan_steps - 1);
       model.set(options.parameter, p);
-      const StabilityResult st = predictor ? predict(*predictor, options.parameter, p, band)
+      const StabilityResult st = predictor ? predict(*predictor, options.parameter, p, band, false)
                                            : analyse_stability_sparse(model, band, &guess);
       ++out.evaluations;
       if (!predictor) ++out.full_eigen_problems;
@@ -186,8 +197,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       bracketed = k > 0 && (s > 0) != (fb > 0);
       if (bracketed) a = b, mode_a = std::move(mode_b);
       b = p, fb = s;
-      mode_b = st.modes[st.least_stable];
-      if (predictor) mode_b.state_vector = predictor->basis * mode_b.state_vector.head(predictor->size());
+      mode_b = st.modes[st.least_stable];  // of the full model (the reduction's are not used)
     }
     if (!bracketed && predictor && !full_model_agrees(model, options.parameter, scan_lo, scan_hi, fb, band, guess, out)) {
       predictor.reset();  // the reduction missed a crossing that the full model has: scan the full model
@@ -201,10 +211,12 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       out.message = os.str();
       return out;
     }
-    Mode unstable = fb > 0 ? mode_b : mode_a;
     track.guess = guess;
-    track.pair.value = unstable.eigenvalue;
-    track.pair.u = unstable.state_vector.head(n);
+    if (!predictor) {  // the reduction's bracket is corrected from its own prediction
+      const Mode& unstable = fb > 0 ? mode_b : mode_a;
+      track.pair.value = unstable.eigenvalue;
+      track.pair.u = unstable.state_vector.head(n);
+    }
     std::string failure;
     try {
       double ta = 0.0, tb = 0.0;

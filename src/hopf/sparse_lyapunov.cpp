@@ -1,7 +1,6 @@
 // The first Lyapunov coefficient of a sparse model's Hopf point from its own matrices
 // (whirl/lyapunov.hpp; docs/fe-models.md "Criticality on the sparse path").
 
-#include <Eigen/UmfPackSupport>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -9,6 +8,7 @@
 
 #include "whirl/lyapunov.hpp"
 #include "whirl/polynomial_system.hpp"
+#include "equilibrium/sparse_lu.hpp"
 #include "whirl/sparse_system.hpp"
 
 namespace whirl {
@@ -36,7 +36,9 @@ Eigen::VectorXcd derivative(const SparseSystem& s, const Eigen::VectorXd& q0, co
 
 template <class Matrix>
 Eigen::VectorXcd solve(const Matrix& a, const Eigen::VectorXcd& rhs, const char* what) {
-  Eigen::UmfPackLU<Matrix> lu(a);
+  Eigen::UmfPackLU<Matrix> lu;
+  use_fill_reducing_ordering(lu);
+  lu.compute(a);
   if (lu.info() != Eigen::Success) throw std::runtime_error(std::string("the normal form: ") + what + " is singular");
   if constexpr (std::is_same_v<typename Matrix::Scalar, double>) {
     Eigen::VectorXcd out(rhs.size());
@@ -60,7 +62,9 @@ Eigen::VectorXcd left_eigenvector(const SparseSystem& s, const SparseMatrix& kt,
   const Complex l = std::conj(lambda), sigma = l + 1e-7 * std::abs(lambda);
   ComplexSparse qh = (sigma * sigma) * mt + sigma * ct + kt_t;
   qh.makeCompressed();
-  const Eigen::UmfPackLU<ComplexSparse> lu(qh);
+  Eigen::UmfPackLU<ComplexSparse> lu;
+  use_fill_reducing_ordering(lu);
+  lu.compute(qh);
   if (lu.info() != Eigen::Success) throw std::runtime_error("the normal form: Q(lambda)^H near lambda is singular");
   Eigen::VectorXcd w = u.conjugate();
   for (int it = 0; it < 4; ++it) w = lu.solve(w).normalized();

@@ -8,9 +8,11 @@
 #include <Eigen/CholmodSupport>
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "whirl/equilibrium.hpp"
 #include "whirl/sparse_system.hpp"
@@ -64,19 +66,33 @@ std::pair<Eigen::VectorXd, Eigen::MatrixXd> lowest_modes(CholeskyShiftInvert& op
   return {eigs.eigenvalues(), eigs.eigenvectors()};
 }
 
-/// Appends v to the M-orthonormal columns of T (two passes of Gram-Schmidt) unless it lies
-/// in their span to 1e-8 of its M-norm.
-bool append_orthonormal(Eigen::MatrixXd& T, Eigen::Index& used, const SparseMatrix& M, Eigen::VectorXd v) {
-  const double norm0 = std::sqrt(v.dot(M * v));
-  if (!(norm0 > 0.0)) return false;
-  for (int pass = 0; pass < 2; ++pass) {
-    const Eigen::VectorXd Mv = M * v;
-    v -= T.leftCols(used) * (T.leftCols(used).transpose() * Mv);
+/// Appends to the M-orthonormal columns T(:, 0..used) each column of X that does not lie in
+/// their span and that of the columns appended before it, to 1e-8 of its M-norm, M-normalised:
+/// classical Gram-Schmidt with a second pass. The products with T are made a block of columns
+/// at a time, then the block's columns are taken one by one against its own kept ones: T is
+/// read twice per block instead of twice per column (at 99,090 DOFs, 493 columns took 39 s
+/// one by one, memory-bound). Returns whether each column was kept.
+std::vector<bool> append_orthonormal(Eigen::MatrixXd& T, Eigen::Index& used, const SparseMatrix& M,
+                                     const Eigen::MatrixXd& X) {
+  constexpr Eigen::Index kBlock = 32;
+  std::vector<bool> kept;
+  for (Eigen::Index first = 0; first < X.cols(); first += kBlock) {
+    Eigen::MatrixXd Y = X.middleCols(first, std::min(kBlock, X.cols() - first));
+    const Eigen::VectorXd norm0 = (Y.transpose() * (M * Y)).diagonal().cwiseMax(0.0).cwiseSqrt();
+    for (int pass = 0; pass < 2 && used > 0; ++pass) Y -= T.leftCols(used) * (T.leftCols(used).transpose() * (M * Y));
+    const Eigen::Index start = used;
+    for (Eigen::Index j = 0; j < Y.cols(); ++j) {
+      Eigen::VectorXd v = Y.col(j);
+      for (int pass = 0; pass < 2; ++pass) {
+        const auto B = T.middleCols(start, used - start);
+        v -= B * (B.transpose() * (M * v));
+      }
+      const double norm = std::sqrt(v.dot(M * v));
+      kept.push_back(norm0[j] > 0.0 && norm > 1e-8 * norm0[j]);
+      if (kept.back()) T.col(used++) = v / norm;
+    }
   }
-  const double norm = std::sqrt(v.dot(M * v));
-  if (!(norm > 1e-8 * norm0)) return false;
-  T.col(used++) = v / norm;
-  return true;
+  return kept;
 }
 
 }  // namespace
@@ -96,14 +112,9 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
   CholeskyShiftInvert op(Ks, s.mass);
   stage(std::to_string(options.modes) + " normal modes (shift-invert Lanczos)");
   const auto [values, vectors] = lowest_modes(op, s.mass, options.modes);
-  std::vector<Eigen::VectorXd> candidates;
-  for (Eigen::Index k = values.size() - 1; k >= 0; --k) {  // Spectra lists the largest 1/(lambda - 0) first
-    candidates.push_back(vectors.col(k));
-    out.mode_frequencies_hz.push_back(std::sqrt(std::max(values[k], 0.0)) / (2.0 * std::numbers::pi));
-  }
   out.modes = static_cast<int>(values.size());
-  candidates.push_back(eq.q);  // the static shape: the reduced equilibrium is then the full one
-  if (options.static_modes) {  // K_s^-1 of each contact point's force vector b, in one solve
+  Eigen::MatrixXd residual;  // with static_modes: K_s^-1 of each contact point's force vector b, in one solve
+  if (options.static_modes) {
     stage("contact residual modes");
     Eigen::Index points = 0;
     for (const auto& el : s.elements) points += static_cast<Eigen::Index>(el.points.size());
@@ -114,16 +125,22 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
         for (const auto& [i, v] : p.b) F(i, k) += v;
         ++k;
       }
-    const Eigen::MatrixXd X = points > 0 ? op.solve(F) : F;  // CHOLMOD refuses a solve without columns
-    for (Eigen::Index k = 0; k < X.cols(); ++k) candidates.push_back(X.col(k));
+    residual = points > 0 ? op.solve(F) : F;  // CHOLMOD refuses a solve without columns
   }
   stage("orthonormal basis and projection");
-  Eigen::MatrixXd T(s.size(), static_cast<Eigen::Index>(candidates.size()));
-  Eigen::Index used = 0;
-  for (std::size_t k = 0; k < candidates.size(); ++k) {
-    const bool kept = append_orthonormal(T, used, s.mass, candidates[k]);
-    if (kept && static_cast<int>(k) > out.modes) ++out.static_modes;
+  // The candidates: the modes from the lowest, the static shape (the reduced equilibrium is
+  // then the full one), the residual modes.
+  Eigen::MatrixXd candidates(s.size(), out.modes + 1 + residual.cols());
+  for (Eigen::Index k = values.size() - 1; k >= 0; --k) {  // Spectra lists the largest 1/(lambda - 0) first
+    candidates.col(values.size() - 1 - k) = vectors.col(k);
+    out.mode_frequencies_hz.push_back(std::sqrt(std::max(values[k], 0.0)) / (2.0 * std::numbers::pi));
   }
+  candidates.col(out.modes) = eq.q;
+  candidates.rightCols(residual.cols()) = residual;
+  Eigen::MatrixXd T(s.size(), candidates.cols());
+  Eigen::Index used = 0;
+  const std::vector<bool> kept = append_orthonormal(T, used, s.mass, candidates);
+  out.static_modes = static_cast<int>(std::count(kept.begin() + out.modes + 1, kept.end(), true));
   T.conservativeResize(Eigen::NoChange, used);
   std::vector<std::string> names;
   for (Eigen::Index k = 0; k < used; ++k) names.push_back("z" + std::to_string(k + 1));

@@ -163,15 +163,18 @@ class BandArnoldi : public Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBO
 /// Residual inverse iteration (Neumaier, SIAM J. Numer. Anal. 22, 1985) on the one LU of
 /// Q(sigma), sigma the guess: lambda the root nearest of c^H Q(sigma)^-1 Q(lambda) u = 0 (a
 /// quadratic, from the solves x_M, x_C, x_K of M u, C u and K_t u), then u -= Q(sigma)^-1
-/// Q(lambda) u = lambda^2 x_M + lambda x_C + x_K, which keeps c^H u = 1. It converges
-/// linearly, at a rate of about |lambda - sigma| over the distance to the next eigenvalue: a
-/// guess from a nearby parameter needs a few solves where Newton needs an LU per step. True
-/// once a step of lambda is below 1e-13 |lambda| while contracting at least twofold; false
-/// when it stalls first (then (lambda, u) is the last iterate, for Newton to finish).
+/// Q(lambda) u, which keeps c^H u = 1. It converges linearly, at a rate of about
+/// |lambda - sigma| over the distance to the next eigenvalue: a guess from a nearby
+/// parameter needs a few solves where Newton needs an LU per step. True once a step of
+/// lambda is below 1e-13 |lambda| while contracting at least twofold, and then u's residual
+/// no longer halves per step (lambda converges faster than u, and the first Lyapunov
+/// coefficient takes u); false when it stalls first (then (lambda, u) is the last iterate,
+/// for Newton to finish).
 bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen::VectorXcd& u,
                                 const Eigen::VectorXcd& c, int& iterations) {
   if (!pencil.factorise(lambda)) return false;
-  double previous = std::numeric_limits<double>::infinity();
+  double previous = std::numeric_limits<double>::infinity(), residual = previous;
+  bool converged = false;  // lambda; then u is refined on the same LU
   for (int it = 0; it < 20; ++it) {
     ++iterations;
     const Eigen::VectorXcd xm = pencil.solve(pencil.mass() * u), xc = pencil.solve(pencil.damping() * u),
@@ -181,15 +184,21 @@ bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen:
     const Complex plus = (-b + root) / (2.0 * a), minus = (-b - root) / (2.0 * a);
     const Complex next = std::abs(plus - lambda) <= std::abs(minus - lambda) ? plus : minus;
     if (!std::isfinite(std::abs(next))) return false;
-    u -= (next * next) * xm + next * xc + xk;
-    if (!u.allFinite()) return false;
+    // Q(sigma)^-1 Q(lambda) u by a solve of the residual Q(lambda) u, not as lambda^2 x_M +
+    // lambda x_C + x_K: those are each about |u| / |lambda - sigma| and cancel, which left u
+    // at a residual of 3e-9 on the 1077-DOF brake (the LU's error over the shift's distance).
+    u -= pencil.solve(pencil.apply(next, u));
+    if (!u.allFinite()) return converged;
     const double size = std::abs(next - lambda) / std::abs(next);
     lambda = next;
-    if (size <= 1e-13) return true;
-    if (size > 0.5 * previous) return false;
+    const double r = pencil.residual(lambda, u);
+    if (converged && !(r < 0.5 * residual)) return true;
+    residual = r;
+    converged = converged || size <= 1e-13;
+    if (!converged && size > 0.5 * previous) return false;
     previous = size;
   }
-  return false;
+  return converged;
 }
 
 QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::VectorXcd& start) {

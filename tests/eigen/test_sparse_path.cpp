@@ -154,4 +154,28 @@ TEST(SparsePath, HopfPointEqualsDense) {
   EXPECT_FALSE(dense.lyapunov.has_value());  // the dense search has no normal form
 }
 
+// The Hopf point's critical eigenvector, which the normal form takes, is converged to
+// round-off, not only its eigenvalue. The followed pair's residual inverse iteration once
+// formed Q(sigma)^-1 Q(lambda) u from the solves of M u, C u and K_t u, which cancel: the
+// eigenvalue converged, u stopped at a residual of 5e-10 here (3e-9 on the 1077-DOF brake,
+// where l1 then changed in its fourth digit with the search's path).
+TEST(SparsePath, HopfEigenvectorIsConvergedToRoundOff) {
+  whirl::Model model = brake();
+  whirl::BandOptions band;
+  band.max_hz = 2000.0;
+  const whirl::HopfResult h = whirl::find_hopf(model, whirl::HopfOptions{}, band);
+  ASSERT_TRUE(h.ok()) << h.message;
+  model.set("mu", h.critical_value);
+  const whirl::SparseSystem s = model.assemble_sparse();
+  const Eigen::Index n = s.size();
+  const Eigen::VectorXcd u = h.right_eigenvector.head(n), v = h.right_eigenvector.tail(n);  // v = lambda u
+  const std::complex<double> lambda = u.dot(v) / u.squaredNorm();
+  const Eigen::MatrixXd M(s.mass), C(s.damping), K(s.tangent_stiffness(h.equilibrium));
+  const Eigen::VectorXcd r = (lambda * lambda) * (M * u) + lambda * (C * u) + K * u;
+  const double scale = (K.cwiseAbs().sum() + std::abs(lambda) * C.cwiseAbs().sum() +
+                        std::norm(lambda) * M.cwiseAbs().sum()) * u.cwiseAbs().sum();
+  EXPECT_LE(r.cwiseAbs().sum() / scale, 1e-14);
+  EXPECT_LE((v - lambda * u).norm(), 1e-14 * v.norm());
+}
+
 }  // namespace

@@ -267,6 +267,14 @@ void parse_matrices(const Reader& rd, const toml::table& t, Model::Definition& d
     return a;
   };
   m.mass = matrix("mass");
+  // A mass matrix is symmetric, and every path takes it so (the reduction's M-orthonormal
+  // basis, its Lanczos). A `general` Matrix Market file that holds one triangle only would
+  // otherwise be read as a different matrix.
+  const double asymmetry = SparseMatrix(m.mass - SparseMatrix(m.mass.transpose())).cwiseAbs().sum();
+  if (!(asymmetry <= 1e-12 * m.mass.cwiseAbs().sum()))
+    rd.fail(t.get("mass"), "[matrices] mass: the matrix is not symmetric (the entry-wise sum of |M - M^T| is " +
+                               std::to_string(asymmetry) + ", of |M| " + std::to_string(m.mass.cwiseAbs().sum()) +
+                               "); a file with one triangle is 'symmetric' in Matrix Market (docs/fe-models.md)");
   m.stiffness = matrix("stiffness");
   if (t.get("damping") && t.get("rayleigh")) rd.fail(t.get("rayleigh"), "[matrices]: give 'damping' or 'rayleigh', not both");
   if (t.get("damping")) m.damping = matrix("damping");

@@ -108,6 +108,13 @@ law = [0.0, 0.0, "k3"]
             f.write(text.replace('dofs = "dofs.dof"', 'dofs = "/dev/zero"'))
         p = run("eigen", "-m", f"{d}/device.toml", expect=2)
         check("matrix files: a device is invalid input", "not a regular file" in p.stderr, p.stderr.strip())
+        # A mass matrix given by one triangle in a 'general' file is not read as another matrix.
+        scipy.io.mmwrite(f"{d}/m_upper.mtx", sp.coo_matrix(np.array([[m, 0.1], [0.0, m]])))
+        with open(f"{d}/upper.toml", "w") as f:
+            f.write(text.replace('mass = "m.mtx"', 'mass = "m_upper.mtx"'))
+        p = run("eigen", "-m", f"{d}/upper.toml", expect=2)
+        check("matrix-market: a mass that is not symmetric is invalid input, naming the key",
+              "mass: the matrix is not symmetric" in p.stderr and "upper.toml" in p.stderr, p.stderr.strip())
         # A malformed file is an error naming its line.
         with open(f"{d}/kf.mtx", "a") as f:
             f.write("3 1 1.0\n")

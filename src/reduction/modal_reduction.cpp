@@ -68,28 +68,33 @@ std::pair<Eigen::VectorXd, Eigen::MatrixXd> lowest_modes(CholeskyShiftInvert& op
 
 /// Appends to the M-orthonormal columns T(:, 0..used) each column of X that does not lie in
 /// their span and that of the columns appended before it, to 1e-8 of its M-norm, M-normalised:
-/// classical Gram-Schmidt with a second pass. The products with T are made a block of columns
-/// at a time, then the block's columns are taken one by one against its own kept ones: T is
-/// read twice per block instead of twice per column (at 99,090 DOFs, 493 columns took 39 s
-/// one by one, memory-bound). Returns whether each column was kept.
-std::vector<bool> append_orthonormal(Eigen::MatrixXd& T, Eigen::Index& used, const SparseMatrix& M,
-                                     const Eigen::MatrixXd& X) {
+/// classical Gram-Schmidt with a second pass. MT holds M T (M is symmetric, so T^T M y =
+/// (M T)^T y): a column costs two products with M, for its norm before and after, instead of
+/// one per projection. The products with T are made a block of columns at a time, then the
+/// block's columns are taken one by one against its own kept ones: T is read twice per block
+/// instead of twice per column. (At 99,090 DOFs, 493 columns took 39 s one by one with a
+/// product with M per projection, memory-bound.) Returns whether each column was kept.
+std::vector<bool> append_orthonormal(Eigen::MatrixXd& T, Eigen::MatrixXd& MT, Eigen::Index& used,
+                                     const SparseMatrix& M, const Eigen::MatrixXd& X) {
   constexpr Eigen::Index kBlock = 32;
   std::vector<bool> kept;
   for (Eigen::Index first = 0; first < X.cols(); first += kBlock) {
     Eigen::MatrixXd Y = X.middleCols(first, std::min(kBlock, X.cols() - first));
-    const Eigen::VectorXd norm0 = (Y.transpose() * (M * Y)).diagonal().cwiseMax(0.0).cwiseSqrt();
-    for (int pass = 0; pass < 2 && used > 0; ++pass) Y -= T.leftCols(used) * (T.leftCols(used).transpose() * (M * Y));
+    const Eigen::VectorXd norm0 =
+        Y.cwiseProduct(M * Y).colwise().sum().transpose().cwiseMax(0.0).cwiseSqrt();
+    for (int pass = 0; pass < 2 && used > 0; ++pass)
+      Y -= T.leftCols(used) * (MT.leftCols(used).transpose() * Y);
     const Eigen::Index start = used;
     for (Eigen::Index j = 0; j < Y.cols(); ++j) {
       Eigen::VectorXd v = Y.col(j);
-      for (int pass = 0; pass < 2; ++pass) {
-        const auto B = T.middleCols(start, used - start);
-        v -= B * (B.transpose() * (M * v));
-      }
-      const double norm = std::sqrt(v.dot(M * v));
+      const auto B = T.middleCols(start, used - start), MB = MT.middleCols(start, used - start);
+      for (int pass = 0; pass < 2; ++pass) v -= B * (MB.transpose() * v);
+      const Eigen::VectorXd Mv = M * v;
+      const double norm = std::sqrt(v.dot(Mv));
       kept.push_back(norm0[j] > 0.0 && norm > 1e-8 * norm0[j]);
-      if (kept.back()) T.col(used++) = v / norm;
+      if (!kept.back()) continue;
+      T.col(used) = v / norm;
+      MT.col(used++) = Mv / norm;
     }
   }
   return kept;
@@ -137,9 +142,9 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
   }
   candidates.col(out.modes) = eq.q;
   candidates.rightCols(residual.cols()) = residual;
-  Eigen::MatrixXd T(s.size(), candidates.cols());
+  Eigen::MatrixXd T(s.size(), candidates.cols()), MT(s.size(), candidates.cols());
   Eigen::Index used = 0;
-  const std::vector<bool> kept = append_orthonormal(T, used, s.mass, candidates);
+  const std::vector<bool> kept = append_orthonormal(T, MT, used, s.mass, candidates);
   out.static_modes = static_cast<int>(std::count(kept.begin() + out.modes + 1, kept.end(), true));
   T.conservativeResize(Eigen::NoChange, used);
   std::vector<std::string> names;

@@ -167,9 +167,9 @@ class BandArnoldi : public Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBO
 /// |lambda - sigma| over the distance to the next eigenvalue: a guess from a nearby
 /// parameter needs a few solves where Newton needs an LU per step. True once a step of
 /// lambda is below 1e-13 |lambda| while contracting at least twofold, and then u's residual
-/// no longer halves per step (lambda converges faster than u, and the first Lyapunov
-/// coefficient takes u); false when it stalls first (then (lambda, u) is the last iterate,
-/// for Newton to finish).
+/// (QuadraticPencil::residual) is below 1e-15 or no longer halves per step (lambda
+/// converges faster than u, and the first Lyapunov coefficient takes u); false when it
+/// stalls first (then (lambda, u) is the last iterate, for Newton to finish).
 bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen::VectorXcd& u,
                                 const Eigen::VectorXcd& c, int& iterations) {
   if (!pencil.factorise(lambda)) return false;
@@ -192,7 +192,7 @@ bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen:
     const double size = std::abs(next - lambda) / std::abs(next);
     lambda = next;
     const double r = pencil.residual(lambda, u);
-    if (converged && !(r < 0.5 * residual)) return true;
+    if (converged && (r <= 1e-15 || !(r < 0.5 * residual))) return true;
     residual = r;
     converged = converged || size <= 1e-13;
     if (!converged && size > 0.5 * previous) return false;

@@ -197,7 +197,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       bracketed = k > 0 && (s > 0) != (fb > 0);
       if (bracketed) a = b, mode_a = std::move(mode_b);
       b = p, fb = s;
-      mode_b = st.modes[st.least_stable];  // of the full model (the reduction's are not used)
+      mode_b = st.modes[st.least_stable];  // its vector is used on the full model only (below)
     }
     if (!bracketed && predictor && !full_model_agrees(model, options.parameter, scan_lo, scan_hi, fb, band, guess, out)) {
       predictor.reset();  // the reduction missed a crossing that the full model has: scan the full model

@@ -125,7 +125,8 @@ HopfOnPath run_hopf(const Model& model, HopfOptions options, const LinearPath& p
   HopfOnPath out;
   out.path = path.taken(model);
   if (reduction) {  // as limit-cycle's: the sparse path's reduction, its Hopf point on the dense path
-    if (!reduces(model, path))
+    // (a lumped model gets reduce()'s own reason)
+    if (model.has_matrices() && !path.sparse(model))
       throw std::invalid_argument("--modes reduces the model on the sparse path; with --linear-solver dense the Hopf "
                                   "point is the whole model's (docs/fe-models.md \"Reduction\")");
     out.reduction = reduce(model, staged(*reduction, path));

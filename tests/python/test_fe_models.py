@@ -200,6 +200,9 @@ def test_sparse_cycles_of_a_lumped_model_are_refused_as_by_the_cli(two_dof):
             getattr(whirl, function)(two_dof, linear_solver="sparse", **({"parameter": "kc", "values": [1.0]}
                                                                           if function == "study" else {}))
     assert cli.stderr.strip() == f"whirl limit-cycle: {refused.value}"
+    # hopf(modes=...) on a lumped model: the reduction's own reason, not the dense path's refusal
+    with pytest.raises(ValueError, match="a reduction needs a model whose linear part is"):
+        whirl.hopf(two_dof, modes=1)
 
 
 def test_study_of_an_fe_model_is_the_cli(fe_brake):

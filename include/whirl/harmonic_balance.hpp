@@ -209,6 +209,13 @@ class HarmonicBalanceProblem {
   /// The mean of df/dy over the time samples of the df/dy prepared last (n x n).
   [[nodiscard]] const Eigen::MatrixXd& mean_jacobian() const;
 
+  /// Appendix D's J of diag(phi'(G y(t))), the point forces' slopes at the time samples
+  /// of z: r(2H+1) square, coefficient-major (entry c r + i is argument i in coefficient
+  /// column c). `mean` receives the slopes' mean over the samples. Throws
+  /// std::invalid_argument if G, P or the slopes do not fit the system.
+  [[nodiscard]] Eigen::MatrixXd slope_matrix(const Eigen::Ref<const Eigen::VectorXd>& z, const PointForces& pf,
+                                             Eigen::VectorXd& mean);
+
   /// The states i for which df_i/dy_j - constant(i, j) is non-zero for some j in
   /// `cols` at some time sample of the df/dy prepared last (increasing).
   [[nodiscard]] std::vector<Eigen::Index> active_rows(const std::vector<Eigen::Index>& cols,
@@ -245,13 +252,16 @@ class HarmonicBalanceProblem {
 /// held only by its contact has a singular A), the rest of dF_NL/dV is non-zero
 /// only in the m(2H+1) columns of the inputs, and the
 /// Woodbury identity leaves one dense m(2H+1) system (the capacitance matrix) in
-/// place of the n(2H+1) one. Every solve is refined once against K applied exactly
+/// place of the n(2H+1) one. When g is given as r point forces with r < m
+/// (LinearSplit::point_forces), the rest of dF_NL/dV has rank r(2H+1) and the
+/// capacitance matrix is r(2H+1) square instead. Every solve is refined once against K applied exactly
 /// and its componentwise backward error is measured; if it exceeds
 /// kCondensedBackwardError (a harmonic of L0 near resonance), or without a split,
 /// K is factorised densely instead (row and column equilibrated partial-pivot LU).
 class BorderedNewtonMatrix {
  public:
-  /// Factorise K at z (problem.prepare_jacobian(z) is called here). C and B are
+  /// Factorise K at z (problem.prepare_jacobian(z) is called here unless the point
+  /// forces are used). C and B are
   /// n(2H+1) x k, E is k x k. Returns Singular if K is numerically singular
   /// (reciprocal condition estimate of a factor below rcond_floor), else Converged.
   /// Throws std::invalid_argument on inconsistent sizes.
@@ -264,7 +274,8 @@ class BorderedNewtonMatrix {
   [[nodiscard]] Eigen::VectorXd solve_transposed(const Eigen::VectorXd& rhs) const;
   /// Whether the last factorisation is the condensed one (else dense).
   [[nodiscard]] bool condensed() const noexcept { return condensed_; }
-  /// Size of the dense system factorised last: m(2H+1) + 2k condensed, n(2H+1) + k dense.
+  /// Size of the dense system factorised last: m(2H+1) + 2k condensed (r(2H+1) + 2k on
+  /// point forces), n(2H+1) + k dense.
   [[nodiscard]] Eigen::Index dense_size() const noexcept;
 
  private:
@@ -273,8 +284,12 @@ class BorderedNewtonMatrix {
   Eigen::VectorXd apply_abs(const Eigen::VectorXd& x) const;       // |K| |x|, condensed form
   Eigen::VectorXd apply_l0(const Eigen::VectorXd& x, bool absolute) const;  // (|)L0(|) x
   Eigen::VectorXd solve_l0(const Eigen::VectorXd& b, bool transpose) const;
-  bool factorise_condensed(HarmonicBalanceProblem& problem, const LinearSplit& split, double w, double rcond_floor);
-  Status factorise_dense(HarmonicBalanceProblem& problem, double w, double rcond_floor);
+  bool nonlinear_factors(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
+                         const LinearSplit& split);  // G, P, Bn and A0; false if nothing to gain
+  bool factorise_condensed(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
+                           const LinearSplit& split, double w, double rcond_floor);
+  Status factorise_dense(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z, double w,
+                         double rcond_floor);
 
   Eigen::Index n_ = 0, nc_ = 0, k_ = 0;
   int harmonics_ = 0;
@@ -284,11 +299,11 @@ class BorderedNewtonMatrix {
   // condensed factors
   Eigen::MatrixXd a_, abs_a_;                  // A of the split, |A|
   Eigen::MatrixXd a0_, abs_a0_;                // A + the mean tangent of g (harmonic 0), |.|
-  std::vector<Eigen::Index> in_, out_;         // input states S, active rows R
-  std::vector<Eigen::Index> in_z_, out_z_;     // their indices in z, coefficient-major
+  Eigen::MatrixXd g_, abs_g_;                  // G (s x n): the condensation's inputs, |G|
+  Eigen::MatrixXd p_, abs_p_;                  // P (n x r): where they act, |P|
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> blocks_;  // per harmonic, row-equilibrated
   std::vector<Eigen::VectorXd> block_rows_;    // the row scales of each block
-  Eigen::MatrixXd bn_;                         // (dF_NL/dV - I (x) A) on rows R x columns S
+  Eigen::MatrixXd bn_;                         // r(2H+1) x s(2H+1): dF_NL/dV - L0 terms = (I (x) P) Bn (I (x) G)
   Eigen::MatrixXd x_;                          // L0^-1 C
   Eigen::PartialPivLU<Eigen::MatrixXd> cap_;   // the capacitance matrix, row-equilibrated
   Eigen::VectorXd cap_rows_;

@@ -156,8 +156,12 @@ class StateSpaceSystem final : public FirstOrderSystem {
   void rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const override;
   void jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> jac) const override;
   /// A = [[0, I], [-M^-1 K, -M^-1 C]] (the structure and rods, without the polynomial
-  /// elements); the non-linear inputs are the displacements the elements' gaps read.
+  /// elements); the non-linear inputs are the displacements the elements' gaps read,
+  /// and the elements are point forces (point_forces()).
   [[nodiscard]] std::optional<LinearSplit> linear_split() const override;
+  /// The polynomial elements as point forces (one per force point, in element order);
+  /// the slopes read this object, which must outlive them.
+  [[nodiscard]] PointForces point_forces() const;
   [[nodiscard]] const MechanicalSystem& mechanics() const { return system_; }
 
  private:

@@ -4,16 +4,30 @@
 /// autonomous first-order system y' = f(y) (docs/method.md section 1, state-space form).
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <vector>
 
 namespace whirl {
+
+/// g(y) = c + P phi(G y), phi acting entry by entry (phi_i reads s_i alone): the form of
+/// point forces, each a law on its own argument (a contact pair's force on its gap).
+/// Its Jacobian P diag(phi'(G y)) G has rank at most r, whatever states G reads.
+struct PointForces {
+  Eigen::MatrixXd inputs;   ///< G, r x n: the arguments s = G y
+  Eigen::MatrixXd outputs;  ///< P, n x r: where each force acts
+  /// phi_i'(s_i) for the r arguments s (both vectors of size r).
+  std::function<void(const Eigen::Ref<const Eigen::VectorXd>& s, Eigen::Ref<Eigen::VectorXd> slopes)> slopes;
+};
 
 /// f(y) = A y + g(y), where g depends only on a few states (the inputs of the
 /// non-linear forces, e.g. the contact DOFs' displacements).
 struct LinearSplit {
   Eigen::MatrixXd linear;                    ///< A = df/dy minus the Jacobian of g (constant), n x n
   std::vector<Eigen::Index> nonlinear_inputs;  ///< the states g depends on, increasing
+  /// g as point forces, when the system knows it (the harmonic balance then condenses onto
+  /// the r arguments instead of the inputs when r is the smaller).
+  std::optional<PointForces> point_forces = std::nullopt;
 };
 
 /// An autonomous first-order system y' = f(y), y in R^n.

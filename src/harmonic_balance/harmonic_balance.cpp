@@ -117,6 +117,27 @@ void assemble_blocks(const std::vector<Eigen::MatrixXd>& C, const std::vector<Ei
   }
 }
 
+/// C_q, S_q (q = 0..2H) of `series` real series of N samples (time: series x N,
+/// column-major; freq: series x (N/2+1)) into C[q] and S[q] (series entries each). Indices
+/// past N/2 come from the conjugate symmetry of a real series' DFT (X_q = conj(X_{N-q})),
+/// which keeps the Jacobian exact even when N is small enough for the products to alias.
+void transform_products(fftw_plan r2c, double* time, fftw_complex* freq, Eigen::Index series, int samples,
+                        int harmonics, std::vector<Eigen::MatrixXd>& C, std::vector<Eigen::MatrixXd>& S) {
+  fftw_execute_dft_r2c(r2c, time, freq);
+  const double inv_n = 1.0 / samples;
+  for (int q = 0; q <= 2 * harmonics; ++q) {
+    const int qq = (q <= samples / 2) ? q : samples - q;
+    const double sign = (q <= samples / 2) ? 1.0 : -1.0;
+    const fftw_complex* src = freq + static_cast<std::ptrdiff_t>(qq) * series;
+    double* c = C[static_cast<std::size_t>(q)].data();
+    double* s = S[static_cast<std::size_t>(q)].data();
+    for (Eigen::Index e = 0; e < series; ++e) {
+      c[e] = src[e][0] * inv_n;
+      s[e] = -sign * src[e][1] * inv_n;
+    }
+  }
+}
+
 }  // namespace
 
 /// Buffers and plans of one HarmonicBalanceProblem (sizes fixed at construction).
@@ -232,22 +253,7 @@ struct HarmonicBalanceWorkspace {
       Eigen::Map<Eigen::MatrixXd> jac(j_time + static_cast<std::ptrdiff_t>(j) * nsq, n, n);
       g.jacobian(y, jac);
     }
-    fftw_execute_dft_r2c(r2c_jacobian, j_time, j_freq);
-    // C_q, S_q for q = 0..2H; indices past N/2 come from the conjugate symmetry
-    // of a real series' DFT (X_q = conj(X_{N-q})), which keeps the Jacobian exact
-    // even when N is small enough for the products to alias.
-    const double inv_n = 1.0 / samples;
-    for (int q = 0; q <= 2 * harmonics; ++q) {
-      const int qq = (q <= samples / 2) ? q : samples - q;
-      const double sign = (q <= samples / 2) ? 1.0 : -1.0;
-      const fftw_complex* src = j_freq + static_cast<std::ptrdiff_t>(qq) * nsq;
-      double* c = cos_coeff[static_cast<std::size_t>(q)].data();
-      double* s = sin_coeff[static_cast<std::size_t>(q)].data();
-      for (Eigen::Index e = 0; e < nsq; ++e) {
-        c[e] = src[e][0] * inv_n;
-        s[e] = -sign * src[e][1] * inv_n;
-      }
-    }
+    transform_products(r2c_jacobian, j_time, j_freq, nsq, samples, harmonics, cos_coeff, sin_coeff);
   }
 
   /// dF_NL/dV into out (n(2H+1) square), from C_q, S_q (Appendix D's J).
@@ -582,6 +588,42 @@ Eigen::MatrixXd HarmonicBalanceProblem::jacobian_block(const std::vector<Eigen::
 }
 
 const Eigen::MatrixXd& HarmonicBalanceProblem::mean_jacobian() const { return work_->cos_coeff[0]; }
+
+Eigen::MatrixXd HarmonicBalanceProblem::slope_matrix(const Eigen::Ref<const Eigen::VectorXd>& z, const PointForces& pf,
+                                                     Eigen::VectorXd& mean) {
+  check_z(z, "slope_matrix");
+  const Eigen::Index r = pf.inputs.rows();
+  if (pf.inputs.cols() != n_ || pf.outputs.rows() != n_ || pf.outputs.cols() != r || !pf.slopes)
+    throw std::invalid_argument("whirl::HarmonicBalanceProblem::slope_matrix: G is " + std::to_string(pf.inputs.rows()) +
+                                " x " + std::to_string(pf.inputs.cols()) + ", P " + std::to_string(pf.outputs.rows()) +
+                                " x " + std::to_string(pf.outputs.cols()) + "; expected r x " + std::to_string(n_) +
+                                " and " + std::to_string(n_) + " x r, with slopes");
+  if (r == 0) {
+    mean.resize(0);
+    return {};
+  }
+  synthesise(z.data());
+  const Eigen::MatrixXd s = pf.inputs * Eigen::Map<const Eigen::MatrixXd>(work_->y_time, n_, samples_);
+  const auto rs = static_cast<std::size_t>(r), ns = static_cast<std::size_t>(samples_);
+  std::unique_ptr<double, decltype(&fftw_free)> time(detail::fftw_array<double>(rs * ns), &fftw_free);
+  std::unique_ptr<fftw_complex, decltype(&fftw_free)> freq(
+      detail::fftw_array<fftw_complex>(rs * static_cast<std::size_t>(samples_ / 2 + 1)), &fftw_free);
+  Eigen::Map<Eigen::MatrixXd> d(time.get(), r, samples_);
+  for (int j = 0; j < samples_; ++j) pf.slopes(s.col(j), d.col(j));
+  const auto q_count = static_cast<std::size_t>(2 * harmonics_ + 1);
+  std::vector<Eigen::MatrixXd> c(q_count, Eigen::MatrixXd(r, 1)), sn(q_count, Eigen::MatrixXd(r, 1));
+  detail::transform_products(detail::cached_plan(detail::PlanKind::r2c, static_cast<int>(r), samples_), time.get(),
+                             freq.get(), r, samples_, harmonics_, c, sn);
+  mean = c[0];
+  for (std::size_t q = 0; q < q_count; ++q) {
+    c[q] = Eigen::MatrixXd(c[q].col(0).asDiagonal());
+    sn[q] = Eigen::MatrixXd(sn[q].col(0).asDiagonal());
+  }
+  const auto width = static_cast<Eigen::Index>(q_count);
+  Eigen::MatrixXd out(r * width, r * width);
+  detail::assemble_blocks(c, sn, harmonics_, out);
+  return out;
+}
 
 std::vector<Eigen::Index> HarmonicBalanceProblem::active_rows(const std::vector<Eigen::Index>& cols,
                                                               const Eigen::MatrixXd& constant) const {

@@ -5,16 +5,23 @@
 /// (harmonic_balance.hpp, BorderedNewtonMatrix).
 ///
 /// Notation: z = [vec(V); extras], nc = n(2H+1) Fourier unknowns. L0 = D(w) - I (x) A:
-/// harmonic 0 is the block -A0 on a_0 (A0 = A with the mean tangent of g in the
-/// input columns), harmonic h >= 1 the block
-/// [[-A, h w I], [-h w I, -A]] on (a_h, b_h) (the pair is contiguous in z). With
-/// Bn = (dF_NL/dV - I (x) A - (A0 - A) on harmonic 0) on the active rows R' and
-/// input columns S', the Woodbury identity is applied to
+/// harmonic 0 is the block -A0 on a_0 (A0 = A plus the mean tangent of g), harmonic
+/// h >= 1 the block [[-A, h w I], [-h w I, -A]] on (a_h, b_h) (the pair is contiguous
+/// in z). The rest of dF_NL/dV factors as (I (x) P) Bn (I (x) G), with G (s x n) and
+/// P (n x r) one of two choices:
+///   - the input states S and the active rows R: G = P_S^T, P = P_R, and Bn the
+///     Jacobian's block on them (less A, and less A0 - A on harmonic 0);
+///   - point forces g = P phi(G y) (LinearSplit::point_forces), when they have fewer
+///     arguments than g has inputs: Bn is Appendix D's J of diag(phi'(G y(t))), less its
+///     mean on harmonic 0.
+/// The Woodbury identity is applied to
 ///   K = K1 + U W,   K1 = diag(L0, I_k),
-///   U = [[-P_R Bn, C, 0], [0, 0, I]],   W = [[P_S^T, 0], [0, I], [B^T, E - I]],
+///   U = [[-(I (x) P) Bn, C, 0], [0, 0, I]],   W = [[I (x) G, 0], [0, I], [B^T, E - I]],
 ///   K^-1 f = g - K1^-1 U Cap^-1 W g,   g = K1^-1 f,   Cap = I + W K1^-1 U,
-/// a (m(2H+1) + 2k)-square capacitance matrix, regular exactly when K is (the borders
+/// a (s(2H+1) + 2k)-square capacitance matrix, regular exactly when K is (the borders
 /// stay in the capacitance: L0 bordered by C and B can be singular when K is not).
+/// |K| |x| in the backward error is taken as |L0| |x| + |P| |Bn| |G| |x| + ..., exact for
+/// the selections and an upper bound for point forces.
 
 #include <cmath>
 #include <stdexcept>
@@ -37,12 +44,20 @@ Eigen::VectorXd row_scales(const Eigen::MatrixXd& m) {
 Eigen::Index block_start(int h, Eigen::Index n) { return h == 0 ? 0 : (2 * h - 1) * n; }
 Eigen::Index block_size(int h, Eigen::Index n) { return h == 0 ? n : 2 * n; }
 
-/// Entries of `states` in every coefficient column, coefficient-major (c |states| + i).
-std::vector<Eigen::Index> spread(const std::vector<Eigen::Index>& states, Eigen::Index n, int harmonics) {
-  std::vector<Eigen::Index> out;
-  out.reserve(states.size() * static_cast<std::size_t>(2 * harmonics + 1));
-  for (Eigen::Index c = 0; c < 2 * harmonics + 1; ++c)
-    for (const Eigen::Index s : states) out.push_back(c * n + s);
+/// (I_Q (x) m) v: m applied to each of the Q coefficient blocks of v's rows
+/// (v has Q m.cols() rows, coefficient-major).
+Eigen::MatrixXd per_coefficient(const Eigen::MatrixXd& m, const Eigen::MatrixXd& v) {
+  const Eigen::Index q = m.cols() == 0 ? 0 : v.rows() / m.cols();
+  Eigen::MatrixXd out(q * m.rows(), v.cols());
+  for (Eigen::Index c = 0; c < q; ++c) out.middleRows(c * m.rows(), m.rows()).noalias() = m * v.middleRows(c * m.cols(), m.cols());
+  return out;
+}
+
+/// The rows of the identity at `states` (|states| x n), or their columns (n x |states|).
+Eigen::MatrixXd selection(const std::vector<Eigen::Index>& states, Eigen::Index n, bool columns) {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(states.size()), n);
+  for (std::size_t i = 0; i < states.size(); ++i) out(static_cast<Eigen::Index>(i), states[i]) = 1.0;
+  if (columns) out.transposeInPlace();
   return out;
 }
 
@@ -59,7 +74,7 @@ double backward_error(const Eigen::VectorXd& residual, const Eigen::VectorXd& ab
 }  // namespace
 
 Eigen::Index BorderedNewtonMatrix::dense_size() const noexcept {
-  return condensed_ ? static_cast<Eigen::Index>(in_z_.size()) + 2 * k_ : nc_ + k_;
+  return condensed_ ? g_.rows() * (2 * harmonics_ + 1) + 2 * k_ : nc_ + k_;
 }
 
 Status BorderedNewtonMatrix::factorise(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
@@ -81,30 +96,51 @@ Status BorderedNewtonMatrix::factorise(HarmonicBalanceProblem& problem, const Ei
   B_ = B;
   E_ = E;
   omega_ = z[problem.omega_index()];
-  problem.prepare_jacobian(z);
   const auto split = problem.system().linear_split();
-  if (split && factorise_condensed(problem, *split, omega_, rcond_floor)) return Status::Converged;
-  return factorise_dense(problem, omega_, rcond_floor);
+  if (split && factorise_condensed(problem, z, *split, omega_, rcond_floor)) return Status::Converged;
+  return factorise_dense(problem, z, omega_, rcond_floor);
 }
 
-bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, const LinearSplit& split, double w,
-                                               double rcond_floor) {
+bool BorderedNewtonMatrix::nonlinear_factors(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
+                                             const LinearSplit& split) {
+  const auto& pf = split.point_forces;
+  const Eigen::Index inputs = static_cast<Eigen::Index>(split.nonlinear_inputs.size());
+  if (pf && pf->inputs.rows() > 0 && pf->inputs.rows() < inputs) {
+    // Point forces: Bn = Appendix D's J of diag(phi'(s(t))), between P and G.
+    Eigen::VectorXd mean;
+    bn_ = problem.slope_matrix(z, *pf, mean);
+    g_ = pf->inputs;
+    p_ = pf->outputs;
+    a0_ = a_ + p_ * mean.asDiagonal() * g_;
+    bn_.topLeftCorner(mean.size(), mean.size()).diagonal() -= mean;  // harmonic 0 took the mean into L0
+  } else {
+    // The input states and the rows they act on: G and P select them.
+    problem.prepare_jacobian(z);
+    const std::vector<Eigen::Index>& in = split.nonlinear_inputs;
+    const std::vector<Eigen::Index> out = problem.active_rows(in, a_);
+    if (in.empty()) return false;
+    bn_ = problem.jacobian_block(out, in, a_);
+    // Harmonic 0 takes the mean tangent of g into L0 (its columns are inputs, its rows
+    // active), and Bn loses it: K - L0 keeps its support on the input columns.
+    a0_ = a_;
+    a0_(Eigen::all, in) = problem.mean_jacobian()(Eigen::all, in);
+    bn_.topLeftCorner(static_cast<Eigen::Index>(out.size()), inputs) -= (a0_ - a_)(out, in);
+    g_ = selection(in, n_, false);
+    p_ = selection(out, n_, true);
+  }
+  abs_a0_ = a0_.cwiseAbs();
+  abs_g_ = g_.cwiseAbs();
+  abs_p_ = p_.cwiseAbs();
+  return 2 * g_.rows() <= n_;  // else nothing to gain
+}
+
+bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
+                                               const LinearSplit& split, double w, double rcond_floor) {
   condensed_ = false;
   a_ = split.linear;
   abs_a_ = a_.cwiseAbs();
-  in_ = split.nonlinear_inputs;
-  out_ = problem.active_rows(in_, a_);
-  in_z_ = spread(in_, n_, harmonics_);
-  out_z_ = spread(out_, n_, harmonics_);
-  if (in_.empty() || 2 * in_z_.size() > static_cast<std::size_t>(nc_)) return false;  // nothing to gain
-  bn_ = problem.jacobian_block(out_, in_, a_);
-  // Harmonic 0 takes the mean tangent of g into L0 (its columns are inputs, its rows
-  // active), and Bn loses it: K - L0 keeps its support on the input columns.
-  a0_ = a_;
-  a0_(Eigen::all, in_) = problem.mean_jacobian()(Eigen::all, in_);
-  abs_a0_ = a0_.cwiseAbs();
-  const Eigen::Index ns = static_cast<Eigen::Index>(in_.size()), nr = static_cast<Eigen::Index>(out_.size());
-  bn_.topLeftCorner(nr, ns) -= (a0_ - a_)(out_, in_);
+  if (!nonlinear_factors(problem, z, split)) return false;
+  const Eigen::Index ns = g_.rows(), nr = p_.cols(), m = ns * (2 * harmonics_ + 1);
 
   // One LU per harmonic of L0.
   blocks_.resize(static_cast<std::size_t>(harmonics_ + 1));
@@ -124,8 +160,7 @@ bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, 
     if (!(blocks_[i].rcond() >= rcond_floor)) return false;
   }
 
-  // The borders: X = L0^-1 C and B^T L0^-1 P_R Bn.
-  const Eigen::Index m = static_cast<Eigen::Index>(in_z_.size());
+  // The borders: X = L0^-1 C and B^T L0^-1 (I (x) P) Bn.
   x_.resize(nc_, k_);
   Eigen::MatrixXd y(nc_, k_);
   for (Eigen::Index j = 0; j < k_; ++j) {
@@ -133,28 +168,24 @@ bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, 
     y.col(j) = solve_l0(B_.col(j), true);
   }
   // The capacitance matrix (see the file comment), (m + 2k) square:
-  //   [[I - G0 Bn, X_S, 0], [0, I, I], [-(B^T L0^-1 P_R) Bn, B^T X, E]].
+  //   [[I - G0 Bn, (I (x) G) X, 0], [0, I, I], [-(B^T L0^-1 (I (x) P)) Bn, B^T X, E]].
   Eigen::MatrixXd cap = Eigen::MatrixXd::Zero(m + 2 * k_, m + 2 * k_);
   cap.topLeftCorner(m, m).setIdentity();
-  cap.block(0, m, m, k_) = x_(in_z_, Eigen::all);
+  cap.block(0, m, m, k_) = per_coefficient(g_, x_);
   cap.block(m, m, k_, k_).setIdentity();
   cap.block(m, m + k_, k_, k_).setIdentity();
-  cap.block(m + k_, 0, k_, m) = -(y(out_z_, Eigen::all).transpose() * bn_);
+  cap.block(m + k_, 0, k_, m) = -(per_coefficient(p_.transpose(), y).transpose() * bn_);
   cap.block(m + k_, m, k_, k_) = B_.transpose() * x_;
   cap.block(m + k_, m + k_, k_, k_) = E_;
-  // G0 Bn, G0 = P_S^T L0^-1 P_R block by block: L0_h^-1 on the unit vectors of R.
+  // G0 Bn, G0 = (I (x) G) L0^-1 (I (x) P) block by block: L0_h^-1 on P's columns.
   for (int h = 0; h <= harmonics_; ++h) {
     const Eigen::Index size = block_size(h, n_), width = h == 0 ? 1 : 2;
     const Eigen::Index first_col = h == 0 ? 0 : 2 * h - 1;  // first coefficient column of the block
-    Eigen::MatrixXd units = Eigen::MatrixXd::Zero(size, nr * width);
-    for (Eigen::Index c = 0; c < width; ++c)
-      for (Eigen::Index i = 0; i < nr; ++i) units(c * n_ + out_[static_cast<std::size_t>(i)], c * nr + i) = 1.0;
+    Eigen::MatrixXd outputs = Eigen::MatrixXd::Zero(size, nr * width);
+    for (Eigen::Index c = 0; c < width; ++c) outputs.block(c * n_, c * nr, n_, nr) = p_;
     const auto& lu = blocks_[static_cast<std::size_t>(h)];
-    const Eigen::MatrixXd zr = lu.solve(block_rows_[static_cast<std::size_t>(h)].asDiagonal() * units);
-    std::vector<Eigen::Index> s_local;
-    for (Eigen::Index c = 0; c < width; ++c)
-      for (const Eigen::Index s : in_) s_local.push_back(c * n_ + s);
-    cap.block(first_col * ns, 0, width * ns, m) -= zr(s_local, Eigen::all) * bn_.middleRows(first_col * nr, width * nr);
+    const Eigen::MatrixXd zr = per_coefficient(g_, lu.solve(block_rows_[static_cast<std::size_t>(h)].asDiagonal() * outputs));
+    cap.block(first_col * ns, 0, width * ns, m) -= zr * bn_.middleRows(first_col * nr, width * nr);
   }
   cap_rows_ = row_scales(cap);
   cap_.compute(cap_rows_.asDiagonal() * cap);
@@ -167,8 +198,10 @@ bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, 
   return condensed_;
 }
 
-Status BorderedNewtonMatrix::factorise_dense(HarmonicBalanceProblem& problem, double w, double rcond_floor) {
+Status BorderedNewtonMatrix::factorise_dense(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
+                                            double w, double rcond_floor) {
   condensed_ = false;
+  problem.prepare_jacobian(z);
   std::vector<Eigen::Index> all(static_cast<std::size_t>(n_));
   for (Eigen::Index i = 0; i < n_; ++i) all[static_cast<std::size_t>(i)] = i;
   Eigen::MatrixXd k(nc_ + k_, nc_ + k_);
@@ -201,15 +234,14 @@ Eigen::VectorXd BorderedNewtonMatrix::solve(const Eigen::VectorXd& rhs) const {
 
 Eigen::VectorXd BorderedNewtonMatrix::solve_once(const Eigen::VectorXd& rhs) const {
   // K = K1 + U W, K1 = diag(L0, I): x = g - K1^-1 U Cap^-1 W g, g = K1^-1 rhs.
-  const Eigen::Index m = static_cast<Eigen::Index>(in_z_.size());
+  const Eigen::Index m = g_.rows() * (2 * harmonics_ + 1);
   const Eigen::VectorXd g = solve_l0(rhs.head(nc_), false);
   Eigen::VectorXd wg(m + 2 * k_);
-  wg.head(m) = g(in_z_);
+  wg.head(m) = per_coefficient(g_, g);
   wg.segment(m, k_) = rhs.tail(k_);
   wg.tail(k_) = B_.transpose() * g + E_ * rhs.tail(k_) - rhs.tail(k_);
   const Eigen::VectorXd t = cap_.solve(cap_rows_.cwiseProduct(wg));
-  Eigen::VectorXd scattered = Eigen::VectorXd::Zero(nc_);
-  scattered(out_z_) = bn_ * t.head(m);
+  const Eigen::VectorXd scattered = per_coefficient(p_, bn_ * t.head(m));
   Eigen::VectorXd x(nc_ + k_);
   x.head(nc_) = g + solve_l0(scattered, false) - x_ * t.segment(m, k_);
   x.tail(k_) = rhs.tail(k_) - t.tail(k_);
@@ -225,16 +257,15 @@ Eigen::VectorXd BorderedNewtonMatrix::solve_transposed(const Eigen::VectorXd& rh
     return dense_rows_.cwiseProduct(w);
   }
   // K^T = K1^T + W^T U^T: x = h - K1^-T W^T Cap^-T U^T h, h = K1^-T rhs.
-  const Eigen::Index m = static_cast<Eigen::Index>(in_z_.size());
+  const Eigen::Index m = g_.rows() * (2 * harmonics_ + 1);
   const Eigen::VectorXd h = solve_l0(rhs.head(nc_), true);
   Eigen::VectorXd uh(m + 2 * k_);
-  uh.head(m) = -(bn_.transpose() * h(out_z_));
+  uh.head(m) = -(bn_.transpose() * per_coefficient(p_.transpose(), h));
   uh.segment(m, k_) = C_.transpose() * h;
   uh.tail(k_) = rhs.tail(k_);
   const Eigen::VectorXd y = cap_.transpose().solve(uh);
   const Eigen::VectorXd t = cap_rows_.cwiseProduct(y);
-  Eigen::VectorXd wt = B_ * t.tail(k_);
-  wt(in_z_) += t.head(m);
+  const Eigen::VectorXd wt = B_ * t.tail(k_) + per_coefficient(g_.transpose(), t.head(m));
   Eigen::VectorXd x(nc_ + k_);
   x.head(nc_) = h - solve_l0(wt, true);
   x.tail(k_) = rhs.tail(k_) - (t.segment(m, k_) + (E_ - Eigen::MatrixXd::Identity(k_, k_)).transpose() * t.tail(k_));
@@ -275,8 +306,8 @@ Eigen::VectorXd BorderedNewtonMatrix::apply_l0(const Eigen::VectorXd& x, bool ab
 
 Eigen::VectorXd BorderedNewtonMatrix::apply(const Eigen::VectorXd& x) const {
   Eigen::VectorXd out(nc_ + k_);
-  out.head(nc_) = apply_l0(x.head(nc_), false) + C_ * x.tail(k_);
-  out.head(nc_)(out_z_) -= bn_ * x(in_z_);
+  out.head(nc_) = apply_l0(x.head(nc_), false) + C_ * x.tail(k_) -
+                  per_coefficient(p_, bn_ * per_coefficient(g_, x.head(nc_)));
   out.tail(k_) = B_.transpose() * x.head(nc_) + E_ * x.tail(k_);
   return out;
 }
@@ -284,8 +315,8 @@ Eigen::VectorXd BorderedNewtonMatrix::apply(const Eigen::VectorXd& x) const {
 Eigen::VectorXd BorderedNewtonMatrix::apply_abs(const Eigen::VectorXd& x) const {
   Eigen::VectorXd out(nc_ + k_);
   const Eigen::VectorXd ax = x.cwiseAbs();
-  out.head(nc_) = apply_l0(x.head(nc_), true) + C_.cwiseAbs() * ax.tail(k_);
-  out.head(nc_)(out_z_) += bn_.cwiseAbs() * ax(in_z_);
+  out.head(nc_) = apply_l0(x.head(nc_), true) + C_.cwiseAbs() * ax.tail(k_) +
+                  per_coefficient(abs_p_, bn_.cwiseAbs() * per_coefficient(abs_g_, ax.head(nc_)));
   out.tail(k_) = B_.cwiseAbs().transpose() * ax.head(nc_) + E_.cwiseAbs() * ax.tail(k_);
   return out;
 }

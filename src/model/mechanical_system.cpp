@@ -240,7 +240,32 @@ std::optional<LinearSplit> StateSpaceSystem::linear_split() const {
       for (const auto& [j, av] : p.a) used[static_cast<std::size_t>(j)] = true;
   for (Eigen::Index j = 0; j < n; ++j)
     if (used[static_cast<std::size_t>(j)]) split.nonlinear_inputs.push_back(j);
+  split.point_forces = point_forces();
   return split;
+}
+
+PointForces StateSpaceSystem::point_forces() const {
+  // Point p of an element: the argument a_p . q, the force w_p N(a_p . q) b_p, on the
+  // velocity rows through M^-1.
+  const Eigen::Index n = system_.size();
+  Eigen::Index r = 0;
+  for (const auto& el : system_.elements) r += static_cast<Eigen::Index>(el.points.size());
+  PointForces pf;
+  pf.inputs = Eigen::MatrixXd::Zero(r, 2 * n);
+  pf.outputs = Eigen::MatrixXd::Zero(2 * n, r);
+  Eigen::Index k = 0;
+  for (const auto& el : system_.elements)
+    for (const auto& p : el.points) {
+      for (const auto& [j, av] : p.a) pf.inputs(k, j) += av;
+      for (const auto& [i, bv] : p.b) pf.outputs(n + i, k) += p.weight * bv * inverse_mass_[i];
+      ++k;
+    }
+  pf.slopes = [this](const Eigen::Ref<const Eigen::VectorXd>& s, Eigen::Ref<Eigen::VectorXd> slopes) {
+    Eigen::Index i = 0;
+    for (const auto& el : system_.elements)
+      for (std::size_t p = 0; p < el.points.size(); ++p, ++i) slopes[i] = el.force_slope(s[i]);
+  };
+  return pf;
 }
 
 // ---------------------------------------------------------------- SparseSystem

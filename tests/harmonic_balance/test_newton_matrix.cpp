@@ -200,4 +200,99 @@ TEST(BorderedNewtonMatrix, ResonantLinearPartFallsBackToTheDenseFactorisation) {
   EXPECT_LE(relative_difference(m.solve(f), k2.k, f), kSolveAgreement);
 }
 
+/// Three damped oscillators coupled by two point forces on the differences of their
+/// positions, phi_1(s) = -s^3 on s_1 = x1 - x2 and phi_2(s) = -0.5 s^2 - s^3 on
+/// s_2 = x2 - x3, each acting equally and oppositely on its two masses: g reads three
+/// states (x1, x2, x3) but has rank 2. With `point_forces` the split says so.
+class PairChain final : public whirl::FirstOrderSystem {
+ public:
+  explicit PairChain(bool point_forces) : point_forces_(point_forces) {}
+  [[nodiscard]] Eigen::Index dimension() const override { return 6; }
+  void rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> f) const override {
+    const Eigen::Vector2d s = inputs() * y;
+    f = linear() * y + outputs() * Eigen::Vector2d(-std::pow(s[0], 3), -0.5 * s[1] * s[1] - std::pow(s[1], 3));
+  }
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> j) const override {
+    Eigen::Vector2d d;
+    slopes(inputs() * y, d);
+    j = linear() + outputs() * d.asDiagonal() * inputs();
+  }
+  [[nodiscard]] std::optional<whirl::LinearSplit> linear_split() const override {
+    whirl::LinearSplit split{linear(), {0, 2, 4}};
+    if (point_forces_) split.point_forces = whirl::PointForces{inputs(), outputs(), slopes};
+    return split;
+  }
+
+ private:
+  static void slopes(const Eigen::Ref<const Eigen::VectorXd>& s, Eigen::Ref<Eigen::VectorXd> d) {
+    d[0] = -3.0 * s[0] * s[0];
+    d[1] = -s[1] - 3.0 * s[1] * s[1];
+  }
+  static Eigen::MatrixXd inputs() {
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(2, 6);
+    g(0, 0) = 1.0, g(0, 2) = -1.0, g(1, 2) = 1.0, g(1, 4) = -1.0;
+    return g;
+  }
+  static Eigen::MatrixXd outputs() {
+    Eigen::MatrixXd p = Eigen::MatrixXd::Zero(6, 2);
+    p(1, 0) = 1.0, p(3, 0) = -1.0, p(3, 1) = 1.0, p(5, 1) = -1.0;
+    return p;
+  }
+  static Eigen::MatrixXd linear() {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(6, 6);
+    a(0, 1) = a(2, 3) = a(4, 5) = 1.0;
+    a(1, 0) = -1.0, a(1, 1) = -0.05;
+    a(3, 2) = -4.0, a(3, 3) = -0.2, a(3, 0) = 0.5;
+    a(5, 4) = -9.0, a(5, 5) = -0.3;
+    return a;
+  }
+  bool point_forces_;
+};
+
+TEST(BorderedNewtonMatrix, PointForcesCondenseOntoTheirArguments) {
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(6, 15);
+  c(0, 1) = 0.6, c(1, 2) = -0.6;  // x1 = 0.6 cos t
+  c(2, 1) = 0.2, c(2, 2) = 0.1, c(3, 1) = 0.1, c(3, 2) = -0.2;
+  c(4, 3) = 0.05, c(4, 0) = 0.01;
+  for (const bool point_forces : {false, true}) {
+    const PairChain chain(point_forces);
+    whirl::HarmonicBalanceProblem problem(chain, 7);
+    const Eigen::VectorXd z = problem.pack(c, 1.3);
+    std::mt19937_64 rng(11);
+    const Bordered k = random_borders(problem, z, 2, rng);
+    whirl::BorderedNewtonMatrix m;
+    ASSERT_EQ(m.factorise(problem, z, k.c, k.b, k.e), whirl::Status::Converged);
+    EXPECT_TRUE(m.condensed());
+    // Two arguments against three input states, over 2H+1 = 15 coefficients, and 2 borders.
+    EXPECT_EQ(m.dense_size(), (point_forces ? 2 : 3) * 15 + 4);
+    const Eigen::VectorXd f = Eigen::VectorXd::NullaryExpr(k.k.rows(), [&] { return std::normal_distribution<>()(rng); });
+    EXPECT_LE(relative_difference(m.solve(f), k.k, f), kSolveAgreement) << point_forces;
+    const Eigen::MatrixXd kt = k.k.transpose();
+    EXPECT_LE(relative_difference(m.solve_transposed(f), kt, f), kSolveAgreement) << point_forces << ", K^T";
+  }
+}
+
+TEST(StateSpaceSystem, PointForcesOfTheBrakeAreItsNonlinearJacobian) {
+  // df/dy - A = P diag(phi'(G y)) G at a state with the contact strongly non-linear.
+  whirl::Model model = whirl::load_model(WHIRL_TEST_MODELS_DIR "/brake-sinou2004.toml");
+  const whirl::HopfResult hopf = whirl::find_hopf(model, {});
+  const whirl::StateSpaceSystem system(model.assemble());
+  const auto split = system.linear_split();
+  ASSERT_TRUE(split && split->point_forces);
+  const whirl::PointForces& pf = *split->point_forces;
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(system.dimension());
+  y.head(hopf.equilibrium.size()) = hopf.equilibrium;
+  y.head(hopf.equilibrium.size()) += Eigen::VectorXd::NullaryExpr(hopf.equilibrium.size(), [&] { return g(rng); })
+                                         .cwiseProduct(hopf.equilibrium.cwiseAbs()) * 0.5;
+  Eigen::MatrixXd jac(system.dimension(), system.dimension());
+  system.jacobian(y, jac);
+  Eigen::VectorXd d(pf.inputs.rows());
+  pf.slopes(pf.inputs * y, d);
+  const Eigen::MatrixXd nonlinear = jac - split->linear;
+  ASSERT_GT(nonlinear.norm(), 0.0);
+  EXPECT_LE((pf.outputs * d.asDiagonal() * pf.inputs - nonlinear).norm(), 1e-12 * nonlinear.norm());
+}
+
 }  // namespace

@@ -409,6 +409,40 @@ class Continuer {
     return tangent_from_factors(w);
   }
 
+  /// The unit tangent at x from the corrector's last factorisation, made with the same
+  /// border row b at an iterate near x: iterative refinement of [J; b^T] t = [0; 1]
+  /// against J at x itself, applied as central differences of the residual along t.
+  /// It stops when a correction is below kTangentRefinement of t (in w: the differences'
+  /// own floor is about 1e-7 on the FE brake's reductions, set by the equilibrium's share of
+  /// the residual); where that is not reached in four corrections, each halving the
+  /// last, x is factorised afresh.
+  std::optional<Eigen::VectorXd> refined_tangent(const Eigen::VectorXd& x, const Eigen::VectorXd& b,
+                                                 const Eigen::VectorXd& w) {
+    constexpr double kTangentRefinement = 1e-6, kDifference = 1e-6;
+    if (!factored_ || border_.size() != b.size() || border_ != b) return tangent(x, b, w);
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(nx_);
+    e[nz_] = 1.0;
+    Eigen::VectorXd t = newton_.solve(e);
+    double last = std::numeric_limits<double>::infinity();
+    for (int it = 0; it < 4 && t.allFinite(); ++it) {
+      const double scale = t.cwiseProduct(w).norm();
+      if (!(scale > 0.0)) break;
+      const double h = kDifference / scale;  // a relative change of 1e-6 of the cycle along t
+      const Eigen::VectorXd kt = (residual(x + h * t, b, 0.0) - residual(x - h * t, b, 0.0)) / (2.0 * h);
+      const Eigen::VectorXd dt = newton_.solve(e - kt);
+      const double step = dt.cwiseProduct(w).norm();
+      if (!dt.allFinite() || step > 0.5 * last) break;
+      t += dt;
+      last = step;
+      if (step <= kTangentRefinement * scale) {
+        fam_.set_parameter(x[nx_ - 1]);
+        return Eigen::VectorXd(t / t.cwiseProduct(w).norm());
+      }
+    }
+    fam_.set_parameter(x[nx_ - 1]);
+    return tangent(x, b, w);
+  }
+
   struct Corrected {
     Eigen::VectorXd x;
     int iterations = 0;
@@ -772,7 +806,7 @@ void march(Run& run, double lower, double upper) {
     const bool beyond = nd.x[nx - 1] > upper || nd.x[nx - 1] < lower;
     if (beyond) clamp_to_bound(run, last, nd, lower, upper, iterations, rel);
     nd.w = cont.weights(nd.x);
-    auto t = cont.tangent(nd.x, b, nd.w);  // the factorisation here serves the next corrector too
+    auto t = cont.refined_tangent(nd.x, b, nd.w);
     if (!t) {
       run.out.status = Status::Singular;
       run.out.message = "singular extended Jacobian at p = " + std::to_string(nd.x[nx - 1]);

@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <Eigen/SparseCore>
 #include <complex>
 #include <memory>
 #include <string>
@@ -301,9 +302,11 @@ class BorderedNewtonMatrix {
   Eigen::MatrixXd a0_, abs_a0_;                // A + the mean tangent of g (harmonic 0), |.|
   Eigen::MatrixXd g_, abs_g_;                  // G (s x n): the condensation's inputs, |G|
   Eigen::MatrixXd p_, abs_p_;                  // P (n x r): where they act, |P|
-  std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> blocks_;  // per harmonic, row-equilibrated
-  std::vector<Eigen::VectorXd> block_rows_;    // the row scales of each block
+  Eigen::PartialPivLU<Eigen::MatrixXd> mean_block_;           // -A0 (harmonic 0), row-equilibrated
+  std::vector<Eigen::PartialPivLU<Eigen::MatrixXcd>> blocks_;  // -A - i h w I (harmonic h >= 1), row-equilibrated
+  std::vector<Eigen::VectorXd> block_rows_;    // the row scales of each harmonic's block
   Eigen::MatrixXd bn_;                         // r(2H+1) x s(2H+1): dF_NL/dV - L0 terms = (I (x) P) Bn (I (x) G)
+  Eigen::SparseMatrix<double, Eigen::RowMajor> bn_sparse_;  // Bn of point forces (diagonal blocks), else empty
   Eigen::MatrixXd x_;                          // L0^-1 C
   Eigen::PartialPivLU<Eigen::MatrixXd> cap_;   // the capacitance matrix, row-equilibrated
   Eigen::VectorXd cap_rows_;

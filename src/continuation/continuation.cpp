@@ -370,16 +370,9 @@ class Continuer {
   /// bordered by the frequency and parameter columns (dR/dp by central differences
   /// in p) and the phase and b rows.
   bool factorise(const Eigen::VectorXd& x, const Eigen::VectorXd& b) {
-    const double p = x[nx_ - 1];
     const Eigen::VectorXd z = x.head(nz_);
-    const double h = 1e-6 * std::max(std::abs(p), parameter_scale);
-    fam_.set_parameter(p + h);
-    hb_.residual(z, rp_);
-    fam_.set_parameter(p - h);
-    hb_.residual(z, rm_);
-    fam_.set_parameter(p);
     c_.col(0) = hb_.frequency_column(z);
-    c_.col(1) = (rp_ - rm_).head(nc_) / (2 * h);
+    c_.col(1) = parameter_column(z, x[nx_ - 1]).head(nc_);
     b_.setZero();
     b_(hb_.phase_index(), 0) = 1.0;
     b_.col(1) = b.head(nc_);
@@ -389,6 +382,18 @@ class Continuer {
     factored_ = newton_.factorise(hb_, z, c_, b_, e_) == Status::Converged;
     if (!newton_.condensed()) ++dense_factorisations;
     return factored_;
+  }
+
+  /// dR_hb/dp at (z, p) by central differences in p (each re-assembles the model); the
+  /// family is left at p.
+  Eigen::VectorXd parameter_column(const Eigen::VectorXd& z, double p) {
+    const double h = 1e-6 * std::max(std::abs(p), parameter_scale);
+    fam_.set_parameter(p + h);
+    hb_.residual(z, rp_);
+    fam_.set_parameter(p - h);
+    hb_.residual(z, rm_);
+    fam_.set_parameter(p);
+    return (rp_ - rm_) / (2 * h);
   }
 
   /// The unit tangent (normalised in w) from the current factorisation:
@@ -411,7 +416,9 @@ class Continuer {
 
   /// The unit tangent at x from the corrector's last factorisation, made with the same
   /// border row b at an iterate near x: iterative refinement of [J; b^T] t = [0; 1]
-  /// against J at x itself, applied as central differences of the residual along t.
+  /// against J at x itself, applied as central differences of the residual along t (in
+  /// p through dR/dp at x, computed once: the model is assembled three times, not per
+  /// correction).
   /// It stops when a correction is below kTangentRefinement of t (in w: the differences'
   /// own floor is about 1e-7 on the FE brake's reductions, set by the equilibrium's share of
   /// the residual); where that is not reached in four corrections, each halving the
@@ -423,23 +430,24 @@ class Continuer {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(nx_);
     e[nz_] = 1.0;
     Eigen::VectorXd t = newton_.solve(e);
+    const Eigen::VectorXd dp = parameter_column(x.head(nz_), x[nx_ - 1]);
     double last = std::numeric_limits<double>::infinity();
     for (int it = 0; it < 4 && t.allFinite(); ++it) {
       const double scale = t.cwiseProduct(w).norm();
       if (!(scale > 0.0)) break;
       const double h = kDifference / scale;  // a relative change of 1e-6 of the cycle along t
-      const Eigen::VectorXd kt = (residual(x + h * t, b, 0.0) - residual(x - h * t, b, 0.0)) / (2.0 * h);
+      Eigen::VectorXd tz = t;
+      tz[nx_ - 1] = 0.0;
+      Eigen::VectorXd kt = (residual(x + h * tz, b, 0.0) - residual(x - h * tz, b, 0.0)) / (2.0 * h);
+      kt.head(nz_) += t[nx_ - 1] * dp;
+      kt[nz_] += b[nx_ - 1] * t[nx_ - 1];
       const Eigen::VectorXd dt = newton_.solve(e - kt);
       const double step = dt.cwiseProduct(w).norm();
       if (!dt.allFinite() || step > 0.5 * last) break;
       t += dt;
       last = step;
-      if (step <= kTangentRefinement * scale) {
-        fam_.set_parameter(x[nx_ - 1]);
-        return Eigen::VectorXd(t / t.cwiseProduct(w).norm());
-      }
+      if (step <= kTangentRefinement * scale) return Eigen::VectorXd(t / t.cwiseProduct(w).norm());
     }
-    fam_.set_parameter(x[nx_ - 1]);
     return tangent(x, b, w);
   }
 
@@ -496,7 +504,7 @@ class Continuer {
     Eigen::VectorXd r(nz_);
     hb_.residual(x.head(nz_), r);
     const Eigen::VectorXd z = x.head(nz_);
-    const Eigen::VectorXd dv = hb_.derivative_matrix(z[nz_ - 1]) * z.head(nc_);
+    const Eigen::VectorXd dv = z[nz_ - 1] * hb_.frequency_column(z);  // D(w) V, D linear in w
     return r.head(nc_).norm() / std::max(dv.norm(), 1e-300);
   }
 

@@ -357,7 +357,7 @@ FloquetResult hill_floquet(HarmonicBalanceProblem& problem, const Eigen::VectorX
     vectors.col(k) = es.vectors.col(j);
   }
   // The trivial eigenvector is the Fourier image of y*'(t): D(w) V.
-  const Eigen::VectorXd flow = problem.derivative_matrix(omega) * z.head(m);
+  const Eigen::VectorXd flow = omega * problem.frequency_column(z);  // D(w) V, D linear in w
   detail::classify_multipliers(r, mult, vectors, flow, options.stability_tolerance);
   r.exponents.resize(n);
   for (Eigen::Index k = 0; k < n; ++k) r.exponents[k] = std::log(r.multipliers[k]) / r.period_s;

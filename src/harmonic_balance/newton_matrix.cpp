@@ -24,8 +24,11 @@
 /// the selections and an upper bound for point forces.
 
 #include <cmath>
+#include <complex>
 #include <stdexcept>
 #include <string>
+
+#include <Eigen/SparseCore>
 
 #include "whirl/harmonic_balance.hpp"
 
@@ -39,10 +42,6 @@ Eigen::VectorXd row_scales(const Eigen::MatrixXd& m) {
   for (Eigen::Index i = 0; i < s.size(); ++i) s[i] = s[i] > 0.0 ? 1.0 / s[i] : 1.0;
   return s;
 }
-
-/// The first index in z of harmonic h's block, and its size.
-Eigen::Index block_start(int h, Eigen::Index n) { return h == 0 ? 0 : (2 * h - 1) * n; }
-Eigen::Index block_size(int h, Eigen::Index n) { return h == 0 ? n : 2 * n; }
 
 /// (I_Q (x) m) v: m applied to each of the Q coefficient blocks of v's rows
 /// (v has Q m.cols() rows, coefficient-major).
@@ -113,6 +112,7 @@ bool BorderedNewtonMatrix::nonlinear_factors(HarmonicBalanceProblem& problem, co
     p_ = pf->outputs;
     a0_ = a_ + p_ * mean.asDiagonal() * g_;
     bn_.topLeftCorner(mean.size(), mean.size()).diagonal() -= mean;  // harmonic 0 took the mean into L0
+    bn_sparse_ = bn_.sparseView();  // its r x r blocks are diagonal
   } else {
     // The input states and the rows they act on: G and P select them.
     problem.prepare_jacobian(z);
@@ -120,6 +120,7 @@ bool BorderedNewtonMatrix::nonlinear_factors(HarmonicBalanceProblem& problem, co
     const std::vector<Eigen::Index> out = problem.active_rows(in, a_);
     if (in.empty()) return false;
     bn_ = problem.jacobian_block(out, in, a_);
+    bn_sparse_.resize(0, 0);
     // Harmonic 0 takes the mean tangent of g into L0 (its columns are inputs, its rows
     // active), and Bn loses it: K - L0 keeps its support on the input columns.
     a0_ = a_;
@@ -142,22 +143,20 @@ bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, 
   if (!nonlinear_factors(problem, z, split)) return false;
   const Eigen::Index ns = g_.rows(), nr = p_.cols(), m = ns * (2 * harmonics_ + 1);
 
-  // One LU per harmonic of L0.
-  blocks_.resize(static_cast<std::size_t>(harmonics_ + 1));
-  block_rows_.resize(blocks_.size());
-  for (int h = 0; h <= harmonics_; ++h) {
-    const Eigen::Index size = block_size(h, n_);
-    Eigen::MatrixXd blk = Eigen::MatrixXd::Zero(size, size);
-    blk.topLeftCorner(n_, n_) = h == 0 ? -a0_ : -a_;
-    if (h > 0) {
-      blk.bottomRightCorner(n_, n_) = -a_;
-      blk.topRightCorner(n_, n_).diagonal().setConstant(h * w);
-      blk.bottomLeftCorner(n_, n_).diagonal().setConstant(-h * w);
-    }
+  // One LU per harmonic of L0: -A0 on harmonic 0; on harmonic h the real pair block
+  // [[-A, h w I], [-h w I, -A]] acts on (a_h, b_h) as -A - i h w I on a_h + i b_h.
+  block_rows_.resize(static_cast<std::size_t>(harmonics_ + 1));
+  block_rows_[0] = row_scales(a0_);
+  mean_block_.compute(block_rows_[0].asDiagonal() * -a0_);
+  if (!(mean_block_.rcond() >= rcond_floor)) return false;
+  blocks_.resize(static_cast<std::size_t>(harmonics_));
+  for (int h = 1; h <= harmonics_; ++h) {
+    Eigen::MatrixXcd blk = -a_.cast<std::complex<double>>();
+    blk.diagonal().array() -= std::complex<double>(0.0, h * w);
     const auto i = static_cast<std::size_t>(h);
-    block_rows_[i] = row_scales(blk);
-    blocks_[i].compute(block_rows_[i].asDiagonal() * blk);
-    if (!(blocks_[i].rcond() >= rcond_floor)) return false;
+    block_rows_[i] = row_scales(blk.cwiseAbs());
+    blocks_[i - 1].compute(block_rows_[i].asDiagonal() * blk);
+    if (!(blocks_[i - 1].rcond() >= rcond_floor)) return false;
   }
 
   // The borders: X = L0^-1 C and B^T L0^-1 (I (x) P) Bn.
@@ -177,15 +176,21 @@ bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, 
   cap.block(m + k_, 0, k_, m) = -(per_coefficient(p_.transpose(), y).transpose() * bn_);
   cap.block(m + k_, m, k_, k_) = B_.transpose() * x_;
   cap.block(m + k_, m + k_, k_, k_) = E_;
-  // G0 Bn, G0 = (I (x) G) L0^-1 (I (x) P) block by block: L0_h^-1 on P's columns.
-  for (int h = 0; h <= harmonics_; ++h) {
-    const Eigen::Index size = block_size(h, n_), width = h == 0 ? 1 : 2;
-    const Eigen::Index first_col = h == 0 ? 0 : 2 * h - 1;  // first coefficient column of the block
-    Eigen::MatrixXd outputs = Eigen::MatrixXd::Zero(size, nr * width);
-    for (Eigen::Index c = 0; c < width; ++c) outputs.block(c * n_, c * nr, n_, nr) = p_;
-    const auto& lu = blocks_[static_cast<std::size_t>(h)];
-    const Eigen::MatrixXd zr = per_coefficient(g_, lu.solve(block_rows_[static_cast<std::size_t>(h)].asDiagonal() * outputs));
-    cap.block(first_col * ns, 0, width * ns, m) -= zr * bn_.middleRows(first_col * nr, width * nr);
+  // G0 Bn, G0 = (I (x) G) L0^-1 (I (x) P) block by block: L0_h^-1 on P's columns (on
+  // harmonic h, -A - i h w I solves for P in a_h; for P in b_h the solution is i times it).
+  const auto times_bn_rows = [&](const Eigen::MatrixXd& left, Eigen::Index first, Eigen::Index rows) -> Eigen::MatrixXd {
+    if (bn_sparse_.size() == 0) return left * bn_.middleRows(first, rows);
+    return left * bn_sparse_.middleRows(first, rows);
+  };
+  const Eigen::MatrixXd z0 = g_ * mean_block_.solve(block_rows_[0].asDiagonal() * p_);
+  cap.topLeftCorner(ns, m) -= times_bn_rows(z0, 0, nr);
+  for (int h = 1; h <= harmonics_; ++h) {
+    const auto i = static_cast<std::size_t>(h);
+    const Eigen::MatrixXcd zc = blocks_[i - 1].solve(block_rows_[i].asDiagonal() * p_.cast<std::complex<double>>());
+    const Eigen::MatrixXd re = g_ * zc.real(), im = g_ * zc.imag();
+    Eigen::MatrixXd zr(2 * ns, 2 * nr);
+    zr << re, -im, im, re;
+    cap.block((2 * h - 1) * ns, 0, 2 * ns, m) -= times_bn_rows(zr, (2 * h - 1) * nr, 2 * nr);
   }
   cap_rows_ = row_scales(cap);
   cap_.compute(cap_rows_.asDiagonal() * cap);
@@ -273,16 +278,30 @@ Eigen::VectorXd BorderedNewtonMatrix::solve_transposed(const Eigen::VectorXd& rh
 }
 
 Eigen::VectorXd BorderedNewtonMatrix::solve_l0(const Eigen::VectorXd& b, bool transpose) const {
+  // Harmonic h's real block is the complex -A - i h w I on a_h + i b_h, and its transpose
+  // the adjoint.
   Eigen::VectorXd x(nc_);
-  for (int h = 0; h <= harmonics_; ++h) {
-    const Eigen::Index start = block_start(h, n_), size = block_size(h, n_);
+  if (transpose) {
+    const Eigen::VectorXd y = mean_block_.transpose().solve(b.head(n_));
+    x.head(n_) = block_rows_[0].cwiseProduct(y);
+  } else {
+    x.head(n_) = mean_block_.solve(block_rows_[0].cwiseProduct(b.head(n_)));
+  }
+  for (int h = 1; h <= harmonics_; ++h) {
     const auto i = static_cast<std::size_t>(h);
+    const Eigen::Index a = cosine_column(h) * n_, s = sine_column(h) * n_;
+    Eigen::VectorXcd c(n_);
+    c.real() = b.segment(a, n_);
+    c.imag() = b.segment(s, n_);
+    Eigen::VectorXcd y;
     if (transpose) {
-      const Eigen::VectorXd w = blocks_[i].transpose().solve(b.segment(start, size));
-      x.segment(start, size) = block_rows_[i].cwiseProduct(w);
+      y = blocks_[i - 1].adjoint().solve(c);
+      y = block_rows_[i].cwiseProduct(y);
     } else {
-      x.segment(start, size) = blocks_[i].solve(block_rows_[i].cwiseProduct(b.segment(start, size)));
+      y = blocks_[i - 1].solve(block_rows_[i].cwiseProduct(c));
     }
+    x.segment(a, n_) = y.real();
+    x.segment(s, n_) = y.imag();
   }
   return x;
 }

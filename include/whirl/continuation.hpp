@@ -27,6 +27,7 @@
 /// frequency or of p, whatever the units (the brake mixes 1e-5 m, 1e-2 m/s and p ~ 0.4).
 
 #include <Eigen/Core>
+#include <array>
 #include <complex>
 #include <functional>
 #include <map>
@@ -103,6 +104,9 @@ class ModelFamily final : public TwoParameterFamily {
   std::string name_, second_;
   double value_ = 0.0, second_value_ = 0.0;
   std::unique_ptr<StateSpaceSystem> system_;
+  /// The two systems assembled before, with their values of the parameter: a central
+  /// difference in p (p + h, p - h, then p) returns to p without assembling again.
+  std::array<std::pair<double, std::unique_ptr<StateSpaceSystem>>, 2> recent_;
 };
 
 struct BranchPoint;

@@ -85,12 +85,21 @@ void ModelFamily::set_second_parameter(double q) {
   model_.set(second_, q);
   system_ = std::make_unique<StateSpaceSystem>(model_.assemble());
   second_value_ = q;
+  for (auto& r : recent_) r.second.reset();  // assembled at the former q
 }
 
 void ModelFamily::set_parameter(double p) {
   if (p == value_) return;
   model_.set(name_, p);
-  system_ = std::make_unique<StateSpaceSystem>(model_.assemble());
+  std::unique_ptr<StateSpaceSystem> next;
+  if (recent_[0].second && recent_[0].first == p) {
+    next = std::move(recent_[0].second);
+  } else {
+    if (recent_[1].second && recent_[1].first == p) next = std::move(recent_[1].second);
+    recent_[1] = std::move(recent_[0]);
+  }
+  recent_[0] = {value_, std::move(system_)};
+  system_ = next ? std::move(next) : std::make_unique<StateSpaceSystem>(model_.assemble());
   value_ = p;
 }
 

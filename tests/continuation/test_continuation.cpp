@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <utility>
 
 #include "normal_forms.hpp"
@@ -223,6 +224,31 @@ TEST(Continuation, HillAndMonodromyGiveTheSameStabilityOnTheBranch) {
       if (k != p.trivial_index) hill_max = std::max(hill_max, p.floquet_moduli[k]);
     EXPECT_NEAR(m.max_nontrivial_modulus, hill_max, 1e-6);
     EXPECT_LT(p.trivial_error, 1e-6);
+  }
+}
+
+TEST(ModelFamily, ReturningToAParameterValueGivesTheSystemAssembledThere) {
+  // The family keeps the two systems assembled before (a central difference in p comes
+  // back to p): each value must give the system of a fresh assembly, and a change of the
+  // second parameter must not bring back one assembled at the former value.
+  const Model model = Model::from_file(std::string(WHIRL_TEST_MODELS_DIR) + "/two-dof-mode-coupling.toml");
+  ModelFamily family(model, "mu", "kc");
+  auto stiffness_at = [&](double mu, double kc) {
+    Model m = model;
+    m.set("mu", mu);
+    m.set("kc", kc);
+    return m.assemble().stiffness;
+  };
+  ASSERT_NE(stiffness_at(0.7, 0.3), stiffness_at(0.9, 0.3));
+  ASSERT_NE(stiffness_at(0.7, 0.3), stiffness_at(0.7, 0.6));
+  for (const double mu : {0.7, 0.9, 0.5, 0.7, 0.9, 0.7, 0.5}) {
+    family.set_parameter(mu);
+    EXPECT_EQ(family.system().mechanics().stiffness, stiffness_at(mu, 0.3)) << mu;
+  }
+  family.set_second_parameter(0.6);
+  for (const double mu : {0.9, 0.7, 0.5}) {
+    family.set_parameter(mu);
+    EXPECT_EQ(family.system().mechanics().stiffness, stiffness_at(mu, 0.6)) << mu;
   }
 }
 

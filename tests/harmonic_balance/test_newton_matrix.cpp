@@ -5,12 +5,14 @@
 /// test_harmonic_balance.cpp): on the bundled brake at a large cycle, on a system
 /// without a linear split (dense path), and on an undamped oscillator whose linear
 /// part resonates with the first harmonic (the condensation must give way to the
-/// dense factorisation).
+/// dense factorisation); and on a chain of point forces, condensed onto the inputs and
+/// onto the forces' arguments.
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <random>
+#include <string>
 
 #include "whirl/harmonic_balance.hpp"
 #include "whirl/hopf.hpp"
@@ -67,6 +69,15 @@ double relative_difference(const Eigen::VectorXd& x, const Eigen::MatrixXd& k, c
   return (x - ref).norm() / ref.norm();
 }
 
+/// m's solve and transposed solve of a random right-hand side against the reference.
+void expect_solves_agree(const whirl::BorderedNewtonMatrix& m, const Bordered& k, std::mt19937_64& rng,
+                         const std::string& what) {
+  const Eigen::VectorXd f = Eigen::VectorXd::NullaryExpr(k.k.rows(), [&] { return std::normal_distribution<>()(rng); });
+  EXPECT_LE(relative_difference(m.solve(f), k.k, f), kSolveAgreement) << what;
+  const Eigen::MatrixXd kt = k.k.transpose();
+  EXPECT_LE(relative_difference(m.solve_transposed(f), kt, f), kSolveAgreement) << what << ", K^T";
+}
+
 /// The brake at 10 bar, mu = 1.1 mu0, with a cycle of realistic size along the
 /// critical mode (amplitude of xs ~ 5e-4 m) and harmonics 2-3 filled in.
 struct BrakeCycle {
@@ -101,10 +112,7 @@ TEST(BorderedNewtonMatrix, CondensedSolveEqualsTheDenseLuOnTheBrake) {
     EXPECT_TRUE(m.condensed());
     // The contact reads 6 of the 30 states: a 6 (2H+1) + 2k capacitance matrix.
     EXPECT_EQ(m.dense_size(), 6 * 19 + 2 * borders);
-    const Eigen::VectorXd f = Eigen::VectorXd::NullaryExpr(k.k.rows(), [&] { return std::normal_distribution<>()(rng); });
-    EXPECT_LE(relative_difference(m.solve(f), k.k, f), kSolveAgreement) << borders << " borders";
-    const Eigen::MatrixXd kt = k.k.transpose();
-    EXPECT_LE(relative_difference(m.solve_transposed(f), kt, f), kSolveAgreement) << borders << " borders, K^T";
+    expect_solves_agree(m, k, rng, std::to_string(borders) + " borders");
   }
 }
 
@@ -250,25 +258,21 @@ class PairChain final : public whirl::FirstOrderSystem {
 };
 
 TEST(BorderedNewtonMatrix, PointForcesCondenseOntoTheirArguments) {
+  // x1 = 0.6 cos t, the other two masses out of phase, a mean offset of x3.
   Eigen::MatrixXd c = Eigen::MatrixXd::Zero(6, 15);
-  c(0, 1) = 0.6, c(1, 2) = -0.6;  // x1 = 0.6 cos t
-  c(2, 1) = 0.2, c(2, 2) = 0.1, c(3, 1) = 0.1, c(3, 2) = -0.2;
+  c.block(0, 1, 4, 2) << 0.6, 0.0, 0.0, -0.6, 0.2, 0.1, 0.1, -0.2;
   c(4, 3) = 0.05, c(4, 0) = 0.01;
   for (const bool point_forces : {false, true}) {
     const PairChain chain(point_forces);
     whirl::HarmonicBalanceProblem problem(chain, 7);
-    const Eigen::VectorXd z = problem.pack(c, 1.3);
     std::mt19937_64 rng(11);
-    const Bordered k = random_borders(problem, z, 2, rng);
+    const Bordered k = random_borders(problem, problem.pack(c, 1.3), 2, rng);
     whirl::BorderedNewtonMatrix m;
-    ASSERT_EQ(m.factorise(problem, z, k.c, k.b, k.e), whirl::Status::Converged);
+    ASSERT_EQ(m.factorise(problem, problem.pack(c, 1.3), k.c, k.b, k.e), whirl::Status::Converged);
     EXPECT_TRUE(m.condensed());
     // Two arguments against three input states, over 2H+1 = 15 coefficients, and 2 borders.
     EXPECT_EQ(m.dense_size(), (point_forces ? 2 : 3) * 15 + 4);
-    const Eigen::VectorXd f = Eigen::VectorXd::NullaryExpr(k.k.rows(), [&] { return std::normal_distribution<>()(rng); });
-    EXPECT_LE(relative_difference(m.solve(f), k.k, f), kSolveAgreement) << point_forces;
-    const Eigen::MatrixXd kt = k.k.transpose();
-    EXPECT_LE(relative_difference(m.solve_transposed(f), kt, f), kSolveAgreement) << point_forces << ", K^T";
+    expect_solves_agree(m, k, rng, point_forces ? "point forces" : "input states");
   }
 }
 

@@ -18,7 +18,7 @@ foreach(check matrix_market fe_brake surface_pairs)
   set_tests_properties(fe_${check} PROPERTIES TIMEOUT 900)
 endforeach()
 # The reduced cycle against the full model's time integration on the smallest FE brake
-# (docs/fe-cycle-check.md): about 10 minutes, so labelled long.
+# (docs/fe-cycle-check.md): about 3 minutes, nearly all of it the full model's integration.
 add_test(NAME fe_cycle_check
          COMMAND ${WHIRL_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/fe_cycle_check.py --whirl $<TARGET_FILE:whirl_cli>)
-set_tests_properties(fe_cycle_check PROPERTIES TIMEOUT 3600 LABELS long)
+set_tests_properties(fe_cycle_check PROPERTIES TIMEOUT 1800)

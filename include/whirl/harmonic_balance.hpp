@@ -285,6 +285,9 @@ class BorderedNewtonMatrix {
   Eigen::VectorXd apply_abs(const Eigen::VectorXd& x) const;       // |K| |x|, condensed form
   Eigen::VectorXd apply_l0(const Eigen::VectorXd& x, bool absolute) const;  // (|)L0(|) x
   Eigen::VectorXd solve_l0(const Eigen::VectorXd& b, bool transpose) const;
+  bool factorise_blocks(double w, double rcond_floor);  // L0's harmonic blocks; false if one is singular
+  Eigen::MatrixXd solve_mean(const Eigen::MatrixXd& b, bool transpose) const;  // harmonic 0: (-A0)^-1 b or ^-T
+  Eigen::MatrixXcd solve_harmonic(int h, const Eigen::MatrixXcd& c, bool adjoint) const;  // (-A - i h w I)^-1 c or ^-H
   bool nonlinear_factors(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
                          const LinearSplit& split);  // G, P, Bn and A0; false if nothing to gain
   bool factorise_condensed(HarmonicBalanceProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& z,
@@ -302,8 +305,12 @@ class BorderedNewtonMatrix {
   Eigen::MatrixXd a0_, abs_a0_;                // A + the mean tangent of g (harmonic 0), |.|
   Eigen::MatrixXd g_, abs_g_;                  // G (s x n): the condensation's inputs, |G|
   Eigen::MatrixXd p_, abs_p_;                  // P (n x r): where they act, |P|
-  Eigen::PartialPivLU<Eigen::MatrixXd> mean_block_;           // -A0 (harmonic 0), row-equilibrated
-  std::vector<Eigen::PartialPivLU<Eigen::MatrixXcd>> blocks_;  // -A - i h w I (harmonic h >= 1), row-equilibrated
+  // L0's blocks, row-equilibrated: -A0 (harmonic 0) and -A - i h w I (harmonic h >= 1), or
+  // for a mechanical A = [[0, I], [-K, -C]] (second_order_) their halves K0 and the
+  // dynamic stiffness K - (h w)^2 I - i h w C.
+  bool second_order_ = false;
+  Eigen::PartialPivLU<Eigen::MatrixXd> mean_block_;
+  std::vector<Eigen::PartialPivLU<Eigen::MatrixXcd>> blocks_;
   std::vector<Eigen::VectorXd> block_rows_;    // the row scales of each harmonic's block
   Eigen::MatrixXd bn_;                         // r(2H+1) x s(2H+1): dF_NL/dV - L0 terms = (I (x) P) Bn (I (x) G)
   Eigen::SparseMatrix<double, Eigen::RowMajor> bn_sparse_;  // Bn of point forces (diagonal blocks), else empty

@@ -143,21 +143,7 @@ bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, 
   if (!nonlinear_factors(problem, z, split)) return false;
   const Eigen::Index ns = g_.rows(), nr = p_.cols(), m = ns * (2 * harmonics_ + 1);
 
-  // One LU per harmonic of L0: -A0 on harmonic 0; on harmonic h the real pair block
-  // [[-A, h w I], [-h w I, -A]] acts on (a_h, b_h) as -A - i h w I on a_h + i b_h.
-  block_rows_.resize(static_cast<std::size_t>(harmonics_ + 1));
-  block_rows_[0] = row_scales(a0_);
-  mean_block_.compute(block_rows_[0].asDiagonal() * -a0_);
-  if (!(mean_block_.rcond() >= rcond_floor)) return false;
-  blocks_.resize(static_cast<std::size_t>(harmonics_));
-  for (int h = 1; h <= harmonics_; ++h) {
-    Eigen::MatrixXcd blk = -a_.cast<std::complex<double>>();
-    blk.diagonal().array() -= std::complex<double>(0.0, h * w);
-    const auto i = static_cast<std::size_t>(h);
-    block_rows_[i] = row_scales(blk.cwiseAbs());
-    blocks_[i - 1].compute(block_rows_[i].asDiagonal() * blk);
-    if (!(blocks_[i - 1].rcond() >= rcond_floor)) return false;
-  }
+  if (!factorise_blocks(w, rcond_floor)) return false;
 
   // The borders: X = L0^-1 C and B^T L0^-1 (I (x) P) Bn.
   x_.resize(nc_, k_);
@@ -182,11 +168,10 @@ bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, 
     if (bn_sparse_.size() == 0) return left * bn_.middleRows(first, rows);
     return left * bn_sparse_.middleRows(first, rows);
   };
-  const Eigen::MatrixXd z0 = g_ * mean_block_.solve(block_rows_[0].asDiagonal() * p_);
+  const Eigen::MatrixXd z0 = g_ * solve_mean(p_, false);
   cap.topLeftCorner(ns, m) -= times_bn_rows(z0, 0, nr);
   for (int h = 1; h <= harmonics_; ++h) {
-    const auto i = static_cast<std::size_t>(h);
-    const Eigen::MatrixXcd zc = blocks_[i - 1].solve(block_rows_[i].asDiagonal() * p_.cast<std::complex<double>>());
+    const Eigen::MatrixXcd zc = solve_harmonic(h, p_.cast<std::complex<double>>(), false);
     const Eigen::MatrixXd re = g_ * zc.real(), im = g_ * zc.imag();
     Eigen::MatrixXd zr(2 * ns, 2 * nr);
     zr << re, -im, im, re;
@@ -277,29 +262,97 @@ Eigen::VectorXd BorderedNewtonMatrix::solve_transposed(const Eigen::VectorXd& rh
   return x;
 }
 
+bool BorderedNewtonMatrix::factorise_blocks(double w, double rcond_floor) {
+  // A mechanical system's A = [[0, I], [-K, -C]] (M^-1 folded in) lets each block reduce to
+  // half its size: -A0 [u; v] = [f; g] is v = -f, K0 u = g - A0_22 f (K0 = -A0_21), and
+  // (-A - i s I) [u; v] = [f; g] is Z u = g + (-A22 - i s I) f, v = -i s u - f with the
+  // dynamic stiffness Z = K - s^2 I - i s C (s = h w).
+  const Eigen::Index half = n_ / 2;
+  const auto mechanical = [&](const Eigen::MatrixXd& a) {
+    return n_ % 2 == 0 && a.topLeftCorner(half, half).isZero(0.0) &&
+           a.topRightCorner(half, half) == Eigen::MatrixXd::Identity(half, half);
+  };
+  second_order_ = mechanical(a_) && mechanical(a0_);
+  block_rows_.resize(static_cast<std::size_t>(harmonics_ + 1));
+  const Eigen::MatrixXd mean = second_order_ ? Eigen::MatrixXd(-a0_.bottomLeftCorner(half, half)) : Eigen::MatrixXd(-a0_);
+  block_rows_[0] = row_scales(mean);
+  mean_block_.compute(block_rows_[0].asDiagonal() * mean);
+  if (!(mean_block_.rcond() >= rcond_floor)) return false;
+  blocks_.resize(static_cast<std::size_t>(harmonics_));
+  for (int h = 1; h <= harmonics_; ++h) {
+    const std::complex<double> is(0.0, h * w);
+    Eigen::MatrixXcd blk;
+    if (second_order_) {
+      blk = -a_.bottomLeftCorner(half, half).cast<std::complex<double>>() + is * a_.bottomRightCorner(half, half);
+      blk.diagonal().array() += is * is;
+    } else {
+      blk = -a_.cast<std::complex<double>>();
+      blk.diagonal().array() -= is;
+    }
+    const auto i = static_cast<std::size_t>(h);
+    block_rows_[i] = row_scales(blk.cwiseAbs());
+    blocks_[i - 1].compute(block_rows_[i].asDiagonal() * blk);
+    if (!(blocks_[i - 1].rcond() >= rcond_floor)) return false;
+  }
+  return true;
+}
+
+Eigen::MatrixXd BorderedNewtonMatrix::solve_mean(const Eigen::MatrixXd& b, bool transpose) const {
+  const auto lu_solve = [&](const Eigen::MatrixXd& r) -> Eigen::MatrixXd {
+    if (!transpose) return mean_block_.solve(block_rows_[0].asDiagonal() * r);
+    const Eigen::MatrixXd y = mean_block_.transpose().solve(r);
+    return block_rows_[0].asDiagonal() * y;
+  };
+  if (!second_order_) return lu_solve(b);
+  const Eigen::Index half = n_ / 2;
+  const auto f = b.topRows(half), g = b.bottomRows(half);
+  const auto a22 = a0_.bottomRightCorner(half, half);
+  Eigen::MatrixXd x(n_, b.cols());
+  if (!transpose) {  // v = -f, K0 u = g - A0_22 f
+    x.topRows(half) = lu_solve(g - a22 * f);
+    x.bottomRows(half) = -f;
+  } else {  // K0^T v = f, u = -g - A0_22^T v
+    x.bottomRows(half) = lu_solve(f);
+    x.topRows(half) = -g - a22.transpose() * x.bottomRows(half);
+  }
+  return x;
+}
+
+Eigen::MatrixXcd BorderedNewtonMatrix::solve_harmonic(int h, const Eigen::MatrixXcd& c, bool adjoint) const {
+  const auto i = static_cast<std::size_t>(h);
+  const auto& lu = blocks_[i - 1];
+  const auto lu_solve = [&](const Eigen::MatrixXcd& r) -> Eigen::MatrixXcd {
+    if (!adjoint) return lu.solve(block_rows_[i].asDiagonal() * r);
+    const Eigen::MatrixXcd y = lu.adjoint().solve(r);
+    return block_rows_[i].asDiagonal() * y;
+  };
+  if (!second_order_) return lu_solve(c);
+  const Eigen::Index half = n_ / 2;
+  const std::complex<double> is(0.0, h * omega_);
+  const auto f = c.topRows(half), g = c.bottomRows(half);
+  const Eigen::MatrixXd a22 = a_.bottomRightCorner(half, half);
+  Eigen::MatrixXcd x(n_, c.cols());
+  if (!adjoint) {  // Z u = g + (-A22 - i s I) f, v = -i s u - f
+    x.topRows(half) = lu_solve(g - a22 * f - is * f);
+    x.bottomRows(half) = -is * x.topRows(half) - f;
+  } else {  // the adjoint -A^T + i s I: Z^H v = f + i s g, u = -g + (i s I - A22^T) v
+    x.bottomRows(half) = lu_solve(f + is * g);
+    x.topRows(half) = -g + is * x.bottomRows(half) - a22.transpose() * x.bottomRows(half);
+  }
+  return x;
+}
+
 Eigen::VectorXd BorderedNewtonMatrix::solve_l0(const Eigen::VectorXd& b, bool transpose) const {
   // Harmonic h's real block is the complex -A - i h w I on a_h + i b_h, and its transpose
   // the adjoint.
   Eigen::VectorXd x(nc_);
-  if (transpose) {
-    const Eigen::VectorXd y = mean_block_.transpose().solve(b.head(n_));
-    x.head(n_) = block_rows_[0].cwiseProduct(y);
-  } else {
-    x.head(n_) = mean_block_.solve(block_rows_[0].cwiseProduct(b.head(n_)));
-  }
+  x.head(n_) = solve_mean(b.head(n_), transpose);
   for (int h = 1; h <= harmonics_; ++h) {
-    const auto i = static_cast<std::size_t>(h);
     const Eigen::Index a = cosine_column(h) * n_, s = sine_column(h) * n_;
     Eigen::VectorXcd c(n_);
     c.real() = b.segment(a, n_);
     c.imag() = b.segment(s, n_);
-    Eigen::VectorXcd y;
-    if (transpose) {
-      y = blocks_[i - 1].adjoint().solve(c);
-      y = block_rows_[i].cwiseProduct(y);
-    } else {
-      y = blocks_[i - 1].solve(block_rows_[i].cwiseProduct(c));
-    }
+    const Eigen::VectorXcd y = solve_harmonic(h, c, transpose);
     x.segment(a, n_) = y.real();
     x.segment(s, n_) = y.imag();
   }

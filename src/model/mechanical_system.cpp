@@ -41,13 +41,12 @@ void add_nonlinear_force(const std::vector<PolynomialElement>& elements, const E
 template <typename Add>
 void nonlinear_jacobian_terms(const std::vector<PolynomialElement>& elements, const Eigen::Ref<const Eigen::VectorXd>& q,
                               const Eigen::VectorXd* row_scale, Add&& add) {
+  // Column by column (j outer): the dense Jacobian is column-major.
   for (const auto& el : elements)
     for (const auto& p : el.points) {
       const double k = p.weight * el.force_slope(sparse_dot(p.a, q));
-      for (const auto& [i, bv] : p.b) {
-        const double ki = k * bv * (row_scale ? (*row_scale)[i] : 1.0);
-        for (const auto& [j, av] : p.a) add(i, j, ki * av);
-      }
+      for (const auto& [j, av] : p.a)
+        for (const auto& [i, bv] : p.b) add(i, j, k * bv * (row_scale ? (*row_scale)[i] : 1.0) * av);
     }
 }
 

@@ -255,7 +255,9 @@ class HarmonicBalanceProblem {
 /// Woodbury identity leaves one dense m(2H+1) system (the capacitance matrix) in
 /// place of the n(2H+1) one. When g is given as r point forces with r < m
 /// (LinearSplit::point_forces), the rest of dF_NL/dV has rank r(2H+1) and the
-/// capacitance matrix is r(2H+1) square instead. Every solve is refined once against K applied exactly
+/// capacitance matrix is r(2H+1) square instead. For a mechanical A = [[0, I], [-K, -C]]
+/// each harmonic's block is solved through the n/2-square dynamic stiffness
+/// K - (h w)^2 I - i h w C. Every solve is refined once against K applied exactly
 /// and its componentwise backward error is measured; if it exceeds
 /// kCondensedBackwardError (a harmonic of L0 near resonance), or without a split,
 /// K is factorised densely instead (row and column equilibrated partial-pivot LU).

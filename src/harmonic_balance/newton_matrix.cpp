@@ -21,7 +21,9 @@
 /// a (s(2H+1) + 2k)-square capacitance matrix, regular exactly when K is (the borders
 /// stay in the capacitance: L0 bordered by C and B can be singular when K is not).
 /// |K| |x| in the backward error is taken as |L0| |x| + |P| |Bn| |G| |x| + ..., exact for
-/// the selections and an upper bound for point forces.
+/// the selections and an upper bound for point forces. L0's blocks are solved as complex
+/// n x n matrices, and for a mechanical A = [[0, I], [-K, -C]] through their halves, the
+/// dynamic stiffness (factorise_blocks).
 
 #include <cmath>
 #include <complex>
@@ -115,10 +117,10 @@ bool BorderedNewtonMatrix::nonlinear_factors(HarmonicBalanceProblem& problem, co
     bn_sparse_ = bn_.sparseView();  // its r x r blocks are diagonal
   } else {
     // The input states and the rows they act on: G and P select them.
-    problem.prepare_jacobian(z);
     const std::vector<Eigen::Index>& in = split.nonlinear_inputs;
-    const std::vector<Eigen::Index> out = problem.active_rows(in, a_);
     if (in.empty()) return false;
+    problem.prepare_jacobian(z);
+    const std::vector<Eigen::Index> out = problem.active_rows(in, a_);
     bn_ = problem.jacobian_block(out, in, a_);
     bn_sparse_.resize(0, 0);
     // Harmonic 0 takes the mean tangent of g into L0 (its columns are inputs, its rows

@@ -54,8 +54,9 @@ struct StabilityResult {
 
 /// Eigenvalues and modes of the model at its current parameters.
 [[nodiscard]] StabilityResult analyse_stability(const Model& model);
-/// Same, from an already linearised operating point.
-[[nodiscard]] StabilityResult analyse_stability(const OperatingPoint& point);
+/// Same, from an already linearised operating point; with `vectors` false the modes carry
+/// their eigenvalues only (no state vectors or dominant DOFs), in about half the time.
+[[nodiscard]] StabilityResult analyse_stability(const OperatingPoint& point, bool vectors = true);
 
 /// Eigenvalues (and optionally right eigenvectors) of a real matrix after a
 /// diagonal similarity balancing (Parlett-Reinsch, powers of two): the state matrix

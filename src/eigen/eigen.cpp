@@ -150,13 +150,23 @@ Eigenpair refine_eigenpair(const Eigen::MatrixXd& A, std::complex<double> guess,
   return out;
 }
 
-Mode make_mode(std::complex<double> lambda, const Eigen::VectorXcd& vector, const std::vector<Dof>& dofs,
-               std::size_t keep) {
+namespace {
+
+/// The mode's eigenvalue fields (no vector).
+Mode mode_of(std::complex<double> lambda) {
   Mode m;
   m.eigenvalue = lambda;
   m.real_part = lambda.real();
   m.frequency_hz = std::abs(lambda.imag()) / (2.0 * std::numbers::pi);
   m.damping_ratio = std::abs(lambda) > 0 ? -lambda.real() / std::abs(lambda) : 0.0;
+  return m;
+}
+
+}  // namespace
+
+Mode make_mode(std::complex<double> lambda, const Eigen::VectorXcd& vector, const std::vector<Dof>& dofs,
+               std::size_t keep) {
+  Mode m = mode_of(lambda);
   m.state_vector = normalise_eigenvector(vector);
   const auto n = static_cast<Eigen::Index>(dofs.size());
   const Eigen::VectorXd share = m.state_vector.head(n).cwiseAbs2();
@@ -189,15 +199,15 @@ void summarise(StabilityResult& r) {
   r.message = r.stable ? "stable" : std::to_string(r.unstable_modes) + " unstable mode(s)";
 }
 
-StabilityResult analyse_stability(const OperatingPoint& point) {
+StabilityResult analyse_stability(const OperatingPoint& point, bool vectors) {
   StabilityResult r;
   r.equilibrium = point.equilibrium;
-  const EigenDecomposition es = eigen_decompose(point.state_matrix, true);
+  const EigenDecomposition es = eigen_decompose(point.state_matrix, vectors);
   const auto& dofs = *point.system.dofs;
   for (Eigen::Index k = 0; k < es.values.size(); ++k) {
     const auto lambda = es.values[k];
     if (lambda.imag() < 0) continue;
-    r.modes.push_back(make_mode(lambda, es.vectors.col(k), dofs, dofs.size()));
+    r.modes.push_back(vectors ? make_mode(lambda, es.vectors.col(k), dofs, dofs.size()) : mode_of(lambda));
   }
   summarise(r);
   return r;

@@ -68,14 +68,7 @@ constexpr int kPredictorModes = 60;
 StabilityResult predict(Reduction& reduction, const std::string& parameter, double p, const BandOptions& band,
                         bool vectors = true) {
   reduction.model.set(parameter, p);
-  StabilityResult st;
-  if (vectors) {
-    st = analyse_stability(reduction.model);
-  } else {
-    st.status = Status::Converged;
-    for (const std::complex<double>& l : eigen_decompose(linearise(reduction.model).state_matrix, false).values)
-      st.modes.push_back({l, l.real(), l.imag() / (2.0 * std::numbers::pi), -l.real() / std::abs(l), {}, {}});
-  }
+  StabilityResult st = analyse_stability(linearise(reduction.model), vectors);
   std::erase_if(st.modes, [&](const Mode& m) { return m.frequency_hz > band.max_hz || m.eigenvalue.imag() <= 0.0; });
   if (st.modes.empty()) {
     st.status = Status::NotFound;

@@ -145,6 +145,25 @@ TEST(Eigen, TwoDofEigenvaluesEqualTheCharacteristicEquation) {
   }
 }
 
+TEST(Eigen, EigenvaluesOnlyAreTheModesEigenvalues) {
+  // analyse_stability without vectors (the sparse Hopf search's scan on a reduction): the
+  // same modes in the same order, with no vectors.
+  whirl::Model model = brake();
+  model.set("mu", 0.3);
+  const whirl::OperatingPoint op = whirl::linearise(model);
+  const whirl::StabilityResult full = whirl::analyse_stability(op), values = whirl::analyse_stability(op, false);
+  ASSERT_EQ(values.modes.size(), full.modes.size());
+  ASSERT_GT(full.modes.size(), 0U);
+  for (std::size_t i = 0; i < full.modes.size(); ++i) {
+    EXPECT_LE(std::abs(values.modes[i].eigenvalue - full.modes[i].eigenvalue), 1e-9 * std::abs(full.modes[i].eigenvalue)) << i;
+    EXPECT_EQ(values.modes[i].frequency_hz > 0.0, full.modes[i].frequency_hz > 0.0) << i;
+    EXPECT_EQ(values.modes[i].state_vector.size(), 0);
+    EXPECT_GT(full.modes[i].state_vector.size(), 0);
+  }
+  EXPECT_EQ(values.least_stable, full.least_stable);
+  EXPECT_EQ(values.unstable_modes, full.unstable_modes);
+}
+
 TEST(Eigen, StateMatrixIsTheBlockFormOfEq43) {
   whirl::Model model = brake();
   const whirl::OperatingPoint op = whirl::linearise(model);

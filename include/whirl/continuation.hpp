@@ -16,7 +16,8 @@
 ///
 /// Pseudo-arclength (Keller): unknowns X = (z, p), z = [vec(V); w] of
 /// HarmonicBalanceProblem; equations R(z; p) = 0 (harmonic balance and phase
-/// condition) and <t_k, X - X_k>_W = ds, t_k the unit tangent at the last point.
+/// condition) and <t_k, X - X_k>_W = ds, t_k the unit tangent at the last point (refined
+/// on the corrector's factorisation, so that a point costs one factorisation as a rule).
 /// Weighted inner product <a, b>_W = sum_i W_i^2 a_i b_i with
 ///   W = 1 / (s_j sqrt(n)) on every Fourier coefficient of state j, s_j the
 ///       oscillation amplitude of state j at the last point (floored at

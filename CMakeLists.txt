@@ -10,6 +10,7 @@ option(WHIRL_BUILD_EXAMPLES "Build the examples" ON)
 option(WHIRL_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(WHIRL_FUZZ "Build the libFuzzer target of the model reader (clang; scripts/fuzz.sh)" OFF)
 option(WHIRL_BUILD_PYTHON "Build the Python module when Python3 (Development) and pybind11 are found" ON)
+option(WHIRL_NATIVE "Tune the code for this machine's processor (-march=native); OFF for a binary that runs on any x86-64" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -30,6 +31,19 @@ find_package(Spectra CONFIG REQUIRED)
 find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+
+# -march=native lets Eigen's dense kernels (the harmonic balance's LUs and products) use the
+# processor's vector width and fused multiply-add: the FE brake's reduced cycle takes 16 s
+# instead of 25 s at 9449 DOFs (docs/fe-scaling.md). It is a global flag on purpose: Eigen's
+# alignment and inline kernels depend on it, so every translation unit that shares Eigen
+# types (library, tests, Python module, benchmarks) must be compiled alike.
+if(WHIRL_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native WHIRL_HAS_MARCH_NATIVE)
+  if(WHIRL_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
 
 # Warnings and sanitizers live on an interface target, never as global flags.
 add_library(whirl_warnings INTERFACE)

@@ -176,7 +176,9 @@ TEST(Eigen, StateMatrixIsTheBlockFormOfEq43) {
   EXPECT_EQ(A.topLeftCorner(n, n).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_TRUE(A.topRightCorner(n, n).isIdentity(0.0));
   EXPECT_LE((A.bottomLeftCorner(n, n) + inv_m.asDiagonal() * Kt).cwiseAbs().maxCoeff(), 1e-15 * A.cwiseAbs().maxCoeff());
-  EXPECT_LE((A.bottomRightCorner(n, n) + inv_m.asDiagonal() * s.damping).cwiseAbs().maxCoeff(), 0.0);
+  // Round-off only: with fused multiply-add (-march=native) the check's own sum is contracted.
+  EXPECT_LE((A.bottomRightCorner(n, n) + inv_m.asDiagonal() * s.damping).cwiseAbs().maxCoeff(),
+            1e-15 * A.bottomRightCorner(n, n).cwiseAbs().maxCoeff());
 }
 
 TEST(Eigen, BalancedSolverRecoversKnownSpectraOfBadlyScaledMatrices) {

@@ -104,6 +104,17 @@ struct PolynomialElement {
 [[nodiscard]] double min_contact_stress(const std::vector<PolynomialElement>& elements, const Eigen::VectorXd& q);
 [[nodiscard]] double mean_contact_stress(const std::vector<PolynomialElement>& elements, const Eigen::VectorXd& q);
 
+/// The force points of polynomial elements as dense columns (n x r each, r points in
+/// element order). A reduced model's points read all its coordinates: products with these
+/// columns then beat the sparse lists (`dense` says whether the lists fill a quarter of them).
+struct DensePoints {
+  DensePoints(const std::vector<PolynomialElement>& elements, Eigen::Index n);
+  Eigen::MatrixXd arguments;   ///< column p: a_p (the gap g_p = a_p . q)
+  Eigen::MatrixXd directions;  ///< column p: w_p b_p (the force w_p N(g_p) b_p)
+  std::vector<std::size_t> element;  ///< the element of point p
+  bool dense = false;
+};
+
 /// The numbers of one model at one set of parameter values.
 class MechanicalSystem {
  public:
@@ -167,6 +178,7 @@ class StateSpaceSystem final : public FirstOrderSystem {
  private:
   MechanicalSystem system_;
   Eigen::VectorXd inverse_mass_;
+  DensePoints points_;
 };
 
 /// A model definition with current parameter values (cheap to copy).

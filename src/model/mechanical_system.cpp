@@ -57,6 +57,15 @@ void add_nonlinear_jacobian(const std::vector<PolynomialElement>& elements, cons
   nonlinear_jacobian_terms(elements, q, row_scale, [&](Eigen::Index i, Eigen::Index j, double v) { out(i, j) += v; });
 }
 
+/// The slopes w_p N'(g_p) of the points at q, from their dense arguments.
+Eigen::VectorXd point_slopes(const std::vector<PolynomialElement>& elements, const DensePoints& points,
+                             const Eigen::VectorXd& q) {
+  const Eigen::VectorXd g = points.arguments.transpose() * q;
+  Eigen::VectorXd k(g.size());
+  for (Eigen::Index p = 0; p < g.size(); ++p) k[p] = elements[points.element[static_cast<std::size_t>(p)]].force_slope(g[p]);
+  return k;
+}
+
 std::vector<std::string> names_of(const std::vector<Dof>& dofs) {
   std::vector<std::string> out;
   for (const auto& d : dofs) out.push_back(d.name);
@@ -103,7 +112,29 @@ Eigen::VectorXd MechanicalSystem::nonlinear_force(const Eigen::VectorXd& q) cons
   return f;
 }
 
+DensePoints::DensePoints(const std::vector<PolynomialElement>& elements, Eigen::Index n) {
+  Eigen::Index r = 0, filled = 0;
+  for (const auto& el : elements)
+    for (const auto& p : el.points) {
+      ++r;
+      filled += static_cast<Eigen::Index>(p.a.size() + p.b.size());
+    }
+  arguments = Eigen::MatrixXd::Zero(n, r);
+  directions = Eigen::MatrixXd::Zero(n, r);
+  Eigen::Index k = 0;
+  for (std::size_t e = 0; e < elements.size(); ++e)
+    for (const auto& p : elements[e].points) {
+      for (const auto& [j, v] : p.a) arguments(j, k) += v;
+      for (const auto& [i, v] : p.b) directions(i, k) += p.weight * v;
+      element.push_back(e);
+      ++k;
+    }
+  dense = 4 * filled >= 2 * r * n && r > 0;
+}
+
 Eigen::MatrixXd MechanicalSystem::nonlinear_jacobian(const Eigen::VectorXd& q) const {
+  if (const DensePoints points(elements, size()); points.dense)
+    return points.directions * point_slopes(elements, points, q).asDiagonal() * points.arguments.transpose();
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(size(), size());
   add_nonlinear_jacobian(elements, q, nullptr, J);
   return J;
@@ -201,7 +232,9 @@ double MechanicalSystem::mean_contact_stress(const Eigen::VectorXd& q) const { r
 // ---------------------------------------------------------------- state space
 
 StateSpaceSystem::StateSpaceSystem(MechanicalSystem system)
-    : system_(std::move(system)), inverse_mass_(system_.mass.cwiseInverse()) {}
+    : system_(std::move(system)),
+      inverse_mass_(system_.mass.cwiseInverse()),
+      points_(system_.elements, system_.size()) {}
 
 void StateSpaceSystem::rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const {
   const Eigen::Index n = system_.size();
@@ -212,7 +245,14 @@ void StateSpaceSystem::rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Re
   acc = system_.load;
   acc.noalias() -= system_.stiffness * q;
   acc.noalias() -= system_.damping * v;
-  add_nonlinear_force(system_.elements, q, acc);
+  if (points_.dense) {
+    for (Eigen::Index p = 0; p < points_.arguments.cols(); ++p) {
+      const double g = points_.arguments.col(p).dot(q);
+      acc += system_.elements[points_.element[static_cast<std::size_t>(p)]].force(g) * points_.directions.col(p);
+    }
+  } else {
+    add_nonlinear_force(system_.elements, q, acc);
+  }
   acc.array() *= inverse_mass_.array();
 }
 
@@ -223,7 +263,11 @@ void StateSpaceSystem::jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eige
   jac.bottomLeftCorner(n, n) = -(inverse_mass_.asDiagonal() * system_.stiffness);
   jac.bottomRightCorner(n, n) = -(inverse_mass_.asDiagonal() * system_.damping);
   auto block = jac.bottomLeftCorner(n, n);
-  add_nonlinear_jacobian(system_.elements, y.head(n), &inverse_mass_, block);
+  if (points_.dense)
+    block.noalias() += inverse_mass_.asDiagonal() * points_.directions *
+                       point_slopes(system_.elements, points_, y.head(n)).asDiagonal() * points_.arguments.transpose();
+  else
+    add_nonlinear_jacobian(system_.elements, y.head(n), &inverse_mass_, block);
 }
 
 std::optional<LinearSplit> StateSpaceSystem::linear_split() const {
@@ -246,19 +290,12 @@ std::optional<LinearSplit> StateSpaceSystem::linear_split() const {
 PointForces StateSpaceSystem::point_forces() const {
   // Point p of an element: the argument a_p . q, the force w_p N(a_p . q) b_p, on the
   // velocity rows through M^-1.
-  const Eigen::Index n = system_.size();
-  Eigen::Index r = 0;
-  for (const auto& el : system_.elements) r += static_cast<Eigen::Index>(el.points.size());
+  const Eigen::Index n = system_.size(), r = points_.arguments.cols();
   PointForces pf;
   pf.inputs = Eigen::MatrixXd::Zero(r, 2 * n);
   pf.outputs = Eigen::MatrixXd::Zero(2 * n, r);
-  Eigen::Index k = 0;
-  for (const auto& el : system_.elements)
-    for (const auto& p : el.points) {
-      for (const auto& [j, av] : p.a) pf.inputs(k, j) += av;
-      for (const auto& [i, bv] : p.b) pf.outputs(n + i, k) += p.weight * bv * inverse_mass_[i];
-      ++k;
-    }
+  pf.inputs.leftCols(n) = points_.arguments.transpose();
+  pf.outputs.bottomRows(n) = inverse_mass_.asDiagonal() * points_.directions;
   pf.slopes = [this](const Eigen::Ref<const Eigen::VectorXd>& s, Eigen::Ref<Eigen::VectorXd> slopes) {
     Eigen::Index i = 0;
     for (const auto& el : system_.elements)

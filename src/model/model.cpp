@@ -868,10 +868,16 @@ void add_pair_contacts(const Model::Definition& d, const Value& value, Pieces& p
       ForcePoint fp;
       fp.weight = pair.area;
       fp.a = pair.gap;
-      std::map<Eigen::Index, double> b;
-      for (const auto& [i, v] : pair.normal) b[i] += v;
-      for (const auto& [i, v] : pair.friction) b[i] += mu * v;
-      fp.b.assign(b.begin(), b.end());
+      // normal + mu friction, summed by index (a reduction's pairs have every coordinate)
+      fp.b = pair.normal;
+      for (const auto& [i, v] : pair.friction) fp.b.emplace_back(i, mu * v);
+      std::stable_sort(fp.b.begin(), fp.b.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      std::size_t kept = 0;
+      for (std::size_t k = 0; k < fp.b.size(); ++k) {
+        if (kept > 0 && fp.b[kept - 1].first == fp.b[k].first) fp.b[kept - 1].second += fp.b[k].second;
+        else fp.b[kept++] = fp.b[k];
+      }
+      fp.b.resize(kept);
       el.points.push_back(std::move(fp));
     }
     p.elements.push_back(std::move(el));

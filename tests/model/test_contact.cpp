@@ -335,6 +335,57 @@ TEST(ContactJacobian, StateSpaceJacobianMatchesCentralDifferences) {
   }
 }
 
+/// The brake with `extra` decoupled unit oscillators appended: the same force points, on a
+/// larger system (their lists then fill too little of n to be stored dense).
+whirl::MechanicalSystem padded_brake(const whirl::MechanicalSystem& s, Eigen::Index extra) {
+  const Eigen::Index n = s.size(), m = n + extra;
+  whirl::MechanicalSystem p = s;
+  p.mass = Eigen::VectorXd::Ones(m);
+  p.mass.head(n) = s.mass;
+  p.stiffness = Eigen::MatrixXd::Identity(m, m);
+  p.stiffness.topLeftCorner(n, n) = s.stiffness;
+  p.damping = Eigen::MatrixXd::Zero(m, m);
+  p.damping.topLeftCorner(n, n) = s.damping;
+  p.load = Eigen::VectorXd::Zero(m);
+  p.load.head(n) = s.load;
+  return p;
+}
+
+TEST(ContactJacobian, StateSpaceRhsIsTheMechanicalForcesDenseOrSparse) {
+  // StateSpaceSystem evaluates the force points from dense columns where their lists fill
+  // them (the brake's 6 gap terms of 15 DOFs, a reduction's every coordinate), else from
+  // the lists; both must be M^-1 (F - K q - C q' + f_nl(q)) with f_nl from the lists.
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  whirl::Model model = brake();
+  model.set("mu", 0.45);
+  const whirl::MechanicalSystem brake_system = model.assemble();
+  for (const Eigen::Index extra : {Eigen::Index{0}, Eigen::Index{45}}) {
+    const whirl::MechanicalSystem s = padded_brake(brake_system, extra);
+    const Eigen::Index n = s.size();
+    EXPECT_EQ(whirl::DensePoints(s.elements, n).dense, extra == 0);
+    const whirl::StateSpaceSystem ss(s);
+    for (int sample = 0; sample < 4; ++sample) {
+      Eigen::VectorXd y = Eigen::VectorXd::Zero(2 * n);
+      y.head(kBrakeDofs) = random_state(rng, sample % 2 == 0);
+      for (Eigen::Index i = 0; i < n; ++i) y[n + i] = 1e-2 * unit(rng);
+      Eigen::VectorXd f(2 * n);
+      ss.rhs(y, f);
+      const Eigen::VectorXd q = y.head(n), v = y.tail(n);
+      const Eigen::VectorXd acc =
+          s.mass.cwiseInverse().cwiseProduct(s.load - s.stiffness * q - s.damping * v + s.nonlinear_force(q));
+      EXPECT_LE((f.tail(n) - acc).norm(), kRoundOff * acc.norm()) << "extra DOFs " << extra << ", sample " << sample;
+      const Eigen::MatrixXd fd =
+          central_difference([&](const Eigen::VectorXd& x) { return s.nonlinear_force(x); }, q,
+                             (Eigen::VectorXd(n) << dof_steps(), Eigen::VectorXd::Constant(extra, 1e-9)).finished());
+      expect_columns_close(s.nonlinear_jacobian(q), fd, "nonlinear_jacobian with " + std::to_string(extra) + " extra DOFs");
+      Eigen::MatrixXd J(2 * n, 2 * n);
+      ss.jacobian(y, J);
+      EXPECT_LE((J - s.state_matrix(q)).norm(), kRoundOff * J.norm()) << "extra DOFs " << extra;
+    }
+  }
+}
+
 TEST(ContactJacobian, LinearSplitSeparatesTheContactFromTheStructure) {
   // f(y) = A y + g(q_inputs): moving any state outside the inputs changes f by exactly
   // A times the move, and the Jacobian minus A vanishes outside the input columns.

@@ -26,7 +26,8 @@ namespace fs = std::filesystem;
 
 constexpr int kNodes = 5;  // node 1 on body a, nodes 2-5 a face of body b; DOFs node.1-3 in node order
 constexpr double kArea = 2.5e-4, kMu = 0.4, kK1 = 3.0e11, kK2 = 2.0e16, kK3 = 5.0e20;
-const Eigen::Vector3d kNormal(0.0, 0.6, 0.8), kSliding(1.0, 0.0, 0.0);
+// The sliding direction shares the normal's components: a point's force list sums both.
+const Eigen::Vector3d kNormal(0.0, 0.6, 0.8), kSliding(0.6, 0.64, -0.48);
 constexpr std::array<double, 4> kWeights{0.1, 0.2, 0.3, 0.4};
 
 /// A model of kNodes nodes (identity M and K, Matrix Market) with one [[contact_pairs]] file

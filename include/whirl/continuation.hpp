@@ -163,7 +163,10 @@ struct ContinuationOptions {
   /// Corrector converged when the weighted step norm ||dX||_W <= newton_tolerance
   /// and the relative HB residual ||R_hb|| / ||D(w) V|| <= 1e3 newton_tolerance.
   double newton_tolerance = 1e-10;
-  double scale_floor = 1e-3;   ///< amplitude floor of the weights, relative to the group's largest
+  /// Amplitude floor of the weights, relative to the group's largest: a state below 1 % of
+  /// the motion is measured against 1 % of it, so that its own relative changes do not set
+  /// the step (docs/method.md section 12; 1e-3 took twice the points on the FE brake).
+  double scale_floor = 1e-2;
   double parameter_scale = 0.0;  ///< W on p is 1 / parameter_scale; 0: |p_start| (1 if p_start = 0)
   /// The branch stops (status Converged) when the oscillation amplitude falls below
   /// this fraction of the starting one (it has returned to the equilibrium).

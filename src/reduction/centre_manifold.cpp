@@ -1,4 +1,5 @@
 #include "whirl/centre_manifold.hpp"
+#include "whirl/eigen.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -565,15 +566,19 @@ CentreManifold compute_centre_manifold(const PolynomialSystem& system, const Cen
     return cm;
   }
 
-  // 1. Modal coordinates.
-  const Eigen::EigenSolver<Eigen::MatrixXd> eig(system.linear, true);
-  if (eig.info() != Eigen::Success) {
+  // 1. Modal coordinates, from the balanced eigensolver: a reduction's A spans stiffness
+  // over mass ratios of 1e11, and unbalanced QR moved the 99,090-DOF brake's critical pair
+  // (a coupled, nearly defective one) off the axis by more than the tolerance below.
+  EigenDecomposition eig;
+  try {
+    eig = eigen_decompose(system.linear, true);
+  } catch (const std::exception& e) {
     cm.status = Status::Singular;
-    cm.message = "the eigenvalue solver failed on A";
+    cm.message = std::string("the eigenvalue solver failed on A: ") + e.what();
     return cm;
   }
-  const Eigen::VectorXcd ev = eig.eigenvalues();
-  const Eigen::MatrixXcd evec = eig.eigenvectors();
+  const Eigen::VectorXcd ev = eig.values;
+  const Eigen::MatrixXcd evec = eig.vectors;
   const double radius = ev.cwiseAbs().maxCoeff();
   const double tol = options.centre_tolerance;
 

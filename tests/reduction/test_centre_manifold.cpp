@@ -320,6 +320,36 @@ TEST(CentreManifold, LyapunovCoefficientInvariantUnderMixedCoordinates) {
   }
 }
 
+TEST(CentreManifold, CriticalPairOnTheAxisBesideAStiffMode) {
+  // A mechanical A = [[0, I], [-K, -C]] whose stiffness spans 1 to 1e13 (a reduction's
+  // modal coordinates span 1e11), with modal damping that leaves the softest mode
+  // undamped: its pair is +-i exactly. Unbalanced QR puts it off the axis by more than the
+  // tolerance (1e-6 |lambda|); balanced, it is on the axis, and c1 is the one computed in
+  // the modal coordinates (K diagonal there; -3/4 for x'' = -x'^3), scaled as above, to the
+  // round-off that the stiffness ratio leaves (6e-5).
+  const Eigen::Index n = 3;
+  std::mt19937 gen(5);
+  const Eigen::MatrixXd Phi = Eigen::HouseholderQR<Eigen::MatrixXd>(random_matrix(gen, n, n)).householderQ();
+  const Eigen::Vector3d w2(1.0, 9.0, 1e13), c(0.0, 0.3, 1e4);
+  PolynomialSystem modal;
+  modal.linear = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  modal.linear.topRightCorner(n, n).setIdentity();
+  modal.linear.bottomLeftCorner(n, n) = -Eigen::MatrixXd(w2.asDiagonal());
+  modal.linear.bottomRightCorner(n, n) = -Eigen::MatrixXd(c.asDiagonal());
+  modal.terms.push_back(term(3, 0, -1.0, unit(2 * n, n), unit(2 * n, n)));
+  modal.terms.push_back(term(2, 0, 0.5, unit(2 * n, 0) + unit(2 * n, 1), unit(2 * n, n + 1)));
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(2 * n, 2 * n);  // modal = T physical
+  T.topLeftCorner(n, n) = Phi.transpose();
+  T.bottomRightCorner(n, n) = Phi.transpose();
+  const auto reference = whirl::compute_centre_manifold(modal, {});
+  ASSERT_EQ(reference.status, Status::Converged) << reference.report();
+  const auto cm = whirl::compute_centre_manifold(transform(modal, T), {});
+  ASSERT_EQ(cm.status, Status::Converged) << cm.report();
+  const double s = (T.inverse().cast<cd>() * reference.modal_basis.col(0)).norm();
+  EXPECT_NEAR(cm.lyapunov().c1.real() * s * s, reference.lyapunov().c1.real(),
+              1e-3 * std::abs(reference.lyapunov().c1.real()));
+}
+
 TEST(CentreManifold, AmplitudeLawMatchesExactCycle) {
   // Exact cycle of exact_system: r' = (p - H(r^2)) r = 0, so H(rho) = p; |vc1| = r / sqrt(2).
   const double w = 1.7, kappa = 2.0, p = 1e-3;

@@ -50,7 +50,11 @@ HopfBranchStart hopf_branch_start(const Model& model, const HopfResult& hopf, in
   if (!hopf.ok()) return failed(hopf.status, "Hopf point: " + hopf.message);
   const double p0 = hopf.critical_value, tau = hopf.transversality;
   const CentreManifold cm = compute_centre_manifold(expand_about_branch(model, hopf.parameter, p0, 0), {});
-  if (cm.status != Status::Converged) return failed(cm.status, "centre manifold at the Hopf point: " + cm.message);
+  // The Hopf point is the library's own: a centre manifold that does not find its pair on
+  // the axis is a numerical disagreement (Singular), not the caller's invalid input.
+  if (cm.status != Status::Converged)
+    return failed(cm.status == Status::InvalidInput ? Status::Singular : cm.status,
+                  "centre manifold at the Hopf point: " + cm.message);
   HopfBranchStart out;
   out.lyapunov = cm.lyapunov();
   const std::complex<double> c1 = out.lyapunov->c1;

@@ -9,6 +9,7 @@
 
 #include "whirl/continuation.hpp"
 #include "whirl/harmonic_balance.hpp"
+#include "whirl/hopf.hpp"
 #include "whirl/integrate.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/model.hpp"
@@ -159,6 +160,19 @@ TEST(BrakeCycle, TheReducedChainRefusesAUnilateralContact) {
   whirl::LimitCycleOptions o;
   o.method = whirl::LimitCycleMethod::Reduced;
   EXPECT_THROW((void)whirl::compute_limit_cycle(model, o), std::invalid_argument);
+}
+
+TEST(BrakeCycle, ACentreManifoldThatMissesTheHopfPairIsANumericalFailure) {
+  // The start from a Hopf point whose pair the centre manifold does not find on the axis
+  // (here the brake's own point, moved by 1 %): the library's numbers disagree, which is a
+  // numerical failure (Singular, exit 4), not the caller's invalid input (exit 2).
+  const whirl::Model model = brake();
+  whirl::HopfResult hopf = whirl::find_hopf(model);
+  ASSERT_TRUE(hopf.ok()) << hopf.message;
+  hopf.critical_value *= 1.01;
+  const whirl::HopfBranchStart start = whirl::hopf_branch_start(model, hopf, 5, 0.01);
+  EXPECT_EQ(start.status, whirl::Status::Singular) << start.message;
+  EXPECT_NE(start.message.find("centre manifold at the Hopf point"), std::string::npos) << start.message;
 }
 
 }  // namespace

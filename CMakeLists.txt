@@ -49,6 +49,11 @@ endif()
 add_library(whirl_warnings INTERFACE)
 target_compile_options(whirl_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wconversion -Wno-sign-conversion>)
+if(WHIRL_NATIVE AND WHIRL_HAS_MARCH_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports thousands of false maybe-uninitialized warnings inside its own AVX-512
+  # intrinsics as inlined into Eigen's kernels (avx512fintrin.h, _mm512_insertf64x4).
+  target_compile_options(whirl_warnings INTERFACE -Wno-maybe-uninitialized)
+endif()
 if(WHIRL_SANITIZE)
   target_compile_options(whirl_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(whirl_warnings INTERFACE -fsanitize=address,undefined)

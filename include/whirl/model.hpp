@@ -106,13 +106,15 @@ struct PolynomialElement {
 
 /// The force points of polynomial elements as dense columns (n x r each, r points in
 /// element order). A reduced model's points read all its coordinates: products with these
-/// columns then beat the sparse lists (`dense` says whether the lists fill a quarter of them).
+/// columns then beat the sparse lists.
 struct DensePoints {
   DensePoints(const std::vector<PolynomialElement>& elements, Eigen::Index n);
+  /// Whether the points' lists fill at least a quarter of the n x r columns.
+  [[nodiscard]] static bool fills(const std::vector<PolynomialElement>& elements, Eigen::Index n);
   Eigen::MatrixXd arguments;   ///< column p: a_p (the gap g_p = a_p . q)
   Eigen::MatrixXd directions;  ///< column p: w_p b_p (the force w_p N(g_p) b_p)
   std::vector<std::size_t> element;  ///< the element of point p
-  bool dense = false;
+  bool dense = false;  ///< fills(): evaluate the points from the columns
 };
 
 /// The numbers of one model at one set of parameter values.

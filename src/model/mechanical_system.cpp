@@ -112,13 +112,19 @@ Eigen::VectorXd MechanicalSystem::nonlinear_force(const Eigen::VectorXd& q) cons
   return f;
 }
 
-DensePoints::DensePoints(const std::vector<PolynomialElement>& elements, Eigen::Index n) {
+bool DensePoints::fills(const std::vector<PolynomialElement>& elements, Eigen::Index n) {
   Eigen::Index r = 0, filled = 0;
   for (const auto& el : elements)
     for (const auto& p : el.points) {
       ++r;
       filled += static_cast<Eigen::Index>(p.a.size() + p.b.size());
     }
+  return r > 0 && 4 * filled >= 2 * r * n;
+}
+
+DensePoints::DensePoints(const std::vector<PolynomialElement>& elements, Eigen::Index n) : dense(fills(elements, n)) {
+  Eigen::Index r = 0;
+  for (const auto& el : elements) r += static_cast<Eigen::Index>(el.points.size());
   arguments = Eigen::MatrixXd::Zero(n, r);
   directions = Eigen::MatrixXd::Zero(n, r);
   Eigen::Index k = 0;
@@ -129,12 +135,13 @@ DensePoints::DensePoints(const std::vector<PolynomialElement>& elements, Eigen::
       element.push_back(e);
       ++k;
     }
-  dense = 4 * filled >= 2 * r * n && r > 0;
 }
 
 Eigen::MatrixXd MechanicalSystem::nonlinear_jacobian(const Eigen::VectorXd& q) const {
-  if (const DensePoints points(elements, size()); points.dense)
+  if (DensePoints::fills(elements, size())) {
+    const DensePoints points(elements, size());
     return points.directions * point_slopes(elements, points, q).asDiagonal() * points.arguments.transpose();
+  }
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(size(), size());
   add_nonlinear_jacobian(elements, q, nullptr, J);
   return J;

@@ -172,8 +172,9 @@ bool BorderedNewtonMatrix::factorise_condensed(HarmonicBalanceProblem& problem, 
   };
   const Eigen::MatrixXd z0 = g_ * solve_mean(p_, false);
   cap.topLeftCorner(ns, m) -= times_bn_rows(z0, 0, nr);
+  const Eigen::MatrixXcd pc = p_.cast<std::complex<double>>();
   for (int h = 1; h <= harmonics_; ++h) {
-    const Eigen::MatrixXcd zc = solve_harmonic(h, p_.cast<std::complex<double>>(), false);
+    const Eigen::MatrixXcd zc = solve_harmonic(h, pc, false);
     const Eigen::MatrixXd re = g_ * zc.real(), im = g_ * zc.imag();
     Eigen::MatrixXd zr(2 * ns, 2 * nr);
     zr << re, -im, im, re;
@@ -332,7 +333,7 @@ Eigen::MatrixXcd BorderedNewtonMatrix::solve_harmonic(int h, const Eigen::Matrix
   const Eigen::Index half = n_ / 2;
   const std::complex<double> is(0.0, h * omega_);
   const auto f = c.topRows(half), g = c.bottomRows(half);
-  const Eigen::MatrixXd a22 = a_.bottomRightCorner(half, half);
+  const auto a22 = a_.bottomRightCorner(half, half);
   Eigen::MatrixXcd x(n_, c.cols());
   if (!adjoint) {  // Z u = g + (-A22 - i s I) f, v = -i s u - f
     x.topRows(half) = lu_solve(g - a22 * f - is * f);

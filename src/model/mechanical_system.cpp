@@ -57,12 +57,19 @@ void add_nonlinear_jacobian(const std::vector<PolynomialElement>& elements, cons
   nonlinear_jacobian_terms(elements, q, row_scale, [&](Eigen::Index i, Eigen::Index j, double v) { out(i, j) += v; });
 }
 
-/// The slopes w_p N'(g_p) of the points at q, from their dense arguments.
+/// The laws' slopes N_p'(g_p) at the points' gaps g (the weights are in points.directions).
+void slopes_at(const std::vector<PolynomialElement>& elements, const DensePoints& points,
+               const Eigen::Ref<const Eigen::VectorXd>& g, Eigen::Ref<Eigen::VectorXd> slopes) {
+  for (Eigen::Index p = 0; p < g.size(); ++p)
+    slopes[p] = elements[points.element[static_cast<std::size_t>(p)]].force_slope(g[p]);
+}
+
+/// The same at q, from the points' dense arguments.
 Eigen::VectorXd point_slopes(const std::vector<PolynomialElement>& elements, const DensePoints& points,
                              const Eigen::VectorXd& q) {
   const Eigen::VectorXd g = points.arguments.transpose() * q;
   Eigen::VectorXd k(g.size());
-  for (Eigen::Index p = 0; p < g.size(); ++p) k[p] = elements[points.element[static_cast<std::size_t>(p)]].force_slope(g[p]);
+  slopes_at(elements, points, g, k);
   return k;
 }
 
@@ -304,9 +311,7 @@ PointForces StateSpaceSystem::point_forces() const {
   pf.inputs.leftCols(n) = points_.arguments.transpose();
   pf.outputs.bottomRows(n) = inverse_mass_.asDiagonal() * points_.directions;
   pf.slopes = [this](const Eigen::Ref<const Eigen::VectorXd>& s, Eigen::Ref<Eigen::VectorXd> slopes) {
-    Eigen::Index i = 0;
-    for (const auto& el : system_.elements)
-      for (std::size_t p = 0; p < el.points.size(); ++p, ++i) slopes[i] = el.force_slope(s[i]);
+    slopes_at(system_.elements, points_, s, slopes);
   };
   return pf;
 }

@@ -6,6 +6,7 @@
 /// Newton from the start fails.
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -14,6 +15,12 @@
 
 namespace whirl {
 
+/// The sparse tangent's LU of one solve_equilibrium, kept for the next (EquilibriumOptions::
+/// tangent): that one starts with chord steps on it from its initial guess, and the
+/// symbolic analysis is reused while the tangent's pattern is the same. Opaque.
+struct SparseTangentLU;
+[[nodiscard]] std::shared_ptr<SparseTangentLU> make_sparse_tangent_lu();
+
 /// Options of solve_equilibrium (inline defaults; validate() throws std::invalid_argument).
 struct EquilibriumOptions {
   /// Converged when ||R|| <= residual_tolerance * (||F|| + ||f_nl(q)|| + ||K q||): relative to the forces at play.
@@ -21,6 +28,12 @@ struct EquilibriumOptions {
   int max_iterations = 50;    ///< Newton iterations per load step
   int max_load_steps = 256;   ///< bound on the number of load increments when stepping
   std::optional<Eigen::VectorXd> initial_guess;  ///< default: the unloaded state q = 0
+  /// Sparse path: the LU kept from the last solve with the same object (make_sparse_tangent_lu).
+  /// From the guess, chord steps q <- q - K_t(q_last)^-1 R(q) on it come first, while each
+  /// at least halves ||R|| (at most 8): a series of nearby equilibria (a parameter stepped by
+  /// little) then takes a few solves each instead of Newton's LUs. Newton then finishes (its
+  /// LUs kept in turn), with the same convergence test.
+  std::shared_ptr<SparseTangentLU> tangent;
   void validate() const;
 };
 
@@ -40,7 +53,8 @@ struct EquilibriumResult {
 /// Solve the static equilibrium of `system`.
 [[nodiscard]] EquilibriumResult solve_equilibrium(const MechanicalSystem& system,
                                                   const EquilibriumOptions& options = {});
-/// The same Newton on the sparse form, each step a sparse LU (UMFPACK) of K_t(q).
+/// The same Newton on the sparse form, each step a sparse LU (UMFPACK) of K_t(q); the chord
+/// steps first with options.tangent.
 [[nodiscard]] EquilibriumResult solve_equilibrium(const SparseSystem& system, const EquilibriumOptions& options = {});
 
 }  // namespace whirl

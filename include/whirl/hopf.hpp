@@ -60,7 +60,9 @@ struct HopfResult {
   double range_from = 0.0, range_to = 0.0;
   int evaluations = 0;          ///< linearisations with an eigenvalue problem (full or tracked)
   int full_eigen_problems = 0;  ///< of which full eigen-decompositions (the scan, the final check)
-  int iterations = 0;           ///< Brent iterations
+  int iterations = 0;           ///< of the refinement of p0
+  /// "Brent" (on a bracket), or "Newton" (the sparse path's, from a reduction's prediction)
+  std::string refinement = "Brent";
   /// The sparse path's: the full model's first Lyapunov coefficient (sparse_lyapunov); unset
   /// on the dense path, or where it cannot be computed (the message says why).
   std::optional<LyapunovCoefficient> lyapunov;
@@ -77,10 +79,11 @@ struct HopfResult {
 [[nodiscard]] HopfResult find_hopf(Model model, const HopfOptions& options = {});
 
 /// The same search on the sparse form (docs/fe-models.md "Sparse path"): the scan takes the
-/// modes of `band` (analyse_stability on the SparseSystem), Brent follows the critical pair by
-/// Newton on the quadratic eigenproblem with sparse LUs, and the transversality is the
-/// central difference of its real part. The result has no left eigenvector; its margin is
-/// over the band's modes.
+/// modes of `band` (on a reduction of an FE model, else analyse_stability on the
+/// SparseSystem); the critical pair is followed on the quadratic eigenproblem with sparse
+/// LUs, to its crossing by Newton's method from a reduction's prediction (the slope from its
+/// left eigenvector) or by Brent's on a bracket. The transversality is that slope's real
+/// part; the margin is over the band's modes.
 [[nodiscard]] HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band);
 
 /// Largest real part of the state matrix eigenvalues at the model's current

@@ -53,13 +53,14 @@ struct LyapunovCoefficient {
 ///     c1 = 1/2 [ w^H C(u, u, conj u) + 2 w^H B(u, K_t^-1 B(u, conj u))
 ///                + w^H B(conj u, Q(2 i omega)^-1 B(u, u)) ],
 ///
-/// B and C the second and third derivatives of f_nl at q0, w the left eigenvector
-/// (Q(lambda)^H w = 0, by inverse iteration from conj u) scaled so that w^H Q'(lambda) u = 1:
-/// three sparse LUs (Q^H near lambda, K_t, Q(2 i omega)). The solves are in the whole space,
-/// so the complex c1 is the centre manifold's, not only its real part. Throws
+/// B and C the second and third derivatives of f_nl at q0, w the left eigenvector `left`
+/// (Q(lambda)^H w = 0, at any scale: refine_quadratic_eigenpair's) scaled here so that
+/// w^H Q'(lambda) u = 1: two sparse LUs (K_t, Q(2 i omega)). The solves are in the whole
+/// space, so the complex c1 is the centre manifold's, not only its real part. Throws
 /// std::runtime_error when f_nl is not smooth at q0 (a unilateral contact open or at its
-/// kink there) or the left eigenvector is not found.
+/// kink there) or `left` is empty.
 [[nodiscard]] LyapunovCoefficient sparse_lyapunov(const SparseSystem& system, const Eigen::VectorXd& q0,
-                                                  std::complex<double> lambda, const Eigen::VectorXcd& u);
+                                                  std::complex<double> lambda, const Eigen::VectorXcd& u,
+                                                  const Eigen::VectorXcd& left);
 
 }  // namespace whirl

@@ -40,7 +40,12 @@ struct QuadraticEigenpair {
   int factorisations = 0;  ///< sparse LUs it took (refine_quadratic_eigenpair)
   std::complex<double> value;
   Eigen::VectorXcd u;      ///< displacement eigenvector, c^H u = 1 for the start c
-  double residual = 0.0;   ///< |Q(lambda) u| / (|K_t| |u|), |.| the 1-norms of the entries
+  /// |Q(lambda) u| / ((|K_t| + |lambda| |C| + |lambda|^2 |M|) |u|), |.| the 1-norms of the entries
+  double residual = 0.0;
+  /// The left eigenvector, Q(lambda)^H left = 0, scaled to left^H Q'(lambda) u = 1 with
+  /// Q'(lambda) = 2 lambda M + C (refine_quadratic_eigenpair with `left`; empty otherwise,
+  /// or when it did not converge).
+  Eigen::VectorXcd left;
 };
 
 /// The eigenpair of Q(lambda) u = 0 (c^H u = 1, c = start) nearest the guess: residual inverse
@@ -48,9 +53,12 @@ struct QuadraticEigenpair {
 /// c^H Q(guess)^-1 Q(lambda) u = 0, u <- u - Q(guess)^-1 Q(lambda) u), enough for a guess from a nearby
 /// parameter; where it stalls, Newton (u <- Q(lambda)^-1 Q'(lambda) u scaled, lambda <- lambda
 /// - 1 / (c^H Q^-1 Q' u), one LU per step). Converged when the step in lambda is below
-/// 1e-13 |lambda|.
+/// 1e-13 |lambda|. With `left`, also the left eigenvector, by inverse iteration with the
+/// adjoint of the last LU (a few solves: the LU is at lambda or near it from a nearby
+/// guess; else one more LU, near lambda), to a residual as `residual`'s of 1e-11 at least.
 [[nodiscard]] QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent,
-                                                            std::complex<double> guess, const Eigen::VectorXcd& start);
+                                                            std::complex<double> guess, const Eigen::VectorXcd& start,
+                                                            bool left = false);
 
 /// The `count` eigenpairs nearest the shift sigma (and its conjugate; Im lambda >= 0): one
 /// shift-invert Arnoldi run of the band search, without its coverage check (Ritz values,

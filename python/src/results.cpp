@@ -281,7 +281,9 @@ void bind_linear(py::module_& m) {
           "range", [](const HopfRun& r) { return py::make_tuple(r.range_from, r.range_to); }, "the search range")
       .def_readonly("evaluations", &HopfResult::evaluations, "linearisations with an eigenvalue problem")
       .def_readonly("full_eigen_problems", &HopfResult::full_eigen_problems, "of which full eigen-decompositions")
-      .def_readonly("iterations", &HopfResult::iterations, "Brent iterations")
+      .def_readonly("iterations", &HopfResult::iterations, "iterations of the refinement of p0")
+      .def_readonly("refinement", &HopfResult::refinement,
+                    "'Brent' (on a bracket) or 'Newton' (the sparse path's, from a reduction's prediction)")
       .def_readonly("lyapunov", &HopfResult::lyapunov,
                     "LyapunovCoefficient of the full model's normal form (the sparse path; None on the dense path and "
                     "where it cannot be computed: the message says why)")

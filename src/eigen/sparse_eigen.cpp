@@ -67,6 +67,11 @@ class QuadraticPencil {
     ++solves_;
     return lu_.solve(b);
   }
+  /// Q(s)^-H b, on the same LU.
+  [[nodiscard]] Eigen::VectorXcd solve_adjoint(const Eigen::VectorXcd& b) const {
+    ++solves_;
+    return lu_.solve_adjoint(b);
+  }
   [[nodiscard]] int factorisations() const { return factorisations_; }
   [[nodiscard]] long solves() const { return solves_; }
   /// Q(s) u and Q'(s) u = (2 s M + C) u (real matrices times complex vectors: half the work
@@ -75,21 +80,34 @@ class QuadraticPencil {
     return (s * s) * (M_ * u) + s * (C_ * u) + K_ * u;
   }
   [[nodiscard]] Eigen::VectorXcd slope(Complex s, const Eigen::VectorXcd& u) const { return 2.0 * s * (M_ * u) + C_ * u; }
+  /// Q(s)^H w.
+  [[nodiscard]] Eigen::VectorXcd apply_adjoint(Complex s, const Eigen::VectorXcd& w) const {
+    const Complex c = std::conj(s);
+    return (c * c) * (M_.transpose() * w) + c * (C_.transpose() * w) + K_.transpose() * w;
+  }
   [[nodiscard]] const SparseMatrix& mass() const { return M_; }
   [[nodiscard]] const SparseMatrix& damping() const { return C_; }
   [[nodiscard]] const SparseMatrix& stiffness() const { return K_; }
   /// |Q(s) u| / ((|K_t| + |s| |C| + |s|^2 |M|) |u|), entry-wise 1-norms.
   [[nodiscard]] double residual(Complex s, const Eigen::VectorXcd& u) const {
-    const double a = std::abs(s);
-    return apply(s, u).cwiseAbs().sum() / ((norm_K_ + a * norm_C_ + a * a * norm_M_) * u.cwiseAbs().sum());
+    return apply(s, u).cwiseAbs().sum() / (scale(s) * u.cwiseAbs().sum());
+  }
+  /// The same of Q(s)^H w.
+  [[nodiscard]] double adjoint_residual(Complex s, const Eigen::VectorXcd& w) const {
+    return apply_adjoint(s, w).cwiseAbs().sum() / (scale(s) * w.cwiseAbs().sum());
   }
 
  private:
+  [[nodiscard]] double scale(Complex s) const {
+    const double a = std::abs(s);
+    return norm_K_ + a * norm_C_ + a * a * norm_M_;
+  }
+
   const SparseMatrix &M_, &C_;  // the system's, which outlives the pencil
   SparseMatrix K_;
   ComplexSparse Q_;
   double norm_M_, norm_C_, norm_K_;  // entry-wise 1-norms, for the residuals
-  Eigen::UmfPackLU<ComplexSparse> lu_;
+  AdjointUmfPackLU<ComplexSparse> lu_;
   bool analysed_ = false, factorised_ = false;
   Complex factorised_at_;
   int factorisations_ = 0;
@@ -201,7 +219,44 @@ bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen:
   return converged;
 }
 
-QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::VectorXcd& start) {
+/// Residual inverse iteration for the left vector of the eigenvalue lambda, on the
+/// pencil's LU at sigma: w <- w - Q(sigma)^-H Q(lambda)^H w, normalised, until the residual
+/// of Q(lambda)^H w (adjoint_residual) is below 1e-15 or no longer falls, at most 20 steps.
+/// Its fixed point is Q(lambda)^H w = 0 whatever sigma (plain inverse iteration on
+/// Q(sigma)^-H would stop O(|lambda - sigma|) away: a quadratic pencil's Q(sigma) does not
+/// share its eigenvectors); it converges at about |lambda - sigma| over the next
+/// eigenvalue's distance per step. Returns the residual.
+double adjoint_residual_iteration(const QuadraticPencil& pencil, Complex lambda, Eigen::VectorXcd& w) {
+  double residual = pencil.adjoint_residual(lambda, w);
+  for (int it = 0; it < 20 && residual > 1e-15; ++it) {
+    Eigen::VectorXcd next = w - pencil.solve_adjoint(pencil.apply_adjoint(lambda, w));
+    if (!next.allFinite() || next.norm() == 0.0) break;
+    next.normalize();
+    const double r = pencil.adjoint_residual(lambda, next);
+    if (!(r < residual)) break;
+    w = std::move(next);
+    residual = r;
+  }
+  return residual;
+}
+
+/// The left eigenvector of a converged pair, Q(lambda)^H w = 0, from conj(u) (the left vector
+/// of a symmetric pencil): residual inverse iteration on the pencil's last LU, which is at
+/// lambda or near it when the pair came from a nearby guess; where that stops above 1e-12
+/// (the LU's shift nearer another eigenvalue), again on an LU at lambda + 1e-7 |lambda|
+/// (Q(lambda) itself is singular to round-off). Scaled to w^H Q'(lambda) u = 1; empty when
+/// the residual stays above 1e-12.
+Eigen::VectorXcd left_eigenvector(QuadraticPencil& pencil, Complex lambda, const Eigen::VectorXcd& u) {
+  Eigen::VectorXcd w = u.conjugate().normalized();
+  double residual = adjoint_residual_iteration(pencil, lambda, w);
+  if (!(residual <= 1e-12) && pencil.factorise(lambda + 1e-7 * std::abs(lambda)))
+    residual = adjoint_residual_iteration(pencil, lambda, w);
+  if (!(residual <= 1e-12)) return {};
+  const Complex scale = pencil.slope(lambda, u).dot(w);  // conj(w^H Q' u)
+  return w / scale;
+}
+
+QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::VectorXcd& start, bool left) {
   QuadraticEigenpair out;
   const Eigen::VectorXcd c = start / start.squaredNorm();  // c^H start = 1
   Eigen::VectorXcd u = start;
@@ -235,6 +290,7 @@ QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::
   out.value = lambda;
   out.u = u;
   out.residual = pencil.residual(lambda, u);
+  if (left && out.converged) out.left = left_eigenvector(pencil, lambda, u);
   out.factorisations = pencil.factorisations() - lus;
   return out;
 }
@@ -304,9 +360,9 @@ bool is_new(const std::vector<QuadraticEigenpair>& found, const QuadraticEigenpa
 }  // namespace
 
 QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent, Complex guess,
-                                              const Eigen::VectorXcd& start) {
+                                              const Eigen::VectorXcd& start, bool left) {
   QuadraticPencil pencil(system, tangent);
-  return refine(pencil, guess, start);
+  return refine(pencil, guess, start, left);
 }
 
 std::vector<QuadraticEigenpair> eigenpairs_near(const SparseSystem& system, const SparseMatrix& tangent, Complex sigma,

@@ -1,6 +1,7 @@
 #include "whirl/equilibrium.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -146,26 +147,57 @@ EquilibriumResult solve_equilibrium(const MechanicalSystem& system, const Equili
   });
 }
 
-EquilibriumResult solve_equilibrium(const SparseSystem& system, const EquilibriumOptions& options) {
-  // The tangent's pattern is the same at every q: UMFPACK's symbolic analysis is done once.
-  // The matrix outlives the factorisation: Eigen's UmfPackLU solves with a reference to it.
-  struct Factor {
-    SparseMatrix K;
-    Eigen::UmfPackLU<SparseMatrix> lu;
-    bool analysed = false;
-  };
-  auto f = std::make_shared<Factor>();
-  return solve(system, options, [f](const SparseSystem& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r) {
-    f->K = s.tangent_stiffness(q);
-    if (!f->analysed) {
-      use_fill_reducing_ordering(f->lu);
-      f->lu.analyzePattern(f->K);
+/// The tangent's LU. Its matrix outlives the factorisation: Eigen's UmfPackLU solves with a
+/// reference to it.
+struct SparseTangentLU {
+  SparseMatrix K;
+  Eigen::UmfPackLU<SparseMatrix> lu;
+  bool analysed = false, factorised = false;
+
+  /// Factorise K_t(q): the symbolic analysis again only if the pattern changed.
+  bool factorise(SparseMatrix next) {
+    const bool same = analysed && next.nonZeros() == K.nonZeros() && next.rows() == K.rows() &&
+                      std::equal(next.outerIndexPtr(), next.outerIndexPtr() + next.outerSize() + 1, K.outerIndexPtr()) &&
+                      std::equal(next.innerIndexPtr(), next.innerIndexPtr() + next.nonZeros(), K.innerIndexPtr());
+    K = std::move(next);
+    if (!same) {
+      use_fill_reducing_ordering(lu);
+      lu.analyzePattern(K);
+      analysed = true;
     }
-    f->analysed = true;
-    auto* lu = &f->lu;
-    lu->factorize(f->K);
-    if (lu->info() != Eigen::Success) return Eigen::VectorXd(Eigen::VectorXd::Constant(r.size(), std::nan("")));
-    return Eigen::VectorXd(lu->solve(r));
+    lu.factorize(K);
+    factorised = lu.info() == Eigen::Success;
+    return factorised;
+  }
+};
+
+std::shared_ptr<SparseTangentLU> make_sparse_tangent_lu() { return std::make_shared<SparseTangentLU>(); }
+
+namespace {
+
+/// Chord steps from q on the kept LU while each at least halves ||R|| (at most 8); q is the
+/// best point on return.
+void chord_steps(const SparseSystem& s, const SparseTangentLU& f, Eigen::VectorXd& q) {
+  Eigen::VectorXd r = s.static_residual(q);
+  double norm = r.norm();
+  for (int it = 0; it < 8 && norm > 0.0; ++it) {
+    const Eigen::VectorXd trial = q - f.lu.solve(r);
+    const Eigen::VectorXd next = s.static_residual(trial);
+    if (!trial.allFinite() || !(next.norm() <= 0.5 * norm)) return;
+    q = trial, r = next, norm = next.norm();
+  }
+}
+
+}  // namespace
+
+EquilibriumResult solve_equilibrium(const SparseSystem& system, const EquilibriumOptions& options) {
+  const std::shared_ptr<SparseTangentLU> f = options.tangent ? options.tangent : make_sparse_tangent_lu();
+  EquilibriumOptions o = options;
+  if (f->factorised && f->K.rows() == system.size() && o.initial_guess && o.initial_guess->size() == system.size())
+    chord_steps(system, *f, *o.initial_guess);
+  return solve(system, o, [f](const SparseSystem& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r) {
+    if (!f->factorise(s.tangent_stiffness(q))) return Eigen::VectorXd(Eigen::VectorXd::Constant(r.size(), std::nan("")));
+    return Eigen::VectorXd(f->lu.solve(r));
   });
 }
 

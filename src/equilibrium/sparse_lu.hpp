@@ -4,6 +4,8 @@
 // Internal to the library: UMFPACK's headers are its private dependency.
 
 #include <Eigen/UmfPackSupport>
+#include <stdexcept>
+#include <string>
 
 namespace whirl {
 
@@ -16,5 +18,24 @@ template <class Matrix>
 void use_fill_reducing_ordering(Eigen::UmfPackLU<Matrix>& lu) {
   lu.umfpackControl()(UMFPACK_ORDERING) = UMFPACK_ORDERING_CHOLMOD;
 }
+
+/// UMFPACK's LU with the solve of the adjoint system A^H x = b on the same factors
+/// (UMFPACK_At), which Eigen's wrapper does not offer: a left eigenvector then takes no LU
+/// of its own.
+template <class Matrix>
+class AdjointUmfPackLU : public Eigen::UmfPackLU<Matrix> {
+ public:
+  using Scalar = typename Matrix::Scalar;
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  [[nodiscard]] Vector solve_adjoint(const Vector& b) const {
+    Vector x(b.size());
+    const auto code = Eigen::umfpack_solve(UMFPACK_At, this->mp_matrix.outerIndexPtr(), this->mp_matrix.innerIndexPtr(),
+                                           this->mp_matrix.valuePtr(), x.data(), const_cast<Scalar*>(b.data()),
+                                           this->m_numeric, this->m_control.data(), this->m_umfpackInfo.data());
+    if (code != UMFPACK_OK && code != UMFPACK_WARNING_singular_matrix)
+      throw std::runtime_error("UMFPACK's adjoint solve failed (status " + std::to_string(code) + ")");
+    return x;
+  }
+};
 
 }  // namespace whirl

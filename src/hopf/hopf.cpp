@@ -251,7 +251,7 @@ std::string HopfResult::report() const {
   }
   os << std::setprecision(10);
   os << "Hopf bifurcation (" << evaluations << " eigenvalue problems, " << full_eigen_problems << " of them full, "
-     << iterations << " Brent iterations)\n"
+     << iterations << " " << refinement << " iterations)\n"
      << "  " << parameter << "0 = " << critical_value << "   (searched [" << range_from << ", " << range_to << "])\n"
      << "  frequency = " << std::setprecision(7) << frequency_hz << " Hz  (omega0 = " << omega_rad_s << " rad/s)\n"
      << "  transversality d(sigma)/d" << parameter << " = " << transversality << " 1/s  -> " << direction

@@ -1,6 +1,8 @@
 // The Hopf point of a sparse model (docs/fe-models.md "Sparse path"): a scan of the band's
-// largest real part, then Brent on the real part of the critical pair, followed from value
-// to value on the quadratic eigenproblem (refine_quadratic_eigenpair: one sparse LU each).
+// largest real part (on a reduction of an FE model), then Newton's method from the
+// reduction's prediction, or Brent's on a bracket, on the real part of the critical pair,
+// followed from value to value on the quadratic eigenproblem (refine_quadratic_eigenpair:
+// one sparse LU each).
 
 #include <algorithm>
 #include <cmath>
@@ -29,6 +31,8 @@ struct Tracker {
   int evaluations = 0;
   const std::function<void(const std::string&)>* stage = nullptr;
   double at = std::numeric_limits<double>::quiet_NaN();  ///< the parameter of the state above
+  /// The last equilibrium's LU: the next, at a nearby value, starts with chord steps on it.
+  std::shared_ptr<SparseTangentLU> tangent = make_sparse_tangent_lu();
 
   /// The sparse system and its equilibrium at p (warm-started from `guess`, updated).
   void settle(double p) {
@@ -37,6 +41,7 @@ struct Tracker {
     system = model.assemble_sparse();
     EquilibriumOptions eo;
     eo.initial_guess = guess;
+    eo.tangent = tangent;
     equilibrium = solve_equilibrium(system, eo);
     if (!equilibrium.ok()) throw std::runtime_error("equilibrium at " + parameter + " = " + std::to_string(p) + ": " + equilibrium.message);
     guess = equilibrium.q;
@@ -47,11 +52,34 @@ struct Tracker {
     ++evaluations;
     settle(p);
     QuadraticEigenpair next =
-        refine_quadratic_eigenpair(system, system.tangent_stiffness(equilibrium.q), pair.value, pair.u);
+        refine_quadratic_eigenpair(system, system.tangent_stiffness(equilibrium.q), pair.value, pair.u, true);
     if (!next.converged) throw std::runtime_error("the critical eigenvalue could not be followed");
     pair = std::move(next);
     at = p;
     return pair.value.real();
+  }
+
+  /// d lambda / dp of the pair at `at`: lambda' = -w^H (dQ/dp) u with its left vector w
+  /// (w^H Q'(lambda) u = 1), dQ/dp u the central difference of Q(lambda) u between the
+  /// equilibria at at -+ h, h = 1e-5 |at| (two warm-started equilibria, no eigenproblem:
+  /// the equilibrium's shift and any parameter of M, C or K count). The state stays at `at`.
+  std::complex<double> slope() {
+    if (pair.left.size() == 0) throw std::runtime_error("the critical pair's left eigenvector was not found");
+    const double p = at, h = 1e-5 * std::max(std::abs(p), 1e-3);
+    SparseSystem kept_system = std::move(system);
+    EquilibriumResult kept_equilibrium = std::move(equilibrium);
+    const std::optional<Eigen::VectorXd> kept_guess = guess;
+    const std::complex<double> l = pair.value;
+    const auto q_u = [&](double x) -> Eigen::VectorXcd {
+      settle(x);
+      return (l * l) * (system.mass * pair.u) + l * (system.damping * pair.u) +
+             system.tangent_stiffness(equilibrium.q) * pair.u;
+    };
+    const Eigen::VectorXcd derivative = (q_u(p + h) - q_u(p - h)) / (2.0 * h);
+    system = std::move(kept_system), equilibrium = std::move(kept_equilibrium), guess = kept_guess;
+    model.set(parameter, p);
+    at = p;
+    return -pair.left.dot(derivative);
   }
 };
 
@@ -82,33 +110,50 @@ StabilityResult predict(Reduction& reduction, const std::string& parameter, doub
   return st;
 }
 
-/// Predictor-corrector bracket of an FE model's crossing: the reduction's crossing p_r in
-/// [a, b] (Brent on its band's largest real part) and its critical eigenvalue; the full
-/// model's eigenpairs near it at p_r (one shift), the one nearest that eigenvalue (a
-/// doublet's two modes map onto the reduction only approximately), followed to p_r -+ d, d
-/// doubling from a hundredth of the range until its real part changes sign. On return [a, b] brackets the crossing of
-/// `track`'s mode, with its real parts ta, tb (equal signs when none was found).
-void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& track,
-                     const HopfOptions& options, double lo, double hi, std::optional<Eigen::VectorXd>& guess, double& a,
-                     double& b, double& ta, double& tb) {
+/// The reduction's crossing p_r in [a, b] (Brent on its band's largest real part); `track`'s
+/// pair is the reduction's critical pair there lifted to the full model (u = T u_r), for
+/// refine_quadratic_eigenpair to take to the full model's pair.
+double predict_crossing(Reduction& reduction, const BandOptions& band, Tracker& track, const HopfOptions& options,
+                        double a, double b) {
   int iterations = 0;
   auto sigma = [&](double p) { return predict(reduction, options.parameter, p, band, false).max_real_part; };
   const double pr = detail::brent(sigma, a, b, sigma(a), sigma(b), 1e-10, 0.0, 100, iterations);
   const StabilityResult predicted = predict(reduction, options.parameter, pr, band);
-  const std::complex<double> target = predicted.modes[predicted.least_stable].eigenvalue;
-  // The full model's eigenpairs near the prediction: one shift at its frequency, w/4 left of
-  // the axis as in the band (a fifth of the cost of the whole band at 10^4 DOFs).
-  track.guess = guess;
-  track.settle(pr);
-  guess = track.guess;
-  const double width = 2.0 * std::numbers::pi * band.max_hz / band.shifts;
-  const std::vector<QuadraticEigenpair> near =
-      eigenpairs_near(track.system, track.system.tangent_stiffness(track.equilibrium.q),
-                      std::complex<double>(-0.25 * width, target.imag()), band.modes_per_shift);
-  if (near.empty()) throw std::runtime_error("no eigenvalue of the full model near the predicted crossing");
-  const QuadraticEigenpair& start = *std::min_element(near.begin(), near.end(), [&](const auto& x, const auto& y) {
-    return std::abs(x.value - target) < std::abs(y.value - target);
-  });
+  const Mode& mode = predicted.modes[predicted.least_stable];
+  track.pair.value = mode.eigenvalue;
+  track.pair.u = reduction.basis * mode.state_vector.head(reduction.size());
+  return pr;
+}
+
+/// Newton's method on Re lambda(p) = 0 for `track`'s pair from p, the slope from its left
+/// vector (Tracker::slope): d lambda / dp at the crossing p0, `track` there, once |Re lambda|
+/// is within the eigenvalue's accuracy (Brent's stop too); empty when a step leaves [lo, hi]
+/// or does not shrink, or after 8 steps (the caller brackets the crossing then).
+std::optional<std::complex<double>> newton_crossing(Tracker& track, double p, double lo, double hi, double& p0,
+                                                    int& iterations) {
+  double previous = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 8; ++it) {
+    ++iterations;
+    const double s = track(p);
+    const std::complex<double> slope = track.slope();
+    if (std::abs(s) <= kEigenvalueAccuracy * std::abs(track.pair.value)) {
+      p0 = p;
+      return slope;
+    }
+    const double step = -s / slope.real();
+    if (!std::isfinite(step) || !(std::abs(step) < previous) || p + step < lo || p + step > hi) return {};
+    previous = std::abs(step);
+    p += step;
+  }
+  return {};
+}
+
+/// A bracket of the crossing of the pair `start` at p_r: followed to p_r -+ d, d doubling
+/// from a hundredth of the range until its real part changes sign. On return [a, b]
+/// brackets the crossing of `track`'s mode, with its real parts ta, tb (equal signs when none
+/// was found).
+void bracket_crossing(Tracker& track, const QuadraticEigenpair& start, double pr, double lo, double hi,
+                      const std::optional<Eigen::VectorXd>& guess, double& a, double& b, double& ta, double& tb) {
   for (double d = 0.01 * (hi - lo); d <= hi - lo; d *= 2.0) {
     a = std::max(lo, pr - d);
     b = std::min(hi, pr + d);
@@ -119,6 +164,21 @@ void correct_bracket(Reduction& reduction, const BandOptions& band, Tracker& tra
     tb = track(b);
     if ((ta > 0) != (tb > 0)) return;
   }
+}
+
+/// The band of `band` with modes_per_shift raised to what the reduction's spectrum at p
+/// predicts for its fullest shift (two Ritz values a mode, and two spare): a shift asked for
+/// too few restarts Arnoldi with twice as many (on the 9449-DOF brake the first shift's seven
+/// modes cost a restart, 0.7 s). A hint only: the band's own coverage test still decides.
+BandOptions sized_band(Reduction& reduction, const std::string& parameter, double p, const BandOptions& band) {
+  const StabilityResult predicted = predict(reduction, parameter, p, band, false);
+  const double width = band.max_hz / band.shifts;
+  std::vector<int> count(static_cast<std::size_t>(band.shifts), 0);
+  for (const Mode& m : predicted.modes)
+    ++count[static_cast<std::size_t>(std::clamp(static_cast<int>(m.frequency_hz / width), 0, band.shifts - 1))];
+  BandOptions sized = band;
+  sized.modes_per_shift = std::clamp(2 * *std::max_element(count.begin(), count.end()) + 2, band.modes_per_shift, 500);
+  return sized;
 }
 
 /// Whether the full model's band has the sign `predicted` of the largest real part at both
@@ -151,6 +211,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   double scan_lo = lo, scan_hi = hi, p0 = 0.0;
   Tracker track{model, options.parameter, {}, {}, {}, {}, 0, &band.stage};
   StabilityResult at_p0;
+  std::optional<std::complex<double>> slope;  // d lambda / dp at p0, from Newton's method
   // The scan runs on a reduction of an FE model (its dense spectrum within the band), the
   // refinement on the full model: a wrong bracket is caught by the refinement or the check
   // at p0, and the search then scans the full model.
@@ -212,24 +273,34 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     }
     std::string failure;
     try {
+      slope.reset();
       double ta = 0.0, tb = 0.0;
-      if (predictor) {
-        correct_bracket(*predictor, band, track, options, lo, hi, guess, a, b, ta, tb);
-        ++out.full_eigen_problems;
+      if (predictor) {  // Newton from the reduction's crossing; if it fails, Brent on a bracket around it
+        track.guess = predictor->equilibrium;
+        const double pr = predict_crossing(*predictor, band, track, options, a, b);
+        guess = track.guess;
+        const QuadraticEigenpair start = track.pair;
+        out.iterations = 0;
+        slope = newton_crossing(track, pr, lo, hi, p0, out.iterations);
+        out.refinement = slope ? "Newton" : "Brent";
+        if (!slope) bracket_crossing(track, start, pr, lo, hi, guess, a, b, ta, tb);
       } else {
         const double first = track(fb > 0 ? b : a);
         const double second = track(fb > 0 ? a : b);
         ta = fb > 0 ? second : first, tb = fb > 0 ? first : second;
       }
-      if ((ta > 0) == (tb > 0)) throw std::runtime_error("the followed mode does not cross in the bracket");
-      // Stop once the real part is within the eigenvalue's own accuracy: below that its sign
-      // is round-off, and Brent would bisect to parameter_tolerance for nothing.
-      const double noise = kEigenvalueAccuracy * std::abs(track.pair.value);
-      p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations,
-                         noise);
-      if (track.at != p0) (void)track(p0);
+      if (!slope) {
+        if ((ta > 0) == (tb > 0)) throw std::runtime_error("the followed mode does not cross in the bracket");
+        // Stop once the real part is within the eigenvalue's own accuracy: below that its sign
+        // is round-off, and Brent would bisect to parameter_tolerance for nothing.
+        const double noise = kEigenvalueAccuracy * std::abs(track.pair.value);
+        p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations,
+                           out.iterations, noise);
+        if (track.at != p0) (void)track(p0);
+      }
       // The followed mode must be the least stable one of the band at p0.
-      at_p0 = analyse_stability(track.system, track.equilibrium, band);
+      at_p0 = analyse_stability(track.system, track.equilibrium,
+                                predictor ? sized_band(*predictor, options.parameter, p0, band) : band);
       ++out.full_eigen_problems;
       const std::complex<double> l = track.pair.value;
       const bool seen = std::any_of(at_p0.modes.begin(), at_p0.modes.end(),
@@ -255,12 +326,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     scan_lo = a;  // scan again, finer, up to where the failed refinement ended
     scan_hi = p0;
   }
-  const double h = 1e-6 * std::max(std::abs(p0), 1e-3);
-  QuadraticEigenpair pair = track.pair;  // the state at p0, kept across the difference
-  SparseSystem system = std::move(track.system);
-  EquilibriumResult equilibrium = std::move(track.equilibrium);
-  out.transversality = (track(p0 + h) - track(p0 - h)) / (2.0 * h);
-  track.pair = std::move(pair), track.system = std::move(system), track.equilibrium = std::move(equilibrium);
+  out.transversality = (slope ? *slope : track.slope()).real();
   model.set(options.parameter, p0);
   out.evaluations += track.evaluations;
   const std::complex<double> lambda = track.pair.value;
@@ -283,6 +349,13 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   out.frequency_hz = lambda.imag() / (2.0 * std::numbers::pi);
   out.direction = out.transversality > 0 ? "stable-to-unstable" : "unstable-to-stable";
   out.right_eigenvector = normalise_eigenvector(state);
+  // The first-order form's left vector from the quadratic's w: psi = ((lambda M + C)^H w,
+  // M^H w), for which psi^H (u, lambda u) = w^H Q'(lambda) u; scaled to psi^H phi = 1.
+  const Eigen::VectorXcd& w = track.pair.left;
+  Eigen::VectorXcd psi(2 * n);
+  psi << track.system.damping.transpose() * w + std::conj(lambda) * (track.system.mass.transpose() * w),
+      track.system.mass.transpose() * w;
+  out.left_eigenvector = psi / std::conj(psi.dot(out.right_eigenvector));
   out.equilibrium = track.equilibrium.q;
   out.dof_names = track.system.dof_names();
   out.dominant_dofs = critical.dominant_dofs;
@@ -298,8 +371,8 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   std::ostringstream os;
   os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
   try {  // the criticality from the full model's own normal form
-    if (band.stage) band.stage("Hopf: first Lyapunov coefficient (three sparse LUs)");
-    out.lyapunov = sparse_lyapunov(track.system, track.equilibrium.q, lambda, track.pair.u);
+    if (band.stage) band.stage("Hopf: first Lyapunov coefficient (two sparse LUs)");
+    out.lyapunov = sparse_lyapunov(track.system, track.equilibrium.q, lambda, track.pair.u, track.pair.left);
   } catch (const std::runtime_error& e) {
     os << "; no first Lyapunov coefficient: " << e.what();
   }

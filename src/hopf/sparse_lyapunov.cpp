@@ -50,39 +50,16 @@ Eigen::VectorXcd solve(const Matrix& a, const Eigen::VectorXcd& rhs, const char*
   }
 }
 
-/// The left eigenvector, Q(lambda)^H w = 0: inverse iteration on Q^H at conj(lambda) shifted
-/// by 1e-7 |lambda| (Q(lambda) itself is singular to round-off), from conj(u), the left
-/// vector of a symmetric pencil. Each step shrinks the other eigenvectors' part by about
-/// 1e-7 |lambda| over their distance; four steps, then the residual is checked.
-Eigen::VectorXcd left_eigenvector(const SparseSystem& s, const SparseMatrix& kt, Complex lambda,
-                                  const Eigen::VectorXcd& u) {
-  using ComplexSparse = Eigen::SparseMatrix<Complex>;
-  const ComplexSparse mt = s.mass.transpose().cast<Complex>(), ct = s.damping.transpose().cast<Complex>(),
-                      kt_t = kt.transpose().cast<Complex>();
-  const Complex l = std::conj(lambda), sigma = l + 1e-7 * std::abs(lambda);
-  ComplexSparse qh = (sigma * sigma) * mt + sigma * ct + kt_t;
-  qh.makeCompressed();
-  Eigen::UmfPackLU<ComplexSparse> lu;
-  use_fill_reducing_ordering(lu);
-  lu.compute(qh);
-  if (lu.info() != Eigen::Success) throw std::runtime_error("the normal form: Q(lambda)^H near lambda is singular");
-  Eigen::VectorXcd w = u.conjugate();
-  for (int it = 0; it < 4; ++it) w = lu.solve(w).normalized();
-  const double scale = std::norm(lambda) * s.mass.norm() + std::abs(lambda) * s.damping.norm() + kt.norm();
-  if (!w.allFinite() || ((l * l) * (mt * w) + l * (ct * w) + kt_t * w).norm() > 1e-8 * scale)
-    throw std::runtime_error("the normal form: the left eigenvector of the critical pair was not found");
-  return w;
-}
-
 }  // namespace
 
 LyapunovCoefficient sparse_lyapunov(const SparseSystem& system, const Eigen::VectorXd& q0, Complex lambda,
-                                    const Eigen::VectorXcd& u_in) {
+                                    const Eigen::VectorXcd& u_in, const Eigen::VectorXcd& left) {
+  if (left.size() != u_in.size() || !left.allFinite() || left.norm() == 0.0)
+    throw std::runtime_error("the normal form: no left eigenvector of the critical pair");
   const SparseMatrix kt = system.tangent_stiffness(q0);
   const double omega = lambda.imag();
   // The state vector (u, lambda u) of unit 2-norm, as the centre manifold's eigenvector.
   const Eigen::VectorXcd u = u_in / (u_in.norm() * std::sqrt(1.0 + std::norm(lambda)));
-  const Eigen::VectorXcd left = left_eigenvector(system, kt, lambda, u);
   const Eigen::VectorXcd slope = 2.0 * lambda * (system.mass * u) + system.damping * u;
   const Eigen::VectorXcd w = left / std::conj(left.dot(slope));  // w^H Q'(lambda) u = 1
 

@@ -281,7 +281,7 @@ Json to_json(const HopfResult& h, const Model& model) {
               {"nearest_other_eigenvalue", complex_json(h.nearest_other_eigenvalue)},
               {"critical_mode_dofs", dof_shares(h.dominant_dofs, 4)}, {"equilibrium", dof_vector(h.dof_names, h.equilibrium)},
               {"evaluations", h.evaluations}, {"full_eigen_problems", h.full_eigen_problems},
-              {"iterations", h.iterations},
+              {"iterations", h.iterations}, {"refinement", h.refinement},
               // the sparse path's normal form of the full model; null on the dense path and
               // where it cannot be computed (the message says why)
               {"lyapunov_coefficient", h.lyapunov ? Json(h.lyapunov->l1) : Json()},

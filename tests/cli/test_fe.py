@@ -426,6 +426,18 @@ def fe_brake():
         sweep_and_map(d, h["critical_value"])
         check("fe brake: mu0 agrees with the scipy reference to 1e-6",
               abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")
+        # Newton's method from the reduction's prediction, its slope from the left eigenvector;
+        # the transversality against the central difference of the band's eigenvalues.
+        d_mu = 1e-4
+        sigma = []
+        for mu in (h["critical_value"] - d_mu, h["critical_value"] + d_mu):
+            modes = json.loads(run("eigen", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz", "8000",
+                                   "-s", f"mu={mu!r}").stdout)["modes"]
+            sigma.append(min(modes, key=lambda m: abs(m["imag_rad_s"] - h["omega_rad_s"]))["real_part"])
+        slope = (sigma[1] - sigma[0]) / (2 * d_mu)
+        check("fe brake: the Hopf point by Newton's method, its transversality the band's difference to 1e-6",
+              h["refinement"] == "Newton" and abs(h["transversality"] / slope - 1) <= 1e-6,
+              f"{h['refinement']}: {h['transversality']} vs {slope}")
         # The reference reports the frequency at mu0 + 1e-3 (on the unstable side): 2e-6 away.
         check("fe brake: frequency agrees with the scipy reference to 1e-5",
               abs(h["frequency_hz"] - ref["frequency_hz"]) <= 1e-5 * ref["frequency_hz"],

@@ -30,6 +30,34 @@ TEST(SparsePath, EquilibriumEqualsDense) {
   EXPECT_LE((sparse.q - dense.q).norm(), 1e-12 * dense.q.norm());
 }
 
+// A kept tangent LU (EquilibriumOptions::tangent): the next equilibrium, at a nearby value,
+// is reached by chord steps on it, with no LU of its own, and equals a fresh solve; from far
+// off (another pressure, a zero guess), Newton finishes as without it.
+TEST(SparsePath, EquilibriumFromAKeptTangentEqualsAFreshSolve) {
+  whirl::Model model = brake();
+  whirl::EquilibriumOptions kept;
+  kept.tangent = whirl::make_sparse_tangent_lu();
+  const auto first = whirl::solve_equilibrium(model.assemble_sparse(), kept);
+  ASSERT_TRUE(first.ok()) << first.message;
+  model.set("mu", model.parameter("mu") * (1.0 + 1e-4));
+  const whirl::SparseSystem near = model.assemble_sparse();
+  kept.initial_guess = first.q;
+  const auto chord = whirl::solve_equilibrium(near, kept);
+  const auto fresh = whirl::solve_equilibrium(near);
+  ASSERT_TRUE(chord.ok() && fresh.ok()) << chord.message;
+  EXPECT_EQ(chord.iterations, 0);  // no Newton step: the chord steps converged
+  EXPECT_GT(fresh.iterations, 0);
+  EXPECT_LE((chord.q - fresh.q).norm(), 1e-12 * fresh.q.norm());
+  EXPECT_LE(near.static_residual(chord.q).norm(), 1e-10 * near.static_residual(Eigen::VectorXd::Zero(near.size())).norm());
+  model.set("P", 2.0 * model.parameter("P"));
+  const whirl::SparseSystem far = model.assemble_sparse();
+  kept.initial_guess.reset();
+  const auto newton = whirl::solve_equilibrium(far, kept);
+  const auto reference = whirl::solve_equilibrium(far);
+  ASSERT_TRUE(newton.ok()) << newton.message;
+  EXPECT_LE((newton.q - reference.q).norm(), 1e-12 * reference.q.norm());
+}
+
 TEST(SparsePath, BandEigenvaluesEqualDense) {
   whirl::Model model = brake();
   model.set("mu", 0.45);  // above the Hopf point: one unstable pair
@@ -128,6 +156,31 @@ TEST(SparsePath, FollowedPairTakesOneLuFromANearbyGuess) {
   EXPECT_LE(std::abs(poor.pair.value - near.pair.value), 1e-11 * std::abs(near.dense));
 }
 
+// The left eigenvector from the adjoint solves on the pair's last LU: Q(lambda)^H w = 0 with
+// the dense matrices, to round-off, and w^H Q'(lambda) u = 1.
+TEST(SparsePath, FollowedPairsLeftEigenvectorSolvesTheAdjoint) {
+  whirl::Model model = brake();
+  whirl::BandOptions band;
+  band.max_hz = 2000.0;
+  const whirl::StabilityResult at = whirl::analyse_stability_sparse(model, band);
+  const whirl::Mode& start = at.modes[at.least_stable];
+  model.set("mu", 0.451);
+  const whirl::SparseSystem s = model.assemble_sparse();
+  const Eigen::VectorXd q = whirl::solve_equilibrium(s).q;
+  const whirl::QuadraticEigenpair pair = whirl::refine_quadratic_eigenpair(
+      s, s.tangent_stiffness(q), start.eigenvalue, start.state_vector.head(s.size()), true);
+  ASSERT_TRUE(pair.converged);
+  const std::complex<double> l = pair.value;
+  ASSERT_EQ(pair.left.size(), s.size());
+  const Eigen::MatrixXcd M = Eigen::MatrixXd(s.mass).cast<std::complex<double>>(),
+                         C = Eigen::MatrixXd(s.damping).cast<std::complex<double>>(),
+                         K = Eigen::MatrixXd(s.tangent_stiffness(q)).cast<std::complex<double>>();
+  const Eigen::MatrixXcd Q = (l * l) * M + l * C + K;
+  EXPECT_LE((Q.adjoint() * pair.left).norm(), 1e-12 * Q.norm() * pair.left.norm());
+  EXPECT_LE(std::abs(pair.left.dot((2.0 * l * M + C) * pair.u) - 1.0), 1e-12);
+  EXPECT_EQ(whirl::refine_quadratic_eigenpair(s, s.tangent_stiffness(q), l, pair.u).left.size(), 0);  // not asked
+}
+
 TEST(SparsePath, HopfPointEqualsDense) {
   const whirl::Model model = brake();
   const whirl::HopfResult dense = whirl::find_hopf(model);
@@ -140,6 +193,10 @@ TEST(SparsePath, HopfPointEqualsDense) {
   EXPECT_NEAR(sparse.transversality, dense.transversality, 1e-4 * std::abs(dense.transversality));
   EXPECT_EQ(sparse.direction, dense.direction);
   EXPECT_LE((sparse.equilibrium - dense.equilibrium).norm(), 1e-10 * dense.equilibrium.norm());
+  // The first-order form's left eigenvector, from the quadratic's (psi^H phi = 1 on both).
+  ASSERT_EQ(sparse.left_eigenvector.size(), dense.left_eigenvector.size());
+  EXPECT_LE((sparse.right_eigenvector - dense.right_eigenvector).norm(), 1e-7);
+  EXPECT_LE((sparse.left_eigenvector - dense.left_eigenvector).norm(), 1e-7 * dense.left_eigenvector.norm());
   // The sparse normal form of the full system (Kuznetsov's formula, sparse solves) against the
   // dense centre manifold's reduced series at p0: the same complex c1. 1e-5: the two p0
   // differ by 1e-10 and the manifold's eigenvectors come from the QR of A.

@@ -73,7 +73,7 @@ TEST(Json, HopfKeysAndValues) {
   EXPECT_EQ(keys(j), (std::vector<std::string>{"status", "message", "model", "parameter", "range", "critical_value",
                                                "frequency_hz", "omega_rad_s", "transversality", "direction", "margin",
                                                "nearest_other_eigenvalue", "critical_mode_dofs", "equilibrium",
-                                               "evaluations", "full_eigen_problems", "iterations",
+                                               "evaluations", "full_eigen_problems", "iterations", "refinement",
                                                "lyapunov_coefficient", "c1", "criticality", "whirl"}));
   EXPECT_TRUE(j["lyapunov_coefficient"].is_null() && j["criticality"].is_null());  // the dense path has none
   EXPECT_EQ(j["status"], "converged");

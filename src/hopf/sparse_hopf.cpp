@@ -135,6 +135,7 @@ std::optional<std::complex<double>> newton_crossing(Tracker& track, double p, do
   for (int it = 0; it < 8; ++it) {
     ++iterations;
     const double s = track(p);
+    if (track.pair.left.size() == 0) return {};
     const std::complex<double> slope = track.slope();
     if (std::abs(s) <= kEigenvalueAccuracy * std::abs(track.pair.value)) {
       p0 = p;
@@ -326,17 +327,23 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     scan_lo = a;  // scan again, finer, up to where the failed refinement ended
     scan_hi = p0;
   }
-  out.transversality = (slope ? *slope : track.slope()).real();
   model.set(options.parameter, p0);
   out.evaluations += track.evaluations;
+  out.critical_value = p0;
   const std::complex<double> lambda = track.pair.value;
   if (std::abs(lambda.imag()) <= 1e-9 * std::max(1.0, std::abs(lambda))) {
     out.status = Status::NotFound;
     out.message = "the crossing at " + options.parameter + " = " + std::to_string(p0) +
                   " is by a real eigenvalue (static divergence), not a Hopf bifurcation";
-    out.critical_value = p0;
     return out;
   }
+  if (track.pair.left.size() == 0) {  // refine_quadratic_eigenpair's adjoint iteration failed
+    out.status = Status::Singular;
+    out.message = "the crossing at " + options.parameter + " = " + std::to_string(p0) +
+                  ": the critical pair's left eigenvector was not found (no transversality, no normal form)";
+    return out;
+  }
+  out.transversality = (slope ? *slope : track.slope()).real();
   Eigen::VectorXcd state(2 * n);
   state << track.pair.u, lambda * track.pair.u;
   const Mode critical = [&] {
@@ -344,7 +351,6 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       if (std::abs(m.eigenvalue - lambda) <= 1e-6 * std::abs(lambda)) return m;
     return Mode{};
   }();
-  out.critical_value = p0;
   out.omega_rad_s = lambda.imag();
   out.frequency_hz = lambda.imag() / (2.0 * std::numbers::pi);
   out.direction = out.transversality > 0 ? "stable-to-unstable" : "unstable-to-stable";

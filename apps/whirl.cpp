@@ -2,9 +2,6 @@
 // Every subcommand: --model NAME|FILE, repeated --set name=value, --json.
 
 #include <unistd.h>
-#ifdef __GLIBC__
-#include <malloc.h>  // mallopt
-#endif
 
 #include <chrono>
 #include <cmath>
@@ -17,6 +14,7 @@
 #include <filesystem>
 
 #include "cli.hpp"
+#include "whirl/heap.hpp"
 #include "whirl/version.hpp"
 
 namespace whirl::cli {
@@ -189,14 +187,7 @@ class Watchdog {
 
 int main(int argc, char** argv) {
   using namespace whirl::cli;
-#ifdef __GLIBC__
-  // UMFPACK allocates its LU factors anew at every factorisation. Above glibc's mmap threshold
-  // (32 MB at most) each one is a fresh mapping whose every page faults in: that was a quarter
-  // of the sparse Hopf search's CPU time at 10^4 DOFs (docs/fe-scaling.md). Kept in the heap,
-  // and the heap not trimmed below 1 GB free, the memory of one LU is reused by the next.
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-#endif
+  whirl::keep_large_blocks_in_heap();
   CLI::App app{"whirl: non-linear stability analysis of friction-induced vibration (brake whirl and squeal).\n"
                "Default model: the bundled 15-DOF brake 'brake-sinou2004'. SI units throughout."};
   app.set_version_flag("--version", std::string("whirl ") + whirl::version());

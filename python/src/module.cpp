@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "bindings.hpp"
+#include "whirl/heap.hpp"
 #include "whirl/version.hpp"
 
 namespace {
@@ -27,6 +28,7 @@ PYBIND11_MODULE(_whirl, m) {
   namespace wp = whirl::python;
   m.doc() = "whirl's C++ library bound with pybind11 (use the package `whirl`, not this module).";
   m.attr("__version__") = whirl::version();
+  whirl::keep_large_blocks_in_heap();  // the sparse LUs' memory reused, as in the CLI
   wp::bind_exceptions(m);
   wp::bind_model(m);
   wp::bind_results(m);

@@ -1,1 +1,1 @@
-target_sources(whirl PRIVATE equilibrium.cpp)
+target_sources(whirl PRIVATE equilibrium.cpp heap.cpp)

@@ -6,11 +6,16 @@
 #include <gtest/gtest.h>
 
 #include <complex>
+#include <cstdlib>
 #include <regex>
 #include <string>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "whirl/eigen.hpp"
 #include "whirl/equilibrium.hpp"
+#include "whirl/heap.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/limit_cycle.hpp"
 #include "whirl/sparse_eigen.hpp"
@@ -56,6 +61,22 @@ TEST(SparsePath, EquilibriumFromAKeptTangentEqualsAFreshSolve) {
   const auto reference = whirl::solve_equilibrium(far);
   ASSERT_TRUE(newton.ok()) << newton.message;
   EXPECT_LE((newton.q - reference.q).norm(), 1e-12 * reference.q.norm());
+}
+
+// The sparse LUs' memory is reused: a block of an LU's size is not a fresh mapping. (The
+// setting once sat behind an #ifdef __GLIBC__ that no header had defined yet: a no-op.)
+TEST(SparsePath, LargeBlocksStayInTheHeap) {
+#ifdef __GLIBC__
+  whirl::keep_large_blocks_in_heap();
+  const int mapped = mallinfo2().hblks;
+  void* block = std::malloc(std::size_t{64} << 20);
+  const int after = mallinfo2().hblks;
+  std::free(block);
+  ASSERT_NE(block, nullptr);
+  EXPECT_EQ(after, mapped);
+#else
+  GTEST_SKIP() << "glibc's allocator only";
+#endif
 }
 
 TEST(SparsePath, BandEigenvaluesEqualDense) {

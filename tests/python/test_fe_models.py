@@ -296,3 +296,24 @@ def test_a_reduction_of_an_indefinite_stiffness_is_refused(tmp_path):
                                          'dofs = "dofs.dof"\nmass = "m.mtx"\nstiffness = "k.mtx"\n')
     with pytest.raises(Exception, match="not positive definite"):
         whirl.hopf(str(tmp_path / "model.toml"), modes=1)
+
+
+def test_import_keeps_the_sparse_factorisations_in_the_heap():
+    """The module sets glibc's allocator as the CLI does (whirl/heap.hpp): a block of a sparse
+    LU's size is taken from the heap, not mapped afresh (its pages then faulted in at every LU:
+    the 10^4-DOF Hopf search had 276,000 page faults from Python against 60,000 from the CLI)."""
+    import ctypes
+
+    class Mallinfo2(ctypes.Structure):
+        _fields_ = [(name, ctypes.c_size_t) for name in
+                    ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks", "uordblks", "fordblks",
+                     "keepcost")]
+
+    libc = ctypes.CDLL("libc.so.6")
+    libc.mallinfo2.restype = Mallinfo2
+    libc.malloc.restype = ctypes.c_void_p
+    mapped = libc.mallinfo2().hblks
+    block = libc.malloc(64 << 20)
+    after = libc.mallinfo2().hblks
+    libc.free(ctypes.c_void_p(block))
+    assert block and after == mapped

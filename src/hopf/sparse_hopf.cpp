@@ -110,9 +110,10 @@ StabilityResult predict(Reduction& reduction, const std::string& parameter, doub
   return st;
 }
 
-/// The reduction's crossing p_r in [a, b] (Brent on its band's largest real part); `track`'s
+/// The reduction's crossing p_r in [a, b] (Brent on its band's largest real part). `track`'s
 /// pair is the reduction's critical pair there lifted to the full model (u = T u_r), for
-/// refine_quadratic_eigenpair to take to the full model's pair.
+/// refine_quadratic_eigenpair to take to the full model's pair, and its equilibrium guess
+/// the reduction's equilibrium there lifted (q = T z: the basis holds the static shape).
 double predict_crossing(Reduction& reduction, const BandOptions& band, Tracker& track, const HopfOptions& options,
                         double a, double b) {
   int iterations = 0;
@@ -122,6 +123,7 @@ double predict_crossing(Reduction& reduction, const BandOptions& band, Tracker& 
   const Mode& mode = predicted.modes[predicted.least_stable];
   track.pair.value = mode.eigenvalue;
   track.pair.u = reduction.basis * mode.state_vector.head(reduction.size());
+  if (predicted.equilibrium.ok()) track.guess = reduction.basis * predicted.equilibrium.q;
   return pr;
 }
 
@@ -277,7 +279,6 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       slope.reset();
       double ta = 0.0, tb = 0.0;
       if (predictor) {  // Newton from the reduction's crossing; if it fails, Brent on a bracket around it
-        track.guess = predictor->equilibrium;
         const double pr = predict_crossing(*predictor, band, track, options, a, b);
         guess = track.guess;
         const QuadraticEigenpair start = track.pair;

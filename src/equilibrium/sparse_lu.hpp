@@ -4,8 +4,7 @@
 // Internal to the library: UMFPACK's headers are its private dependency.
 
 #include <Eigen/UmfPackSupport>
-#include <stdexcept>
-#include <string>
+#include <limits>
 
 namespace whirl {
 
@@ -21,7 +20,8 @@ void use_fill_reducing_ordering(Eigen::UmfPackLU<Matrix>& lu) {
 
 /// UMFPACK's LU with the solve of the adjoint system A^H x = b on the same factors
 /// (UMFPACK_At), which Eigen's wrapper does not offer: a left eigenvector then takes no LU
-/// of its own.
+/// of its own. A failed solve is NaN, as a failed factorisation's step is in the equilibrium:
+/// the iterations that take it stop there and say so.
 template <class Matrix>
 class AdjointUmfPackLU : public Eigen::UmfPackLU<Matrix> {
  public:
@@ -33,7 +33,7 @@ class AdjointUmfPackLU : public Eigen::UmfPackLU<Matrix> {
                                            this->mp_matrix.valuePtr(), x.data(), const_cast<Scalar*>(b.data()),
                                            this->m_numeric, this->m_control.data(), this->m_umfpackInfo.data());
     if (code != UMFPACK_OK && code != UMFPACK_WARNING_singular_matrix)
-      throw std::runtime_error("UMFPACK's adjoint solve failed (status " + std::to_string(code) + ")");
+      x.setConstant(Scalar(std::numeric_limits<double>::quiet_NaN()));
     return x;
   }
 };

@@ -53,7 +53,7 @@ void PathOptions::add_to(CLI::App& app) {
                  "search keeps to it too (else it takes every mode)")
       ->capture_default_str()
       ->each([this](const std::string&) { path.band_given = true; });
-  app.add_option("--band-shifts", path.band.shifts, "sparse path: shifts of the Arnoldi search across the band")
+  app.add_option("--band-shifts", path.band.shifts, "sparse path: shifts of the Arnoldi search, each over an equal share of the band (the lowest real, the others complex; one suits a band of a few tens of modes)")
       ->capture_default_str();
 }
 

@@ -19,15 +19,17 @@
 
 namespace whirl {
 
-/// The band searched: eigenvalues with 0 <= Im(lambda) / (2 pi) <= max_hz, by shifts at
-/// i 2 pi (k + 1/2) max_hz / shifts, each asked for the modes_per_shift nearest (doubled,
-/// up to 8 times as many, until the shift's share of the band is covered; a shift starts
-/// from the count that covered the one below it).
+/// The band searched: eigenvalues with 0 <= Im(lambda) / (2 pi) <= max_hz, by `shifts`
+/// shift-invert Arnoldi runs, each covering a share max_hz / shifts of the band: the lowest
+/// at a real shift (real arithmetic), the others at complex shifts i 2 pi (k + 1/2) max_hz /
+/// shifts. Each is asked for the modes_per_shift eigenvalues nearest (doubled, up to 8 times
+/// as many, until its share is covered; a shift starts from the count that covered the one
+/// below it). One real shift is the cheapest while the band holds a few tens of modes.
 struct BandOptions {
   double max_hz = 10000.0;
-  int shifts = 4;
-  int modes_per_shift = 8;
-  /// Optional: told each stage of a long sparse run in one line ("band: shift 2/4 at 3000
+  int shifts = 1;
+  int modes_per_shift = 48;
+  /// Optional: told each stage of a long sparse run in one line ("band: shift 1/1 for 0-10000
   /// Hz", "Hopf: refining at mu = 0.49"); the CLI prints it on stderr unless --quiet.
   std::function<void(const std::string&)> stage;
   void validate() const;
@@ -60,12 +62,11 @@ struct QuadraticEigenpair {
                                                             std::complex<double> guess, const Eigen::VectorXcd& start,
                                                             bool left = false);
 
-/// The `count` eigenpairs nearest the shift sigma (and its conjugate; Im lambda >= 0): one
-/// shift-invert Arnoldi run of the band search, without its coverage check (Ritz values,
-/// tolerance 1e-10). Put sigma left of the axis, as the band does: Spectra's operator is
-/// blind at lambda = Re sigma.
-[[nodiscard]] std::vector<QuadraticEigenpair> eigenpairs_near(const SparseSystem& system, const SparseMatrix& tangent,
-                                                              std::complex<double> sigma, int count);
+/// The modes_per_shift that covers every shift's share of `band` at once if `spectrum` (Im
+/// >= 0; an approximation such as a reduction's, reaching past the band's top) were the
+/// model's: the largest count of eigenvalues, conjugates included, that a shift must return
+/// before its coverage test passes, plus two spare.
+[[nodiscard]] int modes_to_cover(const BandOptions& band, const std::vector<std::complex<double>>& spectrum);
 
 /// The modes in the band at the equilibrium `equilibrium` (converged) of `system`; the
 /// message says how many shifts ran and whether every shift covered its share of the band.

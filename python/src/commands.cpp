@@ -252,7 +252,7 @@ Keywords<PathChoice> make_path_keywords(const std::string& command, Reducing red
             p.path.band_given = true;
           })
       .custom(
-          "band_shifts", "int", "", "sparse path: shifts of the Arnoldi search across the band",
+          "band_shifts", "int", "", "sparse path: shifts of the Arnoldi search, each over an equal share of the band (the lowest real, the others complex; one suits a band of a few tens of modes)",
           [](const P& p) { return py::cast(p.path.band.shifts); },
           [](P& p, py::handle v) { p.path.band.shifts = v.cast<int>(); });
   if (reducing == Reducing::Optional)
@@ -330,7 +330,7 @@ py::object run_command(const char* name, py::handle model_arg, py::kwargs& kwarg
   const Model model = to_model(model_arg);
   Session session{progress, stage};
   if (attach) attach(options, session);
-  // The long stages of a sparse run ("band: shift 2/4 at 3750 Hz", seconds apart at 10^4
+  // The long stages of a sparse run ("band: shift 1/1 for 0-10000 Hz", seconds apart at 10^4
   // DOFs, the lines the CLI prints on stderr) go to `stage`, with a check for Ctrl-C.
   if (path) choice.path.band.stage = session.callback<const std::string&>(Relay::Stage);
   auto run = [&] {
@@ -563,7 +563,7 @@ std::string docstring(const Command& c) {
            "; an exception it raises (and Ctrl-C) stops the computation and is raised here\n";
   if (c.path)
     doc += "stage : callable, optional\n    called as stage(text) at each long stage of a sparse run (the lines "
-           "`whirl` prints on stderr, e.g. 'band: shift 2/4 at 3750 Hz'); an exception it raises (and Ctrl-C) "
+           "`whirl` prints on stderr, e.g. 'band: shift 1/1 for 0-10000 Hz'); an exception it raises (and Ctrl-C) "
            "stops the computation and is raised here\n";
   doc += kCommonDoc;
   doc += std::string("\nReturns\n-------\n") + c.returns + "\n    to_dict() gives the CLI's `whirl " + c.cli +

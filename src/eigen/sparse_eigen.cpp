@@ -5,8 +5,10 @@
 
 #include "whirl/sparse_eigen.hpp"
 
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <Spectra/GenEigsBase.h>
+#include <Spectra/GenEigsSolver.h>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -39,13 +41,8 @@ class QuadraticPencil {
   QuadraticPencil(const SparseSystem& s, const SparseMatrix& tangent)
       : M_(s.mass), C_(s.damping), K_(tangent),
         norm_M_(M_.cwiseAbs().sum()), norm_C_(C_.cwiseAbs().sum()), norm_K_(K_.cwiseAbs().sum()) {
-    // No iterative refinement in the solves: Arnoldi needs no more than the LU's accuracy, and
-    // the eigenpair Newton corrects its own errors (refinement tripled the cost of a solve).
-    lu_.umfpackControl()(UMFPACK_IRSTEP) = 0;
-    // Q is structurally symmetric (FE matrices): the symmetric strategy orders by AMD on
-    // the pattern of Q + Q^T and keeps the diagonal as pivots (far less fill than COLAMD).
-    lu_.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
-    use_fill_reducing_ordering(lu_);
+    configure(lu_);
+    configure(real_lu_);
   }
 
   /// Factorise Q(s); false if singular. The LU of the last s is kept: a shift whose Arnoldi
@@ -66,6 +63,22 @@ class QuadraticPencil {
   [[nodiscard]] Eigen::VectorXcd solve(const Eigen::VectorXcd& b) const {
     ++solves_;
     return lu_.solve(b);
+  }
+  /// Factorise Q(s) for a real s in real arithmetic, beside the complex LU (which it leaves
+  /// as it is): half the memory of a complex LU, and its solves about twice as fast.
+  bool factorise_real(double s) {
+    if (real_factorised_ && s == real_factorised_at_) return real_lu_.info() == Eigen::Success;
+    real_factorised_ = true;
+    real_factorised_at_ = s;
+    real_Q_ = (s * s) * M_ + s * C_ + K_;
+    real_Q_.makeCompressed();
+    ++factorisations_;
+    real_lu_.compute(real_Q_);
+    return real_lu_.info() == Eigen::Success;
+  }
+  [[nodiscard]] Eigen::VectorXd solve_real(const Eigen::VectorXd& b) const {
+    ++solves_;
+    return real_lu_.solve(b);
   }
   /// Q(s)^-H b, on the same LU.
   [[nodiscard]] Eigen::VectorXcd solve_adjoint(const Eigen::VectorXcd& b) const {
@@ -103,13 +116,26 @@ class QuadraticPencil {
     return norm_K_ + a * norm_C_ + a * a * norm_M_;
   }
 
+  template <class LU>
+  static void configure(LU& lu) {
+    // No iterative refinement in the solves: Arnoldi needs no more than the LU's accuracy, and
+    // the eigenpair Newton corrects its own errors (refinement tripled the cost of a solve).
+    lu.umfpackControl()(UMFPACK_IRSTEP) = 0;
+    // Q is structurally symmetric (FE matrices): the symmetric strategy orders by AMD on
+    // the pattern of Q + Q^T and keeps the diagonal as pivots (far less fill than COLAMD).
+    lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
+    use_fill_reducing_ordering(lu);
+  }
+
   const SparseMatrix &M_, &C_;  // the system's, which outlives the pencil
-  SparseMatrix K_;
+  SparseMatrix K_, real_Q_;
   ComplexSparse Q_;
   double norm_M_, norm_C_, norm_K_;  // entry-wise 1-norms, for the residuals
   AdjointUmfPackLU<ComplexSparse> lu_;
-  bool analysed_ = false, factorised_ = false;
+  Eigen::UmfPackLU<SparseMatrix> real_lu_;
+  bool analysed_ = false, factorised_ = false, real_factorised_ = false;
   Complex factorised_at_;
+  double real_factorised_at_ = 0.0;
   int factorisations_ = 0;
   mutable long solves_ = 0;
 };
@@ -140,6 +166,30 @@ class ShiftInvert {
   QuadraticPencil& pencil_;
   Eigen::Index n_;
   Complex sigma_;
+};
+
+/// Spectra's operator (A - sigma I)^-1 x for a real shift, as ShiftInvert but in real
+/// arithmetic: Q(sigma) w = -(M v + C u + sigma M u) on the pencil's real LU.
+class RealShiftInvert {
+ public:
+  using Scalar = double;
+  RealShiftInvert(QuadraticPencil& pencil, Eigen::Index n, double sigma) : pencil_(pencil), n_(n), sigma_(sigma) {
+    if (!pencil_.factorise_real(sigma_)) throw std::runtime_error("the shift is an eigenvalue (singular Q(sigma))");
+  }
+  [[nodiscard]] Eigen::Index rows() const { return 2 * n_; }
+  [[nodiscard]] Eigen::Index cols() const { return 2 * n_; }
+  void perform_op(const double* x_in, double* y_out) const {
+    const Eigen::Map<const Eigen::VectorXd> u(x_in, n_), v(x_in + n_, n_);
+    const Eigen::VectorXd w =
+        pencil_.solve_real(-(pencil_.mass() * v + pencil_.damping() * u + sigma_ * (pencil_.mass() * u)));
+    Eigen::Map<Eigen::VectorXd>(y_out, n_) = w;
+    Eigen::Map<Eigen::VectorXd>(y_out + n_, n_) = u + sigma_ * w;
+  }
+
+ private:
+  QuadraticPencil& pencil_;
+  Eigen::Index n_;
+  double sigma_;
 };
 
 /// Spectra's GenEigsComplexShiftSolver, but with the two eigenvalues lambda of a Ritz value nu
@@ -179,9 +229,11 @@ class BandArnoldi : public Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBO
 };
 
 /// Residual inverse iteration (Neumaier, SIAM J. Numer. Anal. 22, 1985) on the one LU of
-/// Q(sigma), sigma the guess: lambda the root nearest of c^H Q(sigma)^-1 Q(lambda) u = 0 (a
-/// quadratic, from the solves x_M, x_C, x_K of M u, C u and K_t u), then u -= Q(sigma)^-1
-/// Q(lambda) u, which keeps c^H u = 1. It converges linearly, at a rate of about
+/// Q(sigma), sigma the guess, two solves a step: y = Q(sigma)^-1 Q(lambda) u and z =
+/// Q(sigma)^-1 Q'(lambda) u, the step d = -c^H y / c^H z of lambda (c^H Q(sigma)^-1 Q(lambda
+/// + d) u = 0 to first order in d), then u -= y + d z, which keeps c^H u = 1. Its fixed point
+/// is Q(lambda) u = 0 (y = 0). Neumaier's exact root of that quadratic in d took four solves
+/// (of M u, C u and K_t u, then the residual) for the same rate. It converges linearly, at a rate of about
 /// |lambda - sigma| over the distance to the next eigenvalue: a guess from a nearby
 /// parameter needs a few solves where Newton needs an LU per step. True once a step of
 /// lambda is below 1e-13 |lambda| while contracting at least twofold, and then u's residual
@@ -195,17 +247,15 @@ bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen:
   bool converged = false;  // lambda; then u is refined on the same LU
   for (int it = 0; it < 20; ++it) {
     ++iterations;
-    const Eigen::VectorXcd xm = pencil.solve(pencil.mass() * u), xc = pencil.solve(pencil.damping() * u),
-                           xk = pencil.solve(pencil.stiffness() * u);
-    const Complex a = c.dot(xm), b = c.dot(xc), k = c.dot(xk);
-    const Complex root = std::sqrt(b * b - 4.0 * a * k);
-    const Complex plus = (-b + root) / (2.0 * a), minus = (-b - root) / (2.0 * a);
-    const Complex next = std::abs(plus - lambda) <= std::abs(minus - lambda) ? plus : minus;
+    // y = Q(sigma)^-1 Q(lambda) u by a solve of the residual Q(lambda) u, not as lambda^2
+    // x_M + lambda x_C + x_K: those are each about |u| / |lambda - sigma| and cancel, which
+    // left u at a residual of 3e-9 on the 1077-DOF brake (the LU's error over the shift's
+    // distance).
+    const Eigen::VectorXcd y = pencil.solve(pencil.apply(lambda, u)), z = pencil.solve(pencil.slope(lambda, u));
+    const Complex step = -c.dot(y) / c.dot(z);
+    const Complex next = lambda + step;
     if (!std::isfinite(std::abs(next))) return false;
-    // Q(sigma)^-1 Q(lambda) u by a solve of the residual Q(lambda) u, not as lambda^2 x_M +
-    // lambda x_C + x_K: those are each about |u| / |lambda - sigma| and cancel, which left u
-    // at a residual of 3e-9 on the 1077-DOF brake (the LU's error over the shift's distance).
-    u -= pencil.solve(pencil.apply(next, u));
+    u -= y + step * z;
     if (!u.allFinite()) return converged;
     const double size = std::abs(next - lambda) / std::abs(next);
     lambda = next;
@@ -295,35 +345,85 @@ QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::
   return out;
 }
 
-/// |nu| of Spectra's operator for an eigenvalue lambda: nu = (1/(lambda - sigma) + 1/(lambda - conj sigma)) / 2.
+/// |nu| of Spectra's operator for an eigenvalue lambda: nu = (1/(lambda - sigma) + 1/(lambda -
+/// conj sigma)) / 2 (1/(lambda - sigma) for a real shift).
 double magnitude(Complex lambda, Complex sigma) {
   return std::abs(0.5 * (1.0 / (lambda - sigma) + 1.0 / (lambda - std::conj(sigma))));
 }
 
+/// Shift k of the band and its share: the box |Re| <= w/10, |Im - Im centre| <= w/2 with w
+/// the band's width over its shifts. Spectra's operator for a complex shift has nu = (lambda
+/// - Re sigma) / ((lambda - sigma)(lambda - conj sigma)): zero at lambda = Re sigma. A shift
+/// on the axis would never see the slow modes near lambda = 0; w/4 into the left half-plane
+/// puts that blind spot outside the box. The lowest shift is real, at -w/4: its box reaches
+/// down to the real axis, and its LU and solves are real (about half the cost of complex
+/// ones; on the 9449-DOF brake one real shift covers 0-10 kHz in ... solves where four
+/// complex ones took 431).
+struct Shift {
+  Complex sigma, centre;
+  double width;
+};
+
+Shift band_shift(const BandOptions& band, int k) {
+  const double w = 2.0 * std::numbers::pi * band.max_hz / band.shifts;  // rad/s per shift
+  const Complex centre(0.0, (k + 0.5) * w);
+  return {Complex(-0.25 * w, k == 0 ? 0.0 : centre.imag()), centre, w};
+}
+
+/// The smallest |nu| over the edge of the shift's box (its corners and midpoints): every
+/// eigenvalue in the box has a larger one.
+double edge_magnitude(const Shift& s) {
+  double edge = std::numeric_limits<double>::infinity();
+  for (const double x : {-0.1, 0.0, 0.1})
+    for (const double y : {-0.5, 0.0, 0.5})
+      if (x != 0.0 || y != 0.0) edge = std::min(edge, magnitude(s.centre + Complex(x, y) * s.width, s.sigma));
+  return edge;
+}
+
+/// The `nev` eigenvalues lambda of the first-order form whose |nu| is largest, and their
+/// state vectors (u, v): Spectra's real Arnoldi for a real shift (lambda = sigma + 1/nu),
+/// the real form of the complex one otherwise. False if Arnoldi did not converge.
+bool shift_invert_arnoldi(QuadraticPencil& pencil, Eigen::Index n, Complex sigma, Eigen::Index nev, Eigen::Index ncv,
+                          Eigen::VectorXcd& values, Eigen::MatrixXcd& vectors) {
+  const auto run = [&](auto& eigs) {
+    eigs.init();
+    eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
+    if (eigs.info() != Spectra::CompInfo::Successful) return false;
+    values = eigs.eigenvalues();
+    vectors = eigs.eigenvectors();
+    return true;
+  };
+  if (sigma.imag() != 0.0) {
+    ShiftInvert op(pencil, n);
+    BandArnoldi eigs(op, nev, ncv, sigma);
+    return run(eigs);
+  }
+  RealShiftInvert op(pencil, n, sigma.real());
+  Spectra::GenEigsSolver<RealShiftInvert> eigs(op, nev, ncv);
+  if (!run(eigs)) return false;
+  values = (sigma.real() + values.array().inverse()).matrix();
+  return true;
+}
+
 /// The eigenvalues nearest one shift (and its conjugate): Ritz pairs of Spectra (Im >= 0).
-/// `complete` tells whether every eigenvalue in the box |Re| <= w/10, |Im - Im sigma| <= w/2
-/// (the shift's share of the band, near the axis) was among them: Arnoldi returns the
-/// `count` largest |nu|, so it was if the smallest |nu| returned is below the smallest |nu|
-/// over the box's edge (its corners and midpoints).
-std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index n, Complex sigma, int count, double w,
+/// `complete` tells whether every eigenvalue in the shift's box was among them: Arnoldi
+/// returns the `count` largest |nu|, so it was if the smallest |nu| returned is below the
+/// smallest over the box's edge.
+std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index n, const Shift& shift, int count,
                                            bool& complete) {
-  ShiftInvert op(pencil, n);
-  const Eigen::Index nev = std::min<Eigen::Index>(count, 2 * n - 3);
+  const Eigen::Index nev = count;
   const Eigen::Index ncv = std::min<Eigen::Index>(std::max<Eigen::Index>(2 * nev + 1, 20), 2 * n);
-  BandArnoldi eigs(op, nev, ncv, sigma);
-  eigs.init();
-  eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
   std::vector<QuadraticEigenpair> out;
   complete = false;
-  if (eigs.info() != Spectra::CompInfo::Successful) return out;
-  const Eigen::VectorXcd values = eigs.eigenvalues();
-  const Eigen::MatrixXcd vectors = eigs.eigenvectors();
+  Eigen::VectorXcd values;
+  Eigen::MatrixXcd vectors;
+  if (!shift_invert_arnoldi(pencil, n, shift.sigma, nev, ncv, values, vectors)) return out;
   double smallest = std::numeric_limits<double>::infinity();
   for (Eigen::Index k = 0; k < values.size(); ++k) {
     const Complex lambda = values[k].imag() >= 0 ? values[k] : std::conj(values[k]);
     Eigen::VectorXcd u = vectors.col(k).head(n);
     if (values[k].imag() < 0) u = u.conjugate().eval();
-    smallest = std::min(smallest, magnitude(lambda, sigma));
+    smallest = std::min(smallest, magnitude(lambda, shift.sigma));
     if (u.norm() == 0.0) continue;
     QuadraticEigenpair ritz;
     ritz.value = lambda;
@@ -332,11 +432,30 @@ std::vector<QuadraticEigenpair> near_shift(QuadraticPencil& pencil, Eigen::Index
     ritz.residual = pencil.residual(lambda, ritz.u);
     out.push_back(std::move(ritz));
   }
-  double edge = std::numeric_limits<double>::infinity();
-  for (const double x : {-0.1, 0.0, 0.1})
-    for (const double y : {-0.5, 0.0, 0.5})
-      if (x != 0.0 || y != 0.0) edge = std::min(edge, magnitude(Complex(x * w, sigma.imag() + y * w), sigma));
-  complete = nev >= 2 * n - 3 || smallest < edge;
+  complete = smallest < edge_magnitude(shift);
+  return out;
+}
+
+/// Every eigenpair of the pencil (Im >= 0), by the dense path's balanced QR of its
+/// first-order form: where a shift would need nearly all 2n eigenvalues, which Arnoldi
+/// cannot return (at most 2n - 3 of them, and the rest, never seen, may lie in the band).
+std::vector<QuadraticEigenpair> every_eigenpair(const QuadraticPencil& pencil, Eigen::Index n) {
+  const Eigen::PartialPivLU<Eigen::MatrixXd> mass(Eigen::MatrixXd(pencil.mass()));
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  a.topRightCorner(n, n).setIdentity();
+  a.bottomLeftCorner(n, n) = -mass.solve(Eigen::MatrixXd(pencil.stiffness()));
+  a.bottomRightCorner(n, n) = -mass.solve(Eigen::MatrixXd(pencil.damping()));
+  const EigenDecomposition qr = eigen_decompose(a, true);
+  std::vector<QuadraticEigenpair> out;
+  for (Eigen::Index k = 0; k < a.rows(); ++k) {
+    if (qr.values[k].imag() < 0.0) continue;
+    QuadraticEigenpair e;
+    e.value = qr.values[k];
+    e.u = qr.vectors.col(k).head(n);
+    e.converged = true;
+    e.residual = pencil.residual(e.value, e.u);
+    out.push_back(std::move(e));
+  }
   return out;
 }
 
@@ -365,11 +484,17 @@ QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const 
   return refine(pencil, guess, start, left);
 }
 
-std::vector<QuadraticEigenpair> eigenpairs_near(const SparseSystem& system, const SparseMatrix& tangent, Complex sigma,
-                                                int count) {
-  QuadraticPencil pencil(system, tangent);
-  bool complete = false;
-  return near_shift(pencil, system.size(), sigma, count, 0.0, complete);
+int modes_to_cover(const BandOptions& band, const std::vector<Complex>& spectrum) {
+  int most = 0;
+  for (int k = 0; k < band.shifts; ++k) {
+    const Shift shift = band_shift(band, k);
+    const double edge = edge_magnitude(shift);
+    int count = 0;
+    for (const Complex lambda : spectrum)
+      if (magnitude(lambda, shift.sigma) >= edge) count += lambda.imag() > 0.0 ? 2 : 1;
+    most = std::max(most, count);
+  }
+  return most + 2;
 }
 
 StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumResult& equilibrium, const BandOptions& band) {
@@ -383,26 +508,31 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
   }
   const Eigen::Index n = system.size();
   QuadraticPencil pencil(system, system.tangent_stiffness(equilibrium.q));
-  const double width = 2.0 * std::numbers::pi * band.max_hz / band.shifts;  // rad/s per shift
   std::vector<QuadraticEigenpair> found;
   int incomplete = 0, failed = 0, first_count = band.modes_per_shift;
+  bool dense = false;
   for (int k = 0; k < band.shifts; ++k) {
-    // Spectra's operator has nu = (lambda - Re sigma) / ((lambda - sigma)(lambda - conj sigma)):
-    // zero at lambda = Re sigma. A shift on the axis would never see the slow modes near
-    // lambda = 0; w/4 into the left half-plane puts that blind spot outside the box.
-    const Complex sigma(-0.25 * width, (k + 0.5) * width);
+    const Shift shift = band_shift(band, k);
     if (band.stage) {
       std::ostringstream os;
-      os << "band: shift " << k + 1 << "/" << band.shifts << " at " << sigma.imag() / (2.0 * std::numbers::pi) << " Hz";
+      const double hz = shift.width / (2.0 * std::numbers::pi);
+      os << "band: shift " << k + 1 << "/" << band.shifts << " for " << k * hz << "-" << (k + 1) * hz << " Hz";
       band.stage(os.str());
     }
     bool complete = false;
     std::vector<QuadraticEigenpair> near;
-    // The shift's share of the band: |Im - sigma| <= width / 2 within the same distance of the axis.
     int count = first_count;
     for (;; count *= 2) {
-      near = near_shift(pencil, n, sigma, count, width, complete);
-      if (complete || count >= 2 * n - 3 || 2 * count > 8 * band.modes_per_shift) break;
+      if (count > 2 * n - 3) break;
+      near = near_shift(pencil, n, shift, count, complete);
+      if (complete || 2 * count > 8 * band.modes_per_shift) break;
+    }
+    if (count > 2 * n - 3) {  // a small model: every eigenvalue at once
+      found = every_eigenpair(pencil, n);
+      dense = true;
+      incomplete = 0;
+      failed = found.empty() ? 1 : 0;
+      break;
     }
     // The next shift, further up the band where the modes are denser, starts from the count
     // that covered this one: each doubling restarts Arnoldi (half the solves of the band).
@@ -421,10 +551,12 @@ StabilityResult analyse_stability(const SparseSystem& system, const EquilibriumR
   }
   summarise(r);
   std::ostringstream os;
-  os << r.message << " (" << r.modes.size() << " modes in 0-" << band.max_hz << " Hz, " << band.shifts
-     << " shift(s) of shift-invert Arnoldi, " << pencil.factorisations() << " sparse LUs and " << pencil.solves()
-     << " solves";
-  os << ")";
+  os << r.message << " (" << r.modes.size() << " modes in 0-" << band.max_hz << " Hz, ";
+  if (dense)
+    os << "every eigenvalue by the dense QR of the " << 2 * n << "-state first-order form: a shift would need nearly all)";
+  else
+    os << band.shifts << " shift(s) of shift-invert Arnoldi, " << pencil.factorisations() << " sparse LUs and "
+       << pencil.solves() << " solves)";
   r.message = os.str();
   if (incomplete + failed) {  // an eigenvalue of the band may be missing: its stability is not known
     r.status = Status::MaxIterations;

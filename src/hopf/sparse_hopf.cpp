@@ -169,18 +169,19 @@ void bracket_crossing(Tracker& track, const QuadraticEigenpair& start, double pr
   }
 }
 
-/// The band of `band` with modes_per_shift raised to what the reduction's spectrum at p
-/// predicts for its fullest shift (two Ritz values a mode, and two spare): a shift asked for
-/// too few restarts Arnoldi with twice as many (on the 9449-DOF brake the first shift's seven
-/// modes cost a restart, 0.7 s). A hint only: the band's own coverage test still decides.
+/// The band of `band` with modes_per_shift set to what the reduction's spectrum at p
+/// predicts its shifts must return (modes_to_cover; the spectrum to twice the band's top,
+/// which the shifts' discs reach past): a shift asked for too few restarts Arnoldi with
+/// twice as many, and one asked for too many spends solves on them. A hint only: the
+/// band's own coverage test still decides.
 BandOptions sized_band(Reduction& reduction, const std::string& parameter, double p, const BandOptions& band) {
-  const StabilityResult predicted = predict(reduction, parameter, p, band, false);
-  const double width = band.max_hz / band.shifts;
-  std::vector<int> count(static_cast<std::size_t>(band.shifts), 0);
-  for (const Mode& m : predicted.modes)
-    ++count[static_cast<std::size_t>(std::clamp(static_cast<int>(m.frequency_hz / width), 0, band.shifts - 1))];
+  BandOptions wide = band;
+  wide.max_hz *= 2.0;
+  const StabilityResult predicted = predict(reduction, parameter, p, wide, false);
+  std::vector<std::complex<double>> spectrum;
+  for (const Mode& m : predicted.modes) spectrum.push_back(m.eigenvalue);
   BandOptions sized = band;
-  sized.modes_per_shift = std::clamp(2 * *std::max_element(count.begin(), count.end()) + 2, band.modes_per_shift, 500);
+  sized.modes_per_shift = std::clamp(modes_to_cover(band, spectrum), 8, 500);
   return sized;
 }
 

@@ -427,8 +427,10 @@ def fe_brake():
         check("fe brake: mu0 agrees with the scipy reference to 1e-6",
               abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")
         # Newton's method from the reduction's prediction, its slope from the left eigenvector;
-        # the transversality against the central difference of the band's eigenvalues.
-        d_mu = 1e-4
+        # the transversality against the central difference of the band's eigenvalues. Their
+        # real parts are good to about 1e-7 1/s (Ritz values of one real shift 30,000 rad/s
+        # away: 1e-7 of 260 1/s per unit mu over 2e-4 would be 2e-6), hence 1e-3.
+        d_mu = 1e-3
         sigma = []
         for mu in (h["critical_value"] - d_mu, h["critical_value"] + d_mu):
             modes = json.loads(run("eigen", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz", "8000",

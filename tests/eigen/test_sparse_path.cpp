@@ -68,9 +68,9 @@ TEST(SparsePath, EquilibriumFromAKeptTangentEqualsAFreshSolve) {
 TEST(SparsePath, LargeBlocksStayInTheHeap) {
 #ifdef __GLIBC__
   whirl::keep_large_blocks_in_heap();
-  const int mapped = mallinfo2().hblks;
+  const std::size_t mapped = mallinfo2().hblks;
   void* block = std::malloc(std::size_t{64} << 20);
-  const int after = mallinfo2().hblks;
+  const std::size_t after = mallinfo2().hblks;
   std::free(block);
   ASSERT_NE(block, nullptr);
   EXPECT_EQ(after, mapped);
@@ -79,16 +79,18 @@ TEST(SparsePath, LargeBlocksStayInTheHeap) {
 #endif
 }
 
-TEST(SparsePath, BandEigenvaluesEqualDense) {
+/// The sparse band of the brake at mu = 0.45 (above the Hopf point: one unstable pair) over
+/// all its modes holds the dense path's eigenvalues.
+void expect_band_equals_dense(whirl::BandOptions band, const std::string& method) {
   whirl::Model model = brake();
-  model.set("mu", 0.45);  // above the Hopf point: one unstable pair
+  model.set("mu", 0.45);
   const whirl::StabilityResult dense = whirl::analyse_stability(model);
   double top = 0.0;
   for (const auto& m : dense.modes) top = std::max(top, m.frequency_hz);
-  whirl::BandOptions band;
   band.max_hz = 1.01 * top;
   const whirl::StabilityResult sparse = whirl::analyse_stability_sparse(model, band);
   ASSERT_EQ(sparse.status, whirl::Status::Converged) << sparse.message;
+  EXPECT_NE(sparse.message.find(method), std::string::npos) << sparse.message;
   EXPECT_EQ(sparse.unstable_modes, dense.unstable_modes);
   for (const auto& d : dense.modes) {
     if (d.eigenvalue.imag() <= 0.0) continue;  // the band holds the oscillating modes
@@ -99,6 +101,22 @@ TEST(SparsePath, BandEigenvaluesEqualDense) {
     EXPECT_LE(best, 1e-8 * std::abs(d.eigenvalue)) << "mode at " << d.frequency_hz << " Hz not found";
   }
   EXPECT_NEAR(sparse.max_real_part, dense.max_real_part, 1e-9 * std::abs(dense.modes[dense.least_stable].eigenvalue));
+}
+
+// Six shifts of 6 eigenvalues (doubled up to 24 < 2n - 3): Arnoldi, the lowest shift real.
+TEST(SparsePath, BandEigenvaluesEqualDense) {
+  whirl::BandOptions band;
+  band.shifts = 6;
+  band.modes_per_shift = 6;
+  expect_band_equals_dense(band, "6 shift(s) of shift-invert Arnoldi");
+}
+
+// One shift of 48 (the defaults) on 15 DOFs: more than the 2n - 3 = 27 eigenvalues Arnoldi
+// can return, so the band takes every eigenvalue of the dense first-order form. (It once
+// called a shift complete there: one shift missed the 6 kHz modes and said the band was
+// converged.)
+TEST(SparsePath, ASmallModelsBandIsEveryEigenvalue) {
+  expect_band_equals_dense(whirl::BandOptions{}, "dense QR of the 30-state first-order form");
 }
 
 /// The band 0-2000 Hz of the brake at mu = 0.45 (one unstable pair) by two shifts, each

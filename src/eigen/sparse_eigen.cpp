@@ -357,7 +357,7 @@ double magnitude(Complex lambda, Complex sigma) {
 /// on the axis would never see the slow modes near lambda = 0; w/4 into the left half-plane
 /// puts that blind spot outside the box. The lowest shift is real, at -w/4: its box reaches
 /// down to the real axis, and its LU and solves are real (about half the cost of complex
-/// ones; on the 9449-DOF brake one real shift covers 0-10 kHz in ... solves where four
+/// ones; on the 9449-DOF brake one real shift covers 0-10 kHz in 148 solves where four
 /// complex ones took 431).
 struct Shift {
   Complex sigma, centre;

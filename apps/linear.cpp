@@ -143,6 +143,11 @@ void add_hopf(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands
   auto* f = sub->add_option("--from", *from, "start of the search range (default: 0.05 for mu, value/2 otherwise)");
   auto* t = sub->add_option("--to", *to, "end of the search range (default: 1.5 for mu, 2 value otherwise)");
   sub->add_option("--scan-steps", o->scan_steps, "bracketing scan points")->capture_default_str();
+  sub->add_option("--refinement", o->refinement,
+                  "FE model: refine the crossing by Newton's method from the reduction's prediction, or by a bracket "
+                  "and Brent's method (docs/fe-models.md \"Sparse path\")")
+      ->check(CLI::IsMember({"newton", "brent"}))
+      ->capture_default_str();
   auto path = std::make_shared<PathOptions>();
   path->add_to(*sub);
   auto ro = std::make_shared<ReductionOptions>();

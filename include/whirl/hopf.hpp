@@ -27,6 +27,9 @@ struct HopfOptions {
   int scan_steps = 24;                 ///< bracketing scan points over the range (>= 2)
   double parameter_tolerance = 1e-14;  ///< relative tolerance of the refined p0
   int max_iterations = 200;            ///< Brent iterations
+  /// Sparse path, FE models: "newton" (Newton's method on Re lambda(p) from the reduction's
+  /// prediction; a bracket and Brent where it fails) or "brent" (the bracket and Brent).
+  std::string refinement = "newton";
   /// Only the eigenvalues with |Im| / (2 pi) <= max_hz count (unset: all): the band of the
   /// sparse path, for the reduction of an FE model whose other modes are out of scope.
   std::optional<double> max_hz;

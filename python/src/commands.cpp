@@ -51,7 +51,9 @@ const Keywords<HopfOptions>& hopf_keywords() {
           .field("parameter", &O::parameter, "", "parameter to vary (any base parameter)")
           .field("from_", &O::from, "SI", "start of the search range (the CLI's --from; None: 0.05 for mu, value/2 otherwise)")
           .field("to", &O::to, "SI", "end of the search range (None: 1.5 for mu, 2 value otherwise)")
-          .field("scan_steps", &O::scan_steps, "", "bracketing scan points");
+          .field("scan_steps", &O::scan_steps, "", "bracketing scan points")
+          .field("refinement", &O::refinement, "",
+                 "FE model: 'newton' (from the reduction's prediction) or 'brent' (a bracket and Brent's method)");
   return k;
 }
 

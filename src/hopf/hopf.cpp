@@ -20,6 +20,8 @@ void HopfOptions::validate() const {
   if (scan_steps < 2) throw std::invalid_argument("HopfOptions::scan_steps must be >= 2, got " + std::to_string(scan_steps));
   if (!(parameter_tolerance > 0.0)) throw std::invalid_argument("HopfOptions::parameter_tolerance must be > 0");
   if (max_iterations < 1) throw std::invalid_argument("HopfOptions::max_iterations must be >= 1");
+  if (refinement != "newton" && refinement != "brent")
+    throw std::invalid_argument("HopfOptions::refinement must be \"newton\" or \"brent\", got \"" + refinement + "\"");
   if (max_hz && !(*max_hz > 0.0)) throw std::invalid_argument("HopfOptions::max_hz must be > 0");
   if (from && to && !(std::isfinite(*from) && std::isfinite(*to) && *from < *to))
     throw std::invalid_argument("HopfOptions: the range [" + std::to_string(*from) + ", " + std::to_string(*to) +

@@ -284,7 +284,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
         guess = track.guess;
         const QuadraticEigenpair start = track.pair;
         out.iterations = 0;
-        slope = newton_crossing(track, pr, lo, hi, p0, out.iterations);
+        if (options.refinement == "newton") slope = newton_crossing(track, pr, lo, hi, p0, out.iterations);
         out.refinement = slope ? "Newton" : "Brent";
         if (!slope) bracket_crossing(track, start, pr, lo, hi, guess, a, b, ta, tb);
       } else {

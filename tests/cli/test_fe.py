@@ -440,6 +440,15 @@ def fe_brake():
         check("fe brake: the Hopf point by Newton's method, its transversality the band's difference to 1e-6",
               h["refinement"] == "Newton" and abs(h["transversality"] / slope - 1) <= 1e-6,
               f"{h['refinement']}: {h['transversality']} vs {slope}")
+        # Newton's fallback, the bracket about the reduction's prediction and Brent's method:
+        # the same crossing (each stops within 1e-12 |lambda| of Re lambda = 0, 1.2e-10 in mu).
+        b = json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz", "8000",
+                           "--refinement", "brent").stdout)
+        check("fe brake: the bracket and Brent's method give Newton's mu0 to 1e-9, its transversality to 1e-6",
+              b["refinement"] == "Brent" and abs(b["critical_value"] - h["critical_value"]) <= 1e-9
+              and abs(b["transversality"] / h["transversality"] - 1) <= 1e-6,
+              f"{b['refinement']}: {b['critical_value']!r} vs {h['critical_value']!r}, "
+              f"{b['transversality']} vs {h['transversality']}")
         # The reference reports the frequency at mu0 + 1e-3 (on the unstable side): 2e-6 away.
         check("fe brake: frequency agrees with the scipy reference to 1e-5",
               abs(h["frequency_hz"] - ref["frequency_hz"]) <= 1e-5 * ref["frequency_hz"],

@@ -51,8 +51,9 @@ struct QuadraticEigenpair {
 };
 
 /// The eigenpair of Q(lambda) u = 0 (c^H u = 1, c = start) nearest the guess: residual inverse
-/// iteration on one sparse complex LU of Q(guess) (lambda the root nearest of
-/// c^H Q(guess)^-1 Q(lambda) u = 0, u <- u - Q(guess)^-1 Q(lambda) u), enough for a guess from a nearby
+/// iteration on one sparse complex LU of Q(guess) (two solves a step: lambda += d, d =
+/// -c^H y / c^H z with y = Q(guess)^-1 Q(lambda) u and z = Q(guess)^-1 Q'(lambda) u, then
+/// u -= y + d z), enough for a guess from a nearby
 /// parameter; where it stalls, Newton (u <- Q(lambda)^-1 Q'(lambda) u scaled, lambda <- lambda
 /// - 1 / (c^H Q^-1 Q' u), one LU per step). Converged when the step in lambda is below
 /// 1e-13 |lambda|. With `left`, also the left eigenvector, by inverse iteration with the

@@ -237,6 +237,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       band.stage("Hopf: scanning " + options.parameter + " on the reduction (" + std::to_string(options.scan_steps) +
                  " points)");
     double a = scan_lo, b = scan_lo, fb = 0.0;
+    double smin = std::numeric_limits<double>::infinity(), smax = -smin;  // the scan's largest real parts
     Mode mode_a, mode_b;  // the least stable modes at the bracket's ends
     bool bracketed = false;
     for (int k = 0; k < options.scan_steps && !bracketed; ++k) {
@@ -252,6 +253,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
         return out;
       }
       const double s = st.max_real_part;
+      smin = std::min(smin, s), smax = std::max(smax, s);
       bracketed = k > 0 && (s > 0) != (fb > 0);
       if (bracketed) a = b, mode_a = std::move(mode_b);
       b = p, fb = s;
@@ -264,7 +266,9 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     if (!bracketed) {
       std::ostringstream os;
       os << "no crossing of the imaginary axis in 0-" << band.max_hz << " Hz for " << options.parameter << " in ["
-         << scan_lo << ", " << scan_hi << "]";
+         << scan_lo << ", " << scan_hi << "]: the band's largest real part stays " << (fb < 0 ? "negative" : "positive")
+         << " (between " << smin << " and " << smax << " 1/s"
+         << (predictor ? " on the reduction; the full model's has the same sign at both ends)" : ")");
       out.status = Status::NotFound;
       out.message = os.str();
       return out;

@@ -424,6 +424,9 @@ def fe_brake():
         band_eigenvalues(d)
         branch_of_reduction(d)
         sweep_and_map(d, h["critical_value"])
+        # Below mu0 the search finds no crossing, and says on which side of the axis the band stays.
+        below = run("hopf", "-m", f"{d}/model.toml", "-q", "--band-max-hz", "8000", "--to", "0.3", expect=3).stderr
+        check("fe brake: no crossing below mu0, and the band stays stable", "stays negative" in below, below.strip())
         check("fe brake: mu0 agrees with the scipy reference to 1e-6",
               abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")
         # Newton's method from the reduction's prediction, its slope from the left eigenvector;

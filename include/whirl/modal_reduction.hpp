@@ -10,9 +10,11 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "whirl/equilibrium.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/model.hpp"
 
@@ -24,6 +26,9 @@ struct ReductionOptions {
   /// Optional: told each step of the reduction in one line, as BandOptions::stage (a
   /// reduction of 10^4 DOFs takes seconds; the Python module checks for Ctrl-C here).
   std::function<void(const std::string&)> stage;
+  /// Optional: the static equilibrium's LU is kept there (EquilibriumOptions::tangent), and
+  /// a later equilibrium of the same model at nearby parameters starts with chord steps on it.
+  std::shared_ptr<SparseTangentLU> tangent;
   void validate() const;
 };
 

@@ -226,6 +226,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       ro.modes = kPredictorModes;
       ro.static_modes = true;
       ro.stage = band.stage;
+      ro.tangent = track.tangent;  // the first followed value's equilibrium starts on its LU
       if (band.stage) band.stage("Hopf: reduction for the scan (60 modes and the contact residual modes)");
       predictor = reduce(model, ro);
     } catch (const std::invalid_argument&) {

@@ -109,7 +109,9 @@ Reduction reduce(const Model& model, const ReductionOptions& options) {
   };
   stage("assembly and static equilibrium");
   const SparseSystem s = model.assemble_sparse();
-  const EquilibriumResult eq = solve_equilibrium(s);
+  EquilibriumOptions eo;
+  eo.tangent = options.tangent;
+  const EquilibriumResult eq = solve_equilibrium(s, eo);
   if (!eq.ok()) throw std::runtime_error("reduction: static equilibrium: " + eq.message);
   const SparseMatrix Kt = s.tangent_stiffness(eq.q);
   const SparseMatrix Ks = 0.5 * (Kt + SparseMatrix(Kt.transpose()));

@@ -445,6 +445,9 @@ std::vector<QuadraticEigenpair> every_eigenpair(const QuadraticPencil& pencil, E
   a.topRightCorner(n, n).setIdentity();
   a.bottomLeftCorner(n, n) = -mass.solve(Eigen::MatrixXd(pencil.stiffness()));
   a.bottomRightCorner(n, n) = -mass.solve(Eigen::MatrixXd(pencil.damping()));
+  if (!a.allFinite())
+    throw std::runtime_error("the band of a model this small is the dense QR of its first-order form, which needs "
+                             "M^-1: the mass matrix is singular");
   const EigenDecomposition qr = eigen_decompose(a, true);
   std::vector<QuadraticEigenpair> out;
   for (Eigen::Index k = 0; k < a.rows(); ++k) {

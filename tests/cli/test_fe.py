@@ -115,6 +115,14 @@ law = [0.0, 0.0, "k3"]
         p = run("eigen", "-m", f"{d}/upper.toml", expect=2)
         check("matrix-market: a mass that is not symmetric is invalid input, naming the key",
               "mass: the matrix is not symmetric" in p.stderr and "upper.toml" in p.stderr, p.stderr.strip())
+        # A singular mass on the sparse path: a model this small takes the band's dense QR,
+        # which needs M^-1, and says so (it used to be Arnoldi's 1 of 4 eigenvalues).
+        scipy.io.mmwrite(f"{d}/m_singular.mtx", sp.coo_matrix(np.diag([m, 0.0])), symmetry="symmetric")
+        with open(f"{d}/singular.toml", "w") as f:
+            f.write(text.replace('mass = "m.mtx"', 'mass = "m_singular.mtx"'))
+        p = run("eigen", "-m", f"{d}/singular.toml", "--linear-solver", "sparse", "--band-max-hz", "1", expect=4)
+        check("matrix-market: a singular mass on the sparse path is a failure that says why",
+              "the mass matrix is singular" in p.stderr, p.stderr.strip())
         # A malformed file is an error naming its line.
         with open(f"{d}/kf.mtx", "a") as f:
             f.write("3 1 1.0\n")

@@ -10,8 +10,10 @@
 /// dense MechanicalSystem stays the form of small lumped models.
 
 #include <Eigen/SparseCore>
+#include <complex>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "whirl/model.hpp"
@@ -44,5 +46,25 @@ struct SparseSystem {
   /// The same system with sparse matrices (exact: the nonzeros of the dense ones).
   [[nodiscard]] static SparseSystem from_dense(const MechanicalSystem& system);
 };
+
+/// The quadratic pencil of the linearisation about an equilibrium, Q(s) = s^2 M + s C + K_t
+/// (K_t the tangent stiffness there), for a real or a complex s.
+template <class Scalar>
+[[nodiscard]] Eigen::SparseMatrix<Scalar> quadratic_pencil(const SparseMatrix& M, const SparseMatrix& C,
+                                                           const SparseMatrix& K, Scalar s) {
+  if constexpr (std::is_same_v<Scalar, double>) return (s * s) * M + s * C + K;
+  else return (s * s) * M.cast<Scalar>() + s * C.cast<Scalar>() + K.cast<Scalar>();
+}
+/// Q(s) u, the real matrices times the complex vector (half the work of complex matrices).
+[[nodiscard]] inline Eigen::VectorXcd quadratic_pencil_times(const SparseMatrix& M, const SparseMatrix& C,
+                                                             const SparseMatrix& K, std::complex<double> s,
+                                                             const Eigen::VectorXcd& u) {
+  return (s * s) * (M * u) + s * (C * u) + K * u;
+}
+/// Q'(s) u = (2 s M + C) u.
+[[nodiscard]] inline Eigen::VectorXcd quadratic_pencil_slope_times(const SparseMatrix& M, const SparseMatrix& C,
+                                                                   std::complex<double> s, const Eigen::VectorXcd& u) {
+  return 2.0 * s * (M * u) + C * u;
+}
 
 }  // namespace whirl

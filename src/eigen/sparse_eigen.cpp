@@ -50,7 +50,7 @@ class QuadraticPencil {
   bool factorise(Complex s) {
     if (factorised_ && s == factorised_at_) return lu_.info() == Eigen::Success;
     // A member: Eigen's UmfPackLU solves with a reference to it.
-    Q_ = (s * s) * M_.cast<Complex>() + s * C_.cast<Complex>() + K_.cast<Complex>();
+    Q_ = quadratic_pencil(M_, C_, K_, s);
     Q_.makeCompressed();
     ++factorisations_;
     if (!analysed_) lu_.analyzePattern(Q_);
@@ -70,7 +70,7 @@ class QuadraticPencil {
     if (real_factorised_ && s == real_factorised_at_) return real_lu_.info() == Eigen::Success;
     real_factorised_ = true;
     real_factorised_at_ = s;
-    real_Q_ = (s * s) * M_ + s * C_ + K_;
+    real_Q_ = quadratic_pencil(M_, C_, K_, s);
     real_Q_.makeCompressed();
     ++factorisations_;
     real_lu_.compute(real_Q_);
@@ -90,9 +90,11 @@ class QuadraticPencil {
   /// Q(s) u and Q'(s) u = (2 s M + C) u (real matrices times complex vectors: half the work
   /// of complex ones).
   [[nodiscard]] Eigen::VectorXcd apply(Complex s, const Eigen::VectorXcd& u) const {
-    return (s * s) * (M_ * u) + s * (C_ * u) + K_ * u;
+    return quadratic_pencil_times(M_, C_, K_, s, u);
   }
-  [[nodiscard]] Eigen::VectorXcd slope(Complex s, const Eigen::VectorXcd& u) const { return 2.0 * s * (M_ * u) + C_ * u; }
+  [[nodiscard]] Eigen::VectorXcd slope(Complex s, const Eigen::VectorXcd& u) const {
+    return quadratic_pencil_slope_times(M_, C_, s, u);
+  }
   /// Q(s)^H w.
   [[nodiscard]] Eigen::VectorXcd apply_adjoint(Complex s, const Eigen::VectorXcd& w) const {
     const Complex c = std::conj(s);

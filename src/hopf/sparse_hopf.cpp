@@ -72,8 +72,7 @@ struct Tracker {
     const std::complex<double> l = pair.value;
     const auto q_u = [&](double x) -> Eigen::VectorXcd {
       settle(x);
-      return (l * l) * (system.mass * pair.u) + l * (system.damping * pair.u) +
-             system.tangent_stiffness(equilibrium.q) * pair.u;
+      return quadratic_pencil_times(system.mass, system.damping, system.tangent_stiffness(equilibrium.q), l, pair.u);
     };
     const Eigen::VectorXcd derivative = (q_u(p + h) - q_u(p - h)) / (2.0 * h);
     system = std::move(kept_system), equilibrium = std::move(kept_equilibrium), guess = kept_guess;

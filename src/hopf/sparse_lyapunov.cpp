@@ -60,14 +60,13 @@ LyapunovCoefficient sparse_lyapunov(const SparseSystem& system, const Eigen::Vec
   const double omega = lambda.imag();
   // The state vector (u, lambda u) of unit 2-norm, as the centre manifold's eigenvector.
   const Eigen::VectorXcd u = u_in / (u_in.norm() * std::sqrt(1.0 + std::norm(lambda)));
-  const Eigen::VectorXcd slope = 2.0 * lambda * (system.mass * u) + system.damping * u;
+  const Eigen::VectorXcd slope = quadratic_pencil_slope_times(system.mass, system.damping, lambda, u);
   const Eigen::VectorXcd w = left / std::conj(left.dot(slope));  // w^H Q'(lambda) u = 1
 
   const Eigen::VectorXcd ubar = u.conjugate();
   const Eigen::VectorXcd h11 = solve(kt, derivative(system, q0, {&u, &ubar, nullptr}, 2), "K_t");
   const Complex s2(0.0, 2.0 * omega);
-  Eigen::SparseMatrix<Complex> q2 =
-      (s2 * s2) * system.mass.cast<Complex>() + s2 * system.damping.cast<Complex>() + kt.cast<Complex>();
+  Eigen::SparseMatrix<Complex> q2 = quadratic_pencil(system.mass, system.damping, kt, s2);
   q2.makeCompressed();
   const Eigen::VectorXcd h20 = solve(q2, derivative(system, q0, {&u, &u, nullptr}, 2), "Q(2 i omega0)");
   const Complex c1 = 0.5 * (w.dot(derivative(system, q0, {&u, &u, &ubar}, 3)) +

@@ -31,6 +31,9 @@ find_package(Spectra CONFIG REQUIRED)
 find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+# LAPACK's dgeev for the dense eigenvalue problems (src/eigen/eigen.cpp): Debian's
+# liblapack-dev, which OpenBLAS's LAPACK replaces at run time.
+find_package(LAPACK REQUIRED)
 
 # -march=native lets Eigen's dense kernels (the harmonic balance's LUs and products) use the
 # processor's vector width and fused multiply-add: the FE brake's reduced cycle takes 16 s

@@ -7,7 +7,7 @@ packages=(build-essential cmake pkg-config libeigen3-dev libfftw3-dev libsundial
           libtomlplusplus-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev pybind11-dev
           python3-dev python3-numpy python3-scipy python3-matplotlib python3-pytest jupyter-nbconvert
           python3-ipykernel python3-nbformat
-          libspectra-dev libsuitesparse-dev calculix-ccx python3-gmsh libopenblas0-pthread "$@")
+          libspectra-dev libsuitesparse-dev liblapack-dev calculix-ccx python3-gmsh libopenblas0-pthread "$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -14,7 +14,7 @@ target_link_libraries(whirl
           SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial
           SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
           SUNDIALS::ida SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu Threads::Threads
-          $<BUILD_INTERFACE:Spectra::Spectra> ${UMFPACK_LIBRARY} ${CHOLMOD_LIBRARY})
+          $<BUILD_INTERFACE:Spectra::Spectra> ${UMFPACK_LIBRARY} ${CHOLMOD_LIBRARY} ${LAPACK_LIBRARIES})
 # ${PROJECT_SOURCE_DIR}/src: the stages' internal headers shared between them (equilibrium/sparse_lu.hpp).
 target_include_directories(whirl PRIVATE ${UMFPACK_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(whirl PRIVATE

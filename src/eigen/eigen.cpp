@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <iomanip>
 #include <limits>
 #include <numbers>
@@ -13,6 +14,12 @@
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
+
+// LAPACK's general eigenvalue driver, with gfortran's calling convention: arguments by
+// address and, last, the hidden lengths of the two character arguments.
+extern "C" void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* wr,
+                       double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr, double* work,
+                       const int* lwork, int* info, std::size_t jobvl_length, std::size_t jobvr_length);
 
 namespace whirl {
 
@@ -29,38 +36,44 @@ OperatingPoint linearise(const Model& model, const std::optional<Eigen::VectorXd
 
 EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
   if (!A.allFinite()) throw std::invalid_argument("eigen_decompose: the matrix has an infinite or NaN entry");
-  // Parlett-Reinsch balancing: scale row/column pairs by powers of two until the
-  // off-diagonal row and column norms match (as LAPACK's dgebal, without permutation).
-  // Balancing only conditions the QR iteration: a capped number of sweeps is always safe,
-  // and norms that overflow (entries near 1e308) are left unscaled.
-  constexpr int kMaxBalancingSweeps = 100;
-  const Eigen::Index n = A.rows();
+  if (A.rows() != A.cols()) throw std::invalid_argument("eigen_decompose: the matrix is not square");
+  if (A.rows() > std::numeric_limits<int>::max() / std::max<Eigen::Index>(A.rows(), 1))
+    throw std::invalid_argument("eigen_decompose: the matrix is too large for a dense eigenvalue problem");
+  const int n = static_cast<int>(A.rows());
+  EigenDecomposition out;
+  out.values.resize(n);
+  if (n == 0) return out;
+  // LAPACK's dgeev: balancing (dgebal, permutation and power-of-two scaling), blocked
+  // Hessenberg reduction, then the small-bulge multishift QR with aggressive early
+  // deflation. Four times as fast as Eigen's EigenSolver at 946 states (docs/fe-scaling.md).
   Eigen::MatrixXd B = A;
-  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
-  bool converged = false;
-  for (int sweep = 0; sweep < kMaxBalancingSweeps && !converged; ++sweep) {
-    converged = true;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double c = B.col(i).cwiseAbs().sum() - std::abs(B(i, i));
-      const double r = B.row(i).cwiseAbs().sum() - std::abs(B(i, i));
-      if (c == 0.0 || r == 0.0 || !std::isfinite(c + r)) continue;
-      double f = 1.0;
-      const double s = c + r;
-      double cc = c, rr = r;
-      while (cc < rr / 2.0) { cc *= 2.0; rr /= 2.0; f *= 2.0; }
-      while (cc >= rr * 2.0) { cc /= 2.0; rr *= 2.0; f /= 2.0; }
-      if ((cc + rr) < 0.95 * s) {
-        converged = false;
-        d[i] *= f;
-        B.row(i) /= f;
-        B.col(i) *= f;
-      }
+  Eigen::VectorXd wr(n), wi(n);
+  Eigen::MatrixXd vr(vectors ? n : 1, vectors ? n : 1);
+  const char jobvr = vectors ? 'V' : 'N';
+  const int ldvr = static_cast<int>(vr.rows()), one = 1;
+  double left = 0.0, size = 0.0;
+  int lwork = -1, info = 0;
+  dgeev_("N", &jobvr, &n, B.data(), &n, wr.data(), wi.data(), &left, &one, vr.data(), &ldvr, &size, &lwork, &info, 1, 1);
+  lwork = static_cast<int>(size);
+  Eigen::VectorXd work(std::max(lwork, 1));
+  dgeev_("N", &jobvr, &n, B.data(), &n, wr.data(), wi.data(), &left, &one, vr.data(), &ldvr, work.data(), &lwork,
+         &info, 1, 1);
+  if (info != 0) throw std::runtime_error("eigen_decompose: the QR iteration did not converge");
+  for (int j = 0; j < n; ++j) out.values[j] = {wr[j], wi[j]};
+  if (!vectors) return out;
+  // A complex pair (wi[j] > 0, wi[j + 1] < 0) is stored as the real and imaginary parts
+  // of the first vector in columns j and j + 1; the second is its conjugate.
+  out.vectors.resize(n, n);
+  for (int j = 0; j < n; ++j) {
+    if (wi[j] == 0.0) {
+      out.vectors.col(j) = vr.col(j).cast<std::complex<double>>();
+    } else {
+      out.vectors.col(j).real() = vr.col(j);
+      out.vectors.col(j).imag() = vr.col(j + 1);
+      out.vectors.col(j + 1) = out.vectors.col(j).conjugate();
+      ++j;
     }
   }
-  Eigen::EigenSolver<Eigen::MatrixXd> es(B, vectors);
-  if (es.info() != Eigen::Success) throw std::runtime_error("eigen_decompose: the QR iteration did not converge");
-  EigenDecomposition out{es.eigenvalues(), {}};
-  if (vectors) out.vectors = d.asDiagonal() * es.eigenvectors();
   return out;
 }
 

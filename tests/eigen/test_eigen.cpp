@@ -218,9 +218,9 @@ TEST(Eigen, BalancedSolverRecoversKnownSpectraOfBadlyScaledMatrices) {
 }
 
 TEST(Eigen, BalancingEndsOnExtremeButFiniteEntries) {
-  // The balancing loop ran for ever once a row or column norm overflowed to inf
-  // (`--set K_pss=1e308`: inf >= 2 inf stays true); it now has a sweep cap and skips
-  // such norms. The spectrum of the diagonal part is still found exactly.
+  // whirl's own balancing loop ran for ever once a row or column norm overflowed to inf
+  // (`--set K_pss=1e308`: inf >= 2 inf stays true). LAPACK's dgeev balances now; the
+  // same entries must still give the spectrum, and inf or NaN must be refused.
   Eigen::MatrixXd A(3, 3);
   A << -1.0, 1e308, 1e308, 1e-300, -2.0, 0.0, 0.0, 1e-320, -3.0;
   const whirl::EigenDecomposition es = whirl::eigen_decompose(A, true);

@@ -1,6 +1,8 @@
 // whirl simulate | limit-cycle | branch | study | report: the non-linear part of the pipeline.
 
 #include <algorithm>
+#include <chrono>
+#include <functional>
 #include <iomanip>
 #include <memory>
 #include <optional>
@@ -29,6 +31,22 @@ std::shared_ptr<ReductionOptions> add_reduction_options(CLI::App& sub) {
 std::string study_point_status(const StudyPoint& p) {
   const auto [stage, status] = p.first_failure();
   return stage.empty() ? "converged" : stage + " " + std::string(to_string(status));
+}
+
+/// A cycle branch's progress on stderr: a line per point, or per `interval_s` at most
+/// (limit-cycle's harmonic balance, which follows the branch from the Hopf point: only a
+/// long run shows it). None when `show` is false.
+std::function<void(const BranchPoint&)> branch_progress(bool show, const std::string& parameter, double interval_s) {
+  if (!show) return {};
+  auto last = std::make_shared<std::optional<std::chrono::steady_clock::time_point>>();
+  return [parameter, interval_s, last](const BranchPoint& bp) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!*last) *last = now;  // the first line after interval_s
+    if (interval_s > 0.0 && std::chrono::duration<double>(now - **last).count() < interval_s) return;
+    *last = now;
+    std::cerr << "branch: " << parameter << " = " << bp.value << ", " << bp.frequency_hz << " Hz, "
+              << (bp.floquet_computed ? (bp.stable ? "stable" : "unstable (" + bp.instability + ")") : "") << '\n';
+  };
 }
 
 void add_simulate(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& commands) {
@@ -176,6 +194,7 @@ void add_limit_cycle(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& c
     LimitCycleOptions options = *o;
     options.method = parse_limit_cycle_method(*method);
     options.pade = parse_pade(*pade);
+    options.progress = branch_progress(!c->quiet, options.parameter, 1.0);
     // An FE model: the cycle of its reduction, from the reduction's Hopf point (within the
     // band when --band-max-hz is given), mapped back to the full DOFs.
     const CycleOnPath r = run_limit_cycle(full, options, path->staged(*c), *ro);
@@ -321,12 +340,7 @@ void add_branch(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>& comman
     const Model full = c->load();
     ContinuationOptions options = *o;
     if (*no_checks) options.check_factors.clear();
-    const bool show = !c->quiet;
-    options.progress = [show, p = options.parameter](const BranchPoint& bp) {
-      if (show) std::cerr << "branch: " << p << " = " << bp.value << ", " << bp.frequency_hz << " Hz, "
-                          << (bp.floquet_computed ? (bp.stable ? "stable" : "unstable (" + bp.instability + ")") : "")
-                          << '\n';
-    };
+    options.progress = branch_progress(!c->quiet, options.parameter, 0.0);
     // An FE model: the branch of its reduction, from the reduction's Hopf point, its
     // amplitudes mapped back to the full DOFs.
     const BranchOnPath r = run_branch(full, options, path->staged(*c), *ro);

@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "whirl/dense_lu.hpp"
 #include "whirl/status.hpp"
 #include "whirl/system.hpp"
 
@@ -317,10 +318,10 @@ class BorderedNewtonMatrix {
   Eigen::MatrixXd bn_;                         // r(2H+1) x s(2H+1): dF_NL/dV - L0 terms = (I (x) P) Bn (I (x) G)
   Eigen::SparseMatrix<double, Eigen::RowMajor> bn_sparse_;  // Bn of point forces (diagonal blocks), else empty
   Eigen::MatrixXd x_;                          // L0^-1 C
-  Eigen::PartialPivLU<Eigen::MatrixXd> cap_;   // the capacitance matrix, row-equilibrated
+  DenseLU cap_;                                // the capacitance matrix, row-equilibrated
   Eigen::VectorXd cap_rows_;
   // dense factors
-  Eigen::PartialPivLU<Eigen::MatrixXd> dense_;
+  DenseLU dense_;
   Eigen::VectorXd dense_rows_, dense_cols_;
 };
 

@@ -3,7 +3,8 @@
 
 #include "whirl/floquet.hpp"
 
-#include <Eigen/LU>
+#include "whirl/dense_lu.hpp"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -289,7 +290,7 @@ FloquetResult floquet_on_orbit(const FirstOrderSystem& system, const Eigen::Matr
                           {5.0 / 36.0 + s15 / 30.0, 2.0 / 9.0 + s15 / 15.0, 5.0 / 36.0}};
   std::array<Eigen::MatrixXd, 3> jac{j1, j1, j1};
   Eigen::MatrixXd phi = Eigen::MatrixXd::Identity(n, n), stage(3 * n, 3 * n), rhs(3 * n, n), kk(3 * n, n);
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu(3 * n);
+  DenseLU lu;
   for (int k = 0; k < steps; ++k) {
     // K_i = J_i (Phi + h sum_j a_ij K_j): (I - h [a_ij J_i]) K = [J_i Phi].
     for (int i = 0; i < 3; ++i) {

@@ -1,1 +1,1 @@
-target_sources(whirl PRIVATE eigen.cpp sparse_eigen.cpp)
+target_sources(whirl PRIVATE dense_lu.cpp eigen.cpp sparse_eigen.cpp)

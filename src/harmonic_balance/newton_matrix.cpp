@@ -246,7 +246,7 @@ Eigen::VectorXd BorderedNewtonMatrix::solve_transposed(const Eigen::VectorXd& rh
     throw std::invalid_argument("whirl::BorderedNewtonMatrix::solve_transposed: rhs has " + std::to_string(rhs.size()) +
                                 " entries, expected " + std::to_string(nc_ + k_));
   if (!condensed_) {
-    const Eigen::VectorXd w = dense_.transpose().solve(dense_cols_.cwiseProduct(rhs));
+    const Eigen::VectorXd w = dense_.solve_transposed(dense_cols_.cwiseProduct(rhs));
     return dense_rows_.cwiseProduct(w);
   }
   // K^T = K1^T + W^T U^T: x = h - K1^-T W^T Cap^-T U^T h, h = K1^-T rhs.
@@ -256,7 +256,7 @@ Eigen::VectorXd BorderedNewtonMatrix::solve_transposed(const Eigen::VectorXd& rh
   uh.head(m) = -(bn_.transpose() * per_coefficient(p_.transpose(), h));
   uh.segment(m, k_) = C_.transpose() * h;
   uh.tail(k_) = rhs.tail(k_);
-  const Eigen::VectorXd y = cap_.transpose().solve(uh);
+  const Eigen::VectorXd y = cap_.solve_transposed(uh);
   const Eigen::VectorXd t = cap_rows_.cwiseProduct(y);
   const Eigen::VectorXd wt = B_ * t.tail(k_) + per_coefficient(g_.transpose(), t.head(m));
   Eigen::VectorXd x(nc_ + k_);

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "whirl/equilibrium.hpp"
@@ -172,6 +173,8 @@ Eigen::VectorXd full_half_peak_to_peak(const Reduction& reduction, const Eigen::
 
 ReducedHopf reduce_with_hopf(const Model& model, const ReductionOptions& reduction, const HopfOptions& hopf) {
   ReducedHopf out{reduce(model, reduction), {}};
+  if (reduction.stage)
+    reduction.stage("reduction: its Hopf point (dense path, " + std::to_string(out.reduction.size()) + " coordinates)");
   out.hopf = find_hopf(out.reduction.model, hopf);
   return out;
 }

@@ -149,7 +149,10 @@ struct LimitCycleResult {
   /// hb: every cycle of the branch from the Hopf point at p, in the order met along
   /// it (the first is the one reported above, the primary cycle), with its multipliers.
   std::vector<BranchCycle> cycles;
-  std::map<std::string, double> timings_s;  ///< per stage, and "total_s"
+  /// Per stage, and "total_s"; hb also splits harmonic_balance_s into the branch's points
+  /// (harmonic_balance_branch_s), the cycles at the value and any bifurcation located
+  /// (harmonic_balance_cycles_s), and the Floquet multipliers (harmonic_balance_floquet_s).
+  std::map<std::string, double> timings_s;
   LimitCycleDiagnostics diagnostics;
   [[nodiscard]] bool ok() const { return status == Status::Converged; }
   [[nodiscard]] std::string report() const;

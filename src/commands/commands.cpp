@@ -129,8 +129,9 @@ HopfOnPath run_hopf(const Model& model, HopfOptions options, const LinearPath& p
     if (model.has_matrices() && !path.sparse(model))
       throw std::invalid_argument("--modes reduces the model on the sparse path; with --linear-solver dense the Hopf "
                                   "point is the whole model's (docs/fe-models.md \"Reduction\")");
-    out.reduction = reduce(model, staged(*reduction, path));
-    static_cast<HopfResult&>(out) = find_hopf(out.reduction->model, in_band(options, path));
+    ReducedHopf reduced = reduce_with_hopf(model, staged(*reduction, path), in_band(options, path));
+    static_cast<HopfResult&>(out) = std::move(reduced.hopf);
+    out.reduction = std::move(reduced.reduction);
   } else {
     static_cast<HopfResult&>(out) = out.path.sparse ? find_hopf(model, options, path.band) : find_hopf(model, options);
   }

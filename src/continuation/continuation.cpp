@@ -1022,16 +1022,21 @@ BranchResult continue_branch(ParametrizedSystem& family, const BranchStart& star
   if (!converge_start(run, family, start, phase)) return out;
   out.timings_s["start_s"] = seconds_since(t0);
 
+  // Each stage's time without its Floquet multipliers, which floquet_s sums over all.
+  const auto without_floquet = [&](Clock::time_point since, double floquet_before) {
+    return seconds_since(since) - (cont.floquet_s - floquet_before);
+  };
   const auto t_branch = Clock::now();
-  const double floquet_before = cont.floquet_s;
+  const double floquet_at_branch = cont.floquet_s;
   march(run, lower, upper);
-  out.timings_s["branch_s"] = seconds_since(t_branch) - (cont.floquet_s - floquet_before);
-  out.timings_s["floquet_s"] = cont.floquet_s;
+  out.timings_s["branch_s"] = without_floquet(t_branch, floquet_at_branch);
 
   const auto t_bis = Clock::now();
+  const double floquet_at_bisection = cont.floquet_s;
   detect_bifurcations(run);
   solve_cycles(run);
-  out.timings_s["bisection_s"] = seconds_since(t_bis);
+  out.timings_s["bisection_s"] = without_floquet(t_bis, floquet_at_bisection);
+  out.timings_s["floquet_s"] = cont.floquet_s;
 
   const auto t_chk = Clock::now();
   for (double v : o.check_values) out.checks.push_back(check_point(run, family, v));

@@ -355,6 +355,9 @@ void full_harmonic_balance(const Model& model, const HopfResult& hopf, const Ope
   out.lyapunov = branch.lyapunov;
   out.criticality = branch.criticality;
   out.timings_s["harmonic_balance_s"] = seconds_since(stage);
+  // its parts: the branch's points, the cycles at the value (and any bifurcation), Floquet
+  for (const auto& [part, name] : {std::pair{"branch_s", "branch_s"}, {"bisection_s", "cycles_s"}, {"floquet_s", "floquet_s"}})
+    if (branch.timings_s.count(part)) out.timings_s[std::string("harmonic_balance_") + name] = branch.timings_s.at(part);
   stage = Clock::now();
   if (branch.cycles.empty()) {
     const Status s = branch.points.empty() ? branch.status : Status::NotFound;

@@ -58,11 +58,13 @@ struct StabilityResult {
 /// their eigenvalues only (no state vectors or dominant DOFs), in about half the time.
 [[nodiscard]] StabilityResult analyse_stability(const OperatingPoint& point, bool vectors = true);
 
-/// Eigenvalues (and optionally right eigenvectors) of a real matrix, by LAPACK's dgeev
-/// after its balancing (dgebal: permutations and a diagonal similarity in powers of two):
-/// the state matrix mixes metres, radians and stiffness/inertia ratios up to 1e9, and
-/// balancing brings the eigenvalue error from ~1e-7 down to round-off of the modes
-/// themselves. Throws invalid_argument on an inf or NaN entry.
+/// Eigenvalues (and optionally right eigenvectors) of a real matrix after a diagonal
+/// similarity balancing in powers of two: the state matrix mixes metres, radians and
+/// stiffness/inertia ratios up to 1e9, and balancing brings the eigenvalue error from ~1e-7
+/// down to round-off of the modes themselves. Below 256 rows, Eigen's EigenSolver after
+/// whirl's Parlett-Reinsch balancing; from 256 (an FE model's reductions), LAPACK's dgeev,
+/// whose blocked Hessenberg reduction and multishift QR are 3.7 times as fast at 946
+/// (bench/bench_dense). Throws invalid_argument on an inf or NaN entry.
 struct EigenDecomposition {
   Eigen::VectorXcd values;
   Eigen::MatrixXcd vectors;  ///< columns: right eigenvectors of the original matrix (empty if not requested)

@@ -34,18 +34,56 @@ OperatingPoint linearise(const Model& model, const std::optional<Eigen::VectorXd
   return p;
 }
 
-EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
-  if (!A.allFinite()) throw std::invalid_argument("eigen_decompose: the matrix has an infinite or NaN entry");
-  if (A.rows() != A.cols()) throw std::invalid_argument("eigen_decompose: the matrix is not square");
-  if (A.rows() > std::numeric_limits<int>::max() / std::max<Eigen::Index>(A.rows(), 1))
-    throw std::invalid_argument("eigen_decompose: the matrix is too large for a dense eigenvalue problem");
+namespace {
+
+/// Below this size Eigen's EigenSolver is the faster. Measured with dgeev called directly:
+/// at 30 states (the lumped brake's) it takes 1.5 times as long as Eigen's, at 100 1.6
+/// times (OpenBLAS's overheads); at 236 they are even; at 946 dgeev is 3.7 times as fast
+/// (bench/bench_dense).
+constexpr int kLapackQrFrom = 256;
+
+/// Eigen's EigenSolver after a diagonal similarity balancing B = D^-1 A D. Parlett-Reinsch,
+/// powers of two, until the off-diagonal row and column norms match (as LAPACK's dgebal
+/// without permutation, which at these sizes costs 8 % of the lumped brake's stability map
+/// in OpenBLAS's norms and wakes its threads). Balancing only conditions the QR iteration:
+/// a capped number of sweeps is always safe, and norms that overflow (entries near 1e308)
+/// are left unscaled.
+EigenDecomposition balanced_eigen_solver(const Eigen::MatrixXd& A, bool vectors) {
+  constexpr int kMaxBalancingSweeps = 100;
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd B = A;
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
+  bool converged = false;
+  for (int sweep = 0; sweep < kMaxBalancingSweeps && !converged; ++sweep) {
+    converged = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double c = B.col(i).cwiseAbs().sum() - std::abs(B(i, i));
+      const double r = B.row(i).cwiseAbs().sum() - std::abs(B(i, i));
+      if (c == 0.0 || r == 0.0 || !std::isfinite(c + r)) continue;
+      double f = 1.0;
+      const double s = c + r;
+      double cc = c, rr = r;
+      while (cc < rr / 2.0) { cc *= 2.0; rr /= 2.0; f *= 2.0; }
+      while (cc >= rr * 2.0) { cc /= 2.0; rr *= 2.0; f /= 2.0; }
+      if ((cc + rr) < 0.95 * s) {
+        converged = false;
+        d[i] *= f;
+        B.row(i) /= f;
+        B.col(i) *= f;
+      }
+    }
+  }
+  Eigen::EigenSolver<Eigen::MatrixXd> es(B, vectors);
+  if (es.info() != Eigen::Success) throw std::runtime_error("eigen_decompose: the QR iteration did not converge");
+  EigenDecomposition out{es.eigenvalues(), {}};
+  if (vectors) out.vectors = d.asDiagonal() * es.eigenvectors();
+  return out;
+}
+
+/// LAPACK's dgeev: balancing (dgebal, permutation and scaling), blocked Hessenberg
+/// reduction, then the small-bulge multishift QR with aggressive early deflation.
+EigenDecomposition lapack_eigen_solver(const Eigen::MatrixXd& A, bool vectors) {
   const int n = static_cast<int>(A.rows());
-  EigenDecomposition out;
-  out.values.resize(n);
-  if (n == 0) return out;
-  // LAPACK's dgeev: balancing (dgebal, permutation and power-of-two scaling), blocked
-  // Hessenberg reduction, then the small-bulge multishift QR with aggressive early
-  // deflation. Four times as fast as Eigen's EigenSolver at 946 states (docs/fe-scaling.md).
   Eigen::MatrixXd B = A;
   Eigen::VectorXd wr(n), wi(n);
   Eigen::MatrixXd vr(vectors ? n : 1, vectors ? n : 1);
@@ -59,6 +97,8 @@ EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
   dgeev_("N", &jobvr, &n, B.data(), &n, wr.data(), wi.data(), &left, &one, vr.data(), &ldvr, work.data(), &lwork,
          &info, 1, 1);
   if (info != 0) throw std::runtime_error("eigen_decompose: the QR iteration did not converge");
+  EigenDecomposition out;
+  out.values.resize(n);
   for (int j = 0; j < n; ++j) out.values[j] = {wr[j], wi[j]};
   if (!vectors) return out;
   // A complex pair (wi[j] > 0, wi[j + 1] < 0) is stored as the real and imaginary parts
@@ -75,6 +115,17 @@ EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
     }
   }
   return out;
+}
+
+}  // namespace
+
+EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
+  if (!A.allFinite()) throw std::invalid_argument("eigen_decompose: the matrix has an infinite or NaN entry");
+  if (A.rows() != A.cols()) throw std::invalid_argument("eigen_decompose: the matrix is not square");
+  if (A.rows() > std::numeric_limits<int>::max() / std::max<Eigen::Index>(A.rows(), 1))
+    throw std::invalid_argument("eigen_decompose: the matrix is too large for a dense eigenvalue problem");
+  if (A.rows() == 0) return {};
+  return A.rows() < kLapackQrFrom ? balanced_eigen_solver(A, vectors) : lapack_eigen_solver(A, vectors);
 }
 
 Eigen::VectorXcd normalise_eigenvector(const Eigen::VectorXcd& v) {

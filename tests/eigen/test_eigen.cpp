@@ -181,12 +181,17 @@ TEST(Eigen, StateMatrixIsTheBlockFormOfEq43) {
             1e-15 * A.bottomRightCorner(n, n).cwiseAbs().maxCoeff());
 }
 
-TEST(Eigen, BalancedSolverRecoversKnownSpectraOfBadlyScaledMatrices) {
+class BadlyScaled : public ::testing::TestWithParam<int> {};
+
+// 12 states take Eigen's EigenSolver after whirl's balancing, 300 LAPACK's dgeev (from 256).
+INSTANTIATE_TEST_SUITE_P(BothSolvers, BadlyScaled, ::testing::Values(12, 300));
+
+TEST_P(BadlyScaled, BalancedSolverRecoversKnownSpectra) {
   // A = D V Lambda V^-1 D^-1 with D spanning 1e-6 .. 1e6 (like metres vs N/m in the brake):
   // the spectrum is Lambda whatever D is.
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const int n = 12;
+  const int n = GetParam();
   Eigen::MatrixXd V(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) V(i, j) = unit(rng) + (i == j ? 3.0 : 0.0);
@@ -209,18 +214,19 @@ TEST(Eigen, BalancedSolverRecoversKnownSpectraOfBadlyScaledMatrices) {
   EXPECT_LE(set_distance(as_vector(es.values), expected), 1e-10);
   ASSERT_EQ(es.vectors.cols(), n);
   for (int k = 0; k < n; ++k) {
-    // residual in the scaling of the problem (the D-weighted norm), relative to |lambda|
+    // residual in the scaling of the problem (the D-weighted norm), relative to |lambda|;
+    // a backward-stable QR's grows with n (at 300 states, two are twice the 12-state bound)
     const Eigen::VectorXcd v = d.cwiseInverse().asDiagonal() * es.vectors.col(k);
     const Eigen::VectorXcd r = d.cwiseInverse().asDiagonal() * (A * es.vectors.col(k) - es.values[k] * es.vectors.col(k));
-    EXPECT_LE(r.norm(), 1e-12 * std::abs(es.values[k]) * v.norm() * 10) << "vector " << k;
+    EXPECT_LE(r.norm(), 1e-12 * std::abs(es.values[k]) * v.norm() * 10 * std::max(1.0, n / 12.0)) << "vector " << k;
   }
   EXPECT_EQ(whirl::eigen_decompose(A, false).vectors.size(), 0);
 }
 
 TEST(Eigen, BalancingEndsOnExtremeButFiniteEntries) {
-  // whirl's own balancing loop ran for ever once a row or column norm overflowed to inf
-  // (`--set K_pss=1e308`: inf >= 2 inf stays true). LAPACK's dgeev balances now; the
-  // same entries must still give the spectrum, and inf or NaN must be refused.
+  // The balancing loop ran for ever once a row or column norm overflowed to inf
+  // (`--set K_pss=1e308`: inf >= 2 inf stays true); it now has a sweep cap and skips
+  // such norms. The spectrum of the diagonal part is still found exactly.
   Eigen::MatrixXd A(3, 3);
   A << -1.0, 1e308, 1e308, 1e-300, -2.0, 0.0, 0.0, 1e-320, -3.0;
   const whirl::EigenDecomposition es = whirl::eigen_decompose(A, true);

@@ -38,11 +38,10 @@ std::string study_point_status(const StudyPoint& p) {
 /// long run shows it). None when `show` is false.
 std::function<void(const BranchPoint&)> branch_progress(bool show, const std::string& parameter, double interval_s) {
   if (!show) return {};
-  auto last = std::make_shared<std::optional<std::chrono::steady_clock::time_point>>();
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   return [parameter, interval_s, last](const BranchPoint& bp) {
     const auto now = std::chrono::steady_clock::now();
-    if (!*last) *last = now;  // the first line after interval_s
-    if (interval_s > 0.0 && std::chrono::duration<double>(now - **last).count() < interval_s) return;
+    if (interval_s > 0.0 && std::chrono::duration<double>(now - *last).count() < interval_s) return;
     *last = now;
     std::cerr << "branch: " << parameter << " = " << bp.value << ", " << bp.frequency_hz << " Hz, "
               << (bp.floquet_computed ? (bp.stable ? "stable" : "unstable (" + bp.instability + ")") : "") << '\n';

@@ -1,28 +1,14 @@
 #include "whirl/dense_lu.hpp"
 
-#include <cstddef>
-#include <limits>
 #include <stdexcept>
 #include <string>
 
-// LAPACK with gfortran's calling convention: arguments by address and, last, the hidden
-// lengths of the character arguments.
-extern "C" {
-void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
-void dgetrs_(const char* trans, const int* n, const int* nrhs, const double* a, const int* lda, const int* ipiv,
-             double* b, const int* ldb, int* info, std::size_t trans_length);
-void dgecon_(const char* norm, const int* n, const double* a, const int* lda, const double* anorm, double* rcond,
-             double* work, int* iwork, int* info, std::size_t norm_length);
-}
+#include "lapack.hpp"
 
 namespace whirl {
 namespace {
 
-int lapack_size(Eigen::Index n) {
-  if (n > std::numeric_limits<int>::max())
-    throw std::invalid_argument("whirl::DenseLU: " + std::to_string(n) + " rows exceed LAPACK's 32-bit sizes");
-  return static_cast<int>(n);
-}
+int lapack_size(Eigen::Index n) { return detail::lapack_size(n, "whirl::DenseLU"); }
 
 }  // namespace
 

@@ -1,12 +1,12 @@
 #include "whirl/eigen.hpp"
 
+#include "lapack.hpp"
 #include "modes.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <cstddef>
 #include <iomanip>
 #include <limits>
 #include <numbers>
@@ -14,12 +14,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
-
-// LAPACK's general eigenvalue driver, with gfortran's calling convention: arguments by
-// address and, last, the hidden lengths of the two character arguments.
-extern "C" void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* wr,
-                       double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr, double* work,
-                       const int* lwork, int* info, std::size_t jobvl_length, std::size_t jobvr_length);
 
 namespace whirl {
 
@@ -83,7 +77,7 @@ EigenDecomposition balanced_eigen_solver(const Eigen::MatrixXd& A, bool vectors)
 /// LAPACK's dgeev: balancing (dgebal, permutation and scaling), blocked Hessenberg
 /// reduction, then the small-bulge multishift QR with aggressive early deflation.
 EigenDecomposition lapack_eigen_solver(const Eigen::MatrixXd& A, bool vectors) {
-  const int n = static_cast<int>(A.rows());
+  const int n = detail::lapack_size(A.rows(), "eigen_decompose");
   Eigen::MatrixXd B = A;
   Eigen::VectorXd wr(n), wi(n);
   Eigen::MatrixXd vr(vectors ? n : 1, vectors ? n : 1);
@@ -122,8 +116,6 @@ EigenDecomposition lapack_eigen_solver(const Eigen::MatrixXd& A, bool vectors) {
 EigenDecomposition eigen_decompose(const Eigen::MatrixXd& A, bool vectors) {
   if (!A.allFinite()) throw std::invalid_argument("eigen_decompose: the matrix has an infinite or NaN entry");
   if (A.rows() != A.cols()) throw std::invalid_argument("eigen_decompose: the matrix is not square");
-  if (A.rows() > std::numeric_limits<int>::max() / std::max<Eigen::Index>(A.rows(), 1))
-    throw std::invalid_argument("eigen_decompose: the matrix is too large for a dense eigenvalue problem");
   if (A.rows() == 0) return {};
   return A.rows() < kLapackQrFrom ? balanced_eigen_solver(A, vectors) : lapack_eigen_solver(A, vectors);
 }

@@ -61,6 +61,24 @@ TEST(LimitCycle, TwoDofFullHarmonicBalanceMatchesTimeIntegration) {
   EXPECT_EQ(hb.criticality, "supercritical");
 }
 
+TEST(LimitCycle, HarmonicBalanceTimingsSplitIntoBranchCyclesAndFloquet) {
+  // The branch's floquet_s once counted only the multipliers taken along the march, and
+  // said 0 s while the cycle's own multipliers (inside bisection_s) took 21 s at 10^5 DOFs.
+  LimitCycleOptions o;
+  o.factor = 1.02;
+  const LimitCycleResult hb = compute_limit_cycle(two_dof(), o);
+  ASSERT_TRUE(hb.ok()) << hb.message;
+  ASSERT_FALSE(hb.cycles.empty());
+  ASSERT_TRUE(hb.cycles.front().cycle.floquet_computed) << "the cycle's multipliers were computed";
+  const auto& t = hb.timings_s;
+  for (const char* part : {"harmonic_balance_branch_s", "harmonic_balance_cycles_s", "harmonic_balance_floquet_s"})
+    ASSERT_TRUE(t.count(part)) << part;
+  EXPECT_GT(t.at("harmonic_balance_floquet_s"), 0.0);
+  EXPECT_GE(t.at("harmonic_balance_cycles_s"), 0.0);
+  EXPECT_LE(t.at("harmonic_balance_branch_s") + t.at("harmonic_balance_cycles_s") + t.at("harmonic_balance_floquet_s"),
+            t.at("harmonic_balance_s"));
+}
+
 TEST(LimitCycle, TwoDofReducedChainConvergesToTheCycleAtTheHopfPoint) {
   // The unfolded m = 3 chain against the integration at 1.02 mu0, then against the
   // full HB closer in: the error falls with mu - mu0.

@@ -7,8 +7,10 @@
 #include <Eigen/Core>
 #include <complex>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "whirl/lyapunov.hpp"
 #include "whirl/model.hpp"
@@ -16,6 +18,16 @@
 #include "whirl/status.hpp"
 
 namespace whirl {
+
+/// HopfResult::coalescence above which the report warns: the transversality and the normal
+/// form then have fewer than about 5 correct digits.
+inline constexpr double kCoalescenceWarning = 1e-5;
+/// HopfResult::coalescence above which the Hopf point is Singular: the transversality is then
+/// uncertain by more than about 0.1 %. Closer than about sqrt(eps) |lambda| the computed pair
+/// no longer shows its true closeness, and the computed ratio stalls at a floor (0.045 on the
+/// two-DOF model with c = 1e-9, whose transversality came out 80,000 times too small; lower
+/// where the eigensolver's backward error is larger): the threshold lies well below it.
+inline constexpr double kCoalescenceSingular = 1e-3;
 
 /// Options of find_hopf (inline defaults; validate() throws std::invalid_argument).
 struct HopfResult;
@@ -54,6 +66,20 @@ struct HopfResult {
   /// "stable-to-unstable" when sigma grows with p (unstable above p0), else "unstable-to-stable".
   std::string direction;
   double margin = 0.0;            ///< min |Re lambda| over the other eigenvalues (1/s)
+  /// The critical eigenvalue's relative condition number on Q(lambda) = lambda^2 M + lambda C
+  /// + K_t(q0) (eigenvalue_condition; NaN until found; docs/method.md section 4).
+  double eigenvalue_condition = std::numeric_limits<double>::quiet_NaN();
+  /// p0's first-order error, in units of p: (|Re lambda| + EigenvalueCondition::error) /
+  /// |transversality|, from the real part left where the search stopped and the eigenvalue's
+  /// own error. The equilibrium's error is left out.
+  double critical_value_error = std::numeric_limits<double>::quiet_NaN();
+  /// The critical eigenvalue's error over its distance to the nearest other eigenvalue: about
+  /// the relative error of the eigenvectors' product psi^H phi, and so of the transversality
+  /// and the normal form. It nears 1 as two modes coalesce (a defective pair, where mode
+  /// coupling sets in without damping). Warned above kCoalescenceWarning, Singular above
+  /// kCoalescenceSingular.
+  double coalescence = std::numeric_limits<double>::quiet_NaN();
+
   std::complex<double> nearest_other_eigenvalue;  ///< the eigenvalue that sets the margin
   Eigen::VectorXcd right_eigenvector;  ///< phi: A phi = i omega0 phi (state space), normalised (docs/method.md pitfall 1)
   Eigen::VectorXcd left_eigenvector;   ///< psi: psi^H A = i omega0 psi^H, scaled so psi^H phi = 1
@@ -70,6 +96,12 @@ struct HopfResult {
   /// on the dense path, or where it cannot be computed (the message says why).
   std::optional<LyapunovCoefficient> lyapunov;
   [[nodiscard]] bool ok() const { return status == Status::Converged; }
+  /// Set eigenvalue_condition, critical_value_error and coalescence from `c`, the critical
+  /// eigenvalue lambda, the transversality, and `spectrum`: the eigenvalues computed at p0, a
+  /// copy of lambda among them. Where coalescence exceeds kCoalescenceSingular the status becomes
+  /// Singular and the message says why.
+  void assess_condition(const EigenvalueCondition& c, std::complex<double> lambda,
+                        const std::vector<std::complex<double>>& spectrum);
   [[nodiscard]] std::string report() const;
 };
 

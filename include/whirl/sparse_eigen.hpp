@@ -50,6 +50,29 @@ struct QuadraticEigenpair {
   Eigen::VectorXcd left;
 };
 
+/// How well a simple eigenvalue of Q(lambda) = lambda^2 M + lambda C + K is determined by
+/// the matrices (docs/method.md section 4, "The critical eigenvalue's condition").
+struct EigenvalueCondition {
+  /// The relative condition number (Tisseur 2000, Theorem 5), for relative changes of M, C
+  /// and K measured in the 2-norm:
+  /// kappa = (|lambda|^2 |M| + |lambda| |C| + |K|) ||w|| ||u|| / (|lambda| |w^H Q'(lambda) u|)
+  /// with Q(lambda) u = 0, w^H Q(lambda) = 0, 2-norms of the vectors, and |A| = sqrt(||A||_1
+  /// ||A||_inf), which bounds A's 2-norm from above (so kappa too). A relative change eps
+  /// of the matrices moves lambda by up to about kappa eps |lambda|. It grows without bound as
+  /// the pair nears a double, defective eigenvalue: the coalescence of two modes.
+  double condition = 0.0;
+  /// First-order estimate of lambda's error (1/s): ||w|| ||Q(lambda) u|| / |w^H Q'(lambda) u|,
+  /// and at least kappa eps |lambda| with eps the machine epsilon (the matrices' rounding).
+  double error = 0.0;
+};
+
+/// The condition of the eigenvalue `lambda` with right and left vectors u and w (any scale).
+/// Infinite where w^H Q'(lambda) u = 0 (a defective pair); throws std::invalid_argument on
+/// vectors of the wrong size.
+[[nodiscard]] EigenvalueCondition eigenvalue_condition(const SparseMatrix& M, const SparseMatrix& C,
+                                                       const SparseMatrix& K, std::complex<double> lambda,
+                                                       const Eigen::VectorXcd& u, const Eigen::VectorXcd& w);
+
 /// The eigenpair of Q(lambda) u = 0 (c^H u = 1, c = start) nearest the guess: residual inverse
 /// iteration on one sparse complex LU of Q(guess) (two solves a step: lambda += d, d =
 /// -c^H y / c^H z with y = Q(guess)^-1 Q(lambda) u and z = Q(guess)^-1 Q'(lambda) u, then

@@ -271,6 +271,13 @@ void bind_linear(py::module_& m) {
       .def_readonly("transversality", &HopfResult::transversality, "d sigma / dp at p0 (1/s per unit of p)")
       .def_readonly("direction", &HopfResult::direction, "'stable-to-unstable' (unstable above p0) or the reverse")
       .def_readonly("margin", &HopfResult::margin, "min |Re lambda| over the other eigenvalues (1/s)")
+      .def_readonly("eigenvalue_condition", &HopfResult::eigenvalue_condition,
+                    "relative condition number of the critical eigenvalue (docs/method.md section 4)")
+      .def_readonly("critical_value_error", &HopfResult::critical_value_error,
+                    "p0's first-order error from the critical eigenvalue's (units of p)")
+      .def_readonly("coalescence", &HopfResult::coalescence,
+                    "the critical eigenvalue's error over its distance to the nearest other one: about the relative "
+                    "error of the transversality and the normal form")
       .def_readonly("nearest_other_eigenvalue", &HopfResult::nearest_other_eigenvalue, "the one setting the margin")
       .def_readonly("right_eigenvector", &HopfResult::right_eigenvector, "phi (2n,) complex: A phi = i omega0 phi")
       .def_readonly("left_eigenvector", &HopfResult::left_eigenvector, "psi (2n,) complex, psi^H phi = 1")

@@ -483,6 +483,32 @@ bool is_new(const std::vector<QuadraticEigenpair>& found, const QuadraticEigenpa
 
 }  // namespace
 
+namespace {
+
+/// sqrt(|A|_1 |A|_inf), an upper bound of the 2-norm (the largest column and row sums of |A|).
+double two_norm_bound(const SparseMatrix& A) {
+  const Eigen::RowVectorXd columns = Eigen::RowVectorXd::Ones(A.rows()) * A.cwiseAbs();
+  const Eigen::VectorXd rows = A.cwiseAbs() * Eigen::VectorXd::Ones(A.cols());
+  return A.nonZeros() == 0 ? 0.0 : std::sqrt(columns.maxCoeff() * rows.maxCoeff());
+}
+
+}  // namespace
+
+EigenvalueCondition eigenvalue_condition(const SparseMatrix& M, const SparseMatrix& C, const SparseMatrix& K,
+                                         Complex lambda, const Eigen::VectorXcd& u, const Eigen::VectorXcd& w) {
+  if (u.size() != K.rows() || w.size() != K.rows())
+    throw std::invalid_argument("eigenvalue_condition: the vectors need " + std::to_string(K.rows()) + " entries");
+  const double a = std::abs(lambda);
+  const double weights = a * a * two_norm_bound(M) + a * two_norm_bound(C) + two_norm_bound(K);
+  const double denominator = std::abs(w.dot(quadratic_pencil_slope_times(M, C, lambda, u)));
+  EigenvalueCondition out;
+  out.condition = weights * w.norm() * u.norm() / (a * denominator);
+  const double estimate = w.norm() * quadratic_pencil_times(M, C, K, lambda, u).norm() / denominator;
+  const double rounding = out.condition * std::numeric_limits<double>::epsilon() * a;
+  out.error = estimate > rounding ? estimate : rounding;  // a Jordan pair's 0/0 is the rounding's infinity
+  return out;
+}
+
 QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent, Complex guess,
                                               const Eigen::VectorXcd& start, bool left) {
   QuadraticPencil pencil(system, tangent);

@@ -242,7 +242,34 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
   std::ostringstream os;
   os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
   out.message = os.str();
+  // The quadratic's vectors: u = phi's displacements, and M^-H of psi's second half (psi = conj(w)).
+  const SparseSystem sparse = SparseSystem::from_dense(op.system);
+  const Eigen::VectorXcd left = w.tail(n).conjugate().cwiseQuotient(op.system.mass.cast<std::complex<double>>());
+  out.assess_condition(eigenvalue_condition(sparse.mass, sparse.damping, sparse.tangent_stiffness(op.equilibrium.q),
+                                            lambda, phi.head(n), left),
+                       lambda, {at_p0.data(), at_p0.data() + at_p0.size()});
   return out;
+}
+
+void HopfResult::assess_condition(const EigenvalueCondition& c, std::complex<double> lambda,
+                                  const std::vector<std::complex<double>>& spectrum) {
+  eigenvalue_condition = c.condition;
+  critical_value_error = (std::abs(lambda.real()) + c.error) / std::abs(transversality);
+  // The nearest other eigenvalue: the spectrum's second nearest (its nearest is lambda's own
+  // copy), or the conjugate.
+  std::vector<double> distances;
+  for (const std::complex<double> v : spectrum) distances.push_back(std::abs(v - lambda));
+  std::sort(distances.begin(), distances.end());
+  const double nearest = std::min(distances.size() > 1 ? distances[1] : INFINITY, 2.0 * std::abs(omega_rad_s));
+  coalescence = c.error / nearest;
+  if (!(coalescence > kCoalescenceSingular)) return;
+  std::ostringstream os;
+  os << std::setprecision(3) << "the critical pair at " << parameter << " = " << std::setprecision(10)
+     << critical_value << std::setprecision(3) << " is nearly defective (two modes coalesce): its eigenvalue's error, about "
+     << c.error << " 1/s, is " << coalescence << " times its distance to the nearest other eigenvalue (condition number "
+     << c.condition << "), so its eigenvectors, the transversality and the normal form cannot be trusted";
+  status = Status::Singular;
+  message = os.str();
 }
 
 std::string HopfResult::report() const {
@@ -262,6 +289,13 @@ std::string HopfResult::report() const {
     os << "  first Lyapunov coefficient l1 = " << lyapunov->l1 << "  (c1 = " << lyapunov->c1.real()
        << (lyapunov->c1.imag() < 0 ? " - " : " + ") << std::abs(lyapunov->c1.imag()) << "i, the full model's normal form): "
        << (lyapunov->supercritical ? "supercritical" : "subcritical") << " (modes above the band not checked)\n";
+  os << "  eigenvalue condition number = " << std::setprecision(3) << eigenvalue_condition << "  (relative; "
+     << parameter << "0's error about " << critical_value_error
+     << "; the eigenvalue's error over its distance to the nearest one " << coalescence << ")\n";
+  if (coalescence > kCoalescenceWarning)
+    os << "  warning: two modes nearly coalesce: the transversality and the normal form have a relative error of about "
+       << coalescence << "\n";
+  os << std::setprecision(7);
   os << "  margin to the other eigenvalues = " << margin << " 1/s  (nearest: " << nearest_other_eigenvalue.real()
      << (nearest_other_eigenvalue.imag() < 0 ? " - " : " + ") << std::abs(nearest_other_eigenvalue.imag()) << "i)\n"
      << "  critical mode, dominant DOFs:";

@@ -382,6 +382,14 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   out.status = Status::Converged;
   std::ostringstream os;
   os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
+  out.message = os.str();
+  std::vector<std::complex<double>> spectrum;
+  for (const Mode& m : at_p0.modes) spectrum.push_back(m.eigenvalue);
+  out.assess_condition(eigenvalue_condition(track.system.mass, track.system.damping,
+                                            track.system.tangent_stiffness(track.equilibrium.q), lambda, track.pair.u,
+                                            track.pair.left),
+                       lambda, spectrum);
+  if (!out.ok()) return out;
   try {  // the criticality from the full model's own normal form
     if (band.stage) band.stage("Hopf: first Lyapunov coefficient (two sparse LUs)");
     out.lyapunov = sparse_lyapunov(track.system, track.equilibrium.q, lambda, track.pair.u, track.pair.left);

@@ -278,6 +278,8 @@ Json to_json(const HopfResult& h, const Model& model) {
     j.update({{"critical_value", h.critical_value}, {"frequency_hz", h.frequency_hz},
               {"omega_rad_s", h.omega_rad_s}, {"transversality", h.transversality},
               {"direction", h.direction}, {"margin", h.margin},
+              {"eigenvalue_condition", h.eigenvalue_condition}, {"critical_value_error", h.critical_value_error},
+              {"coalescence", h.coalescence},
               {"nearest_other_eigenvalue", complex_json(h.nearest_other_eigenvalue)},
               {"critical_mode_dofs", dof_shares(h.dominant_dofs, 4)}, {"equilibrium", dof_vector(h.dof_names, h.equilibrium)},
               {"evaluations", h.evaluations}, {"full_eigen_problems", h.full_eigen_problems},
@@ -514,6 +516,8 @@ Json summary_json(const HopfResult& h) {
   if (h.ok())
     j.update({{"critical_value", h.critical_value}, {"frequency_hz", h.frequency_hz},
               {"transversality", h.transversality}, {"direction", h.direction}, {"margin", h.margin},
+              {"eigenvalue_condition", h.eigenvalue_condition}, {"critical_value_error", h.critical_value_error},
+              {"coalescence", h.coalescence},
               {"critical_mode_dofs", dof_shares(h.dominant_dofs, 4)}});
   return j;
 }

@@ -228,6 +228,9 @@ TEST(SparsePath, HopfPointEqualsDense) {
   const whirl::HopfResult sparse = whirl::find_hopf(model, whirl::HopfOptions{}, band);
   ASSERT_TRUE(dense.ok() && sparse.ok()) << sparse.message;
   EXPECT_NEAR(sparse.critical_value, dense.critical_value, 1e-10);
+  // Their difference is within the error that the critical eigenvalue's condition allows.
+  EXPECT_LE(std::abs(sparse.critical_value - dense.critical_value), dense.critical_value_error);
+  EXPECT_NEAR(sparse.eigenvalue_condition, dense.eigenvalue_condition, 1e-6 * dense.eigenvalue_condition);
   EXPECT_NEAR(sparse.frequency_hz, dense.frequency_hz, 1e-8 * dense.frequency_hz);
   EXPECT_NEAR(sparse.transversality, dense.transversality, 1e-4 * std::abs(dense.transversality));
   EXPECT_EQ(sparse.direction, dense.direction);

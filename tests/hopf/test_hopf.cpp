@@ -19,6 +19,7 @@
 #include "whirl/equilibrium.hpp"
 #include "whirl/hopf.hpp"
 #include "whirl/model.hpp"
+#include "whirl/sparse_eigen.hpp"
 
 namespace {
 
@@ -118,6 +119,55 @@ TEST(Hopf, TwoDofMatchesTheClosedForm) {
   at_p0.set("mu", r.critical_value);
   expect_eigenvectors(r, at_p0);
   EXPECT_FALSE(r.report().empty());
+}
+
+/// The critical eigenvalue's condition number in closed form (eigenvalue_condition's
+/// definition): Q(lambda) = (lambda^2 + c lambda) I + K_eff, whose vectors are K_eff's. At the
+/// Hopf point K_eff's eigenvalue is omega0^2 + s with s = +-i c omega0 (d = (k1 - k2) / 2):
+/// u = (mu kc, d - s), left y = (kc, -(d - s)), y^T u = 2 s (d - s), Q' = (2 lambda + c) I.
+double closed_form_condition(const TwoDof& t) {
+  const double d = 0.5 * (t.k1 - t.k2), w0 = t.omega0(), mu = t.mu0(), cw = t.c * w0, e2 = d * d + cw * cw;
+  const double norm_1 = std::max(t.k1 + t.kc, mu * t.kc + t.k2), norm_inf = std::max(t.k1 + mu * t.kc, t.kc + t.k2);
+  const double weights = w0 * w0 + w0 * t.c + std::sqrt(norm_1 * norm_inf);
+  const double u = std::sqrt(mu * mu * t.kc * t.kc + e2), y = std::sqrt(t.kc * t.kc + e2);
+  return weights * u * y / (w0 * std::abs(cd(t.c, 2.0 * w0)) * 2.0 * cw * std::sqrt(e2));
+}
+
+TEST(Hopf, TwoDofEigenvalueConditionMatchesTheClosedForm) {
+  const TwoDof t;
+  const whirl::HopfResult dense = whirl::find_hopf(two_dof());
+  const whirl::HopfResult sparse = whirl::find_hopf(two_dof(), whirl::HopfOptions{}, whirl::BandOptions{});
+  ASSERT_TRUE(dense.ok() && sparse.ok()) << dense.message << sparse.message;
+  for (const whirl::HopfResult* r : {&dense, &sparse}) {
+    EXPECT_NEAR(r->eigenvalue_condition, closed_form_condition(t), 1e-8 * closed_form_condition(t));
+    EXPECT_NEAR(r->critical_value, t.mu0(), std::max(r->critical_value_error, 1e-15));
+    EXPECT_LT(r->coalescence, 1e-12);  // the other pair is c = 0.05 away
+    EXPECT_EQ(r->report().find("warning"), std::string::npos);
+  }
+}
+
+TEST(Hopf, NearlyCoalescingModesAreFlagged) {
+  // As c -> 0 the Hopf point nears the coalescence of the two modes (mu0 -> d^2 / kc^2): the
+  // other pair is c away and the transversality, kc^2 / (c (4 omega0^2 + c^2)), grows as 1 / c.
+  for (const double c : {1e-6, 1e-9}) {
+    TwoDof t;
+    t.c = c;
+    whirl::Model model = two_dof();
+    model.set("c", c);
+    const whirl::HopfResult r = whirl::find_hopf(model);
+    const double slope = t.kc * t.kc / (c * (4.0 * t.omega0() * t.omega0() + c * c));
+    if (c == 1e-6) {  // the transversality to about 1e-4, as the ratio says: a warning
+      ASSERT_TRUE(r.ok()) << r.message;
+      EXPECT_GT(r.coalescence, whirl::kCoalescenceWarning);
+      EXPECT_LT(r.coalescence, whirl::kCoalescenceSingular);
+      EXPECT_LE(std::abs(r.transversality - slope), 3.0 * r.coalescence * slope);
+      EXPECT_NE(r.report().find("warning: two modes nearly coalesce"), std::string::npos);
+      EXPECT_NEAR(r.critical_value, t.mu0(), 1e-12);
+    } else {  // its eigenvectors unresolved: the transversality came out 80,000 times too small
+      EXPECT_EQ(r.status, whirl::Status::Singular);
+      EXPECT_NE(r.message.find("nearly defective"), std::string::npos) << r.message;
+    }
+  }
 }
 
 TEST(Hopf, TwoDofWithOtherParametersSetThroughTheModel) {

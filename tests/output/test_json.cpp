@@ -72,6 +72,7 @@ TEST(Json, HopfKeysAndValues) {
   const Json j = whirl::to_json(h, m);
   EXPECT_EQ(keys(j), (std::vector<std::string>{"status", "message", "model", "parameter", "range", "critical_value",
                                                "frequency_hz", "omega_rad_s", "transversality", "direction", "margin",
+                                               "eigenvalue_condition", "critical_value_error", "coalescence",
                                                "nearest_other_eigenvalue", "critical_mode_dofs", "equilibrium",
                                                "evaluations", "full_eigen_problems", "iterations", "refinement",
                                                "lyapunov_coefficient", "c1", "criticality", "whirl"}));
@@ -85,7 +86,9 @@ TEST(Json, HopfKeysAndValues) {
   // The summary.json form: the report's keys.
   EXPECT_EQ(keys(whirl::summary_json(h)),
             (std::vector<std::string>{"status", "message", "critical_value", "frequency_hz", "transversality",
-                                      "direction", "margin", "critical_mode_dofs"}));
+                                      "direction", "margin", "eigenvalue_condition", "critical_value_error",
+                                      "coalescence", "critical_mode_dofs"}));
+  EXPECT_EQ(j["eigenvalue_condition"].get<double>(), h.eigenvalue_condition);
 }
 
 TEST(Json, FailedHopfHasNoNumbers) {

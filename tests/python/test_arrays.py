@@ -57,6 +57,16 @@ def test_hopf_arrays(brake):
     d = h.to_dict()
     assert list(d["equilibrium"]) == h.dof_names == DOFS
     assert [d["equilibrium"][n] for n in DOFS] == h.equilibrium.tolist()
+    # The critical eigenvalue's condition number (docs/method.md section 4) from the arrays:
+    # u = phi's displacements, w = M^-H psi's velocities, Q' = 2 lambda M + C.
+    system = brake.with_parameters(mu=h.critical_value).assemble()
+    M, C, Kt = brake.mass_matrix, brake.damping, system.tangent_stiffness(h.equilibrium)
+    lam, u, w = 1j * h.omega_rad_s, phi[:N], h.left_eigenvector[N:] / np.diag(M)
+    weight = [math.sqrt(np.linalg.norm(X, 1) * np.linalg.norm(X, np.inf)) for X in (M, C, Kt)]
+    kappa = ((abs(lam) ** 2 * weight[0] + abs(lam) * weight[1] + weight[2]) * np.linalg.norm(w) * np.linalg.norm(u)
+             / (abs(lam) * abs(np.vdot(w, (2 * lam * M + C) @ u))))
+    assert math.isclose(h.eigenvalue_condition, kappa, rel_tol=1e-6) and d["eigenvalue_condition"] == h.eigenvalue_condition
+    assert 0 < h.critical_value_error < 1e-10 and h.coalescence < 1e-5
 
 
 def test_view_outlives_the_result(brake):

@@ -80,75 +80,67 @@ HopfResult HopfOptions::start(const Model& model) const {
   return out;
 }
 
-HopfResult find_hopf(Model model, const HopfOptions& options) {
-  HopfResult out = options.start(model);
-  const double lo = out.range_from, hi = out.range_to;
+namespace {
 
-  std::optional<Eigen::VectorXd> guess;
-  // The full spectrum at p (equilibrium warm-started along the scan).
-  auto spectrum = [&](double p) {
+/// The scan's bracket of the first sign change of the largest real part.
+struct Bracket {
+  bool found = false;
+  double a = 0.0, fa = 0.0, b = 0.0, fb = 0.0;  ///< [a, b] and the largest real parts there
+  Eigen::VectorXcd values_a, values_b;          ///< the spectra at the bracket's ends
+  double smin = std::numeric_limits<double>::infinity(), smax = -smin;  ///< the scan's largest real parts
+};
+
+/// One dense Hopf search: the state its stages share.
+struct DenseSearch {
+  Model& model;
+  const HopfOptions& options;
+  HopfResult& out;
+  std::optional<Eigen::VectorXd> guess;  ///< the equilibrium, warm-started along the search
+  OperatingPoint op;                     ///< the last linearisation
+  Eigenpair tracked;                     ///< the crossing pair, followed by refine_eigenpair
+  Eigen::VectorXcd at_p0;                ///< the full spectrum at p0
+
+  /// The full spectrum at p (equilibrium warm-started along the scan).
+  Eigen::VectorXcd spectrum(double p) {
     model.set(options.parameter, p);
     ++out.evaluations;
     ++out.full_eigen_problems;
     return spectrum_at(model, guess, options.max_hz);
-  };
-  auto sigma = [&](double p) { return spectrum(p).real().maxCoeff(); };
+  }
 
-  // Scan for the first sign change of the largest real part.
-  double a = lo, fa = 0.0, b = lo, fb = 0.0;
-  Eigen::VectorXcd values_a, values_b;  // the spectra at the bracket's ends
-  bool bracketed = false;
-  double smin = std::numeric_limits<double>::infinity(), smax = -smin;
-  try {
+  /// The first sign change of the largest real part on the scan; throws what the
+  /// eigen-analysis throws.
+  Bracket scan() {
+    Bracket r;
+    const double lo = out.range_from, hi = out.range_to;
+    r.a = r.b = lo;
     for (int k = 0; k < options.scan_steps; ++k) {
       const double p = lo + (hi - lo) * k / (options.scan_steps - 1);
       Eigen::VectorXcd values = spectrum(p);
       const double s = values.real().maxCoeff();
-      smin = std::min(smin, s);
-      smax = std::max(smax, s);
-      const bool crossed = k > 0 && (s > 0) != (fb > 0);
-      if (crossed) a = b, fa = fb, values_a = std::move(values_b);
-      b = p, fb = s;
-      values_b = std::move(values);
+      r.smin = std::min(r.smin, s);
+      r.smax = std::max(r.smax, s);
+      const bool crossed = k > 0 && (s > 0) != (r.fb > 0);
+      if (crossed) r.a = r.b, r.fa = r.fb, r.values_a = std::move(r.values_b);
+      r.b = p, r.fb = s;
+      r.values_b = std::move(values);
       if (crossed) {
-        bracketed = true;
+        r.found = true;
         break;
       }
     }
-  } catch (const std::exception& e) {
-    if (is_input_error(e)) throw;  // e.g. a derived parameter as -p, a stiffness that evaluates to inf
-    out.status = Status::NotFound;
-    out.message = std::string("while scanning ") + options.parameter + ": " + e.what();
-    return out;
-  }
-  if (!bracketed) {
-    std::ostringstream os;
-    os << "no crossing of the imaginary axis for " << options.parameter << " in [" << lo << ", " << hi
-       << "]: the largest real part stays " << (smax < 0 ? "negative" : "positive") << " (between " << smin << " and "
-       << smax << " 1/s)";
-    out.status = Status::NotFound;
-    out.message = os.str();
-    return out;
+    return r;
   }
 
-  // Refinement: Brent on the real part of the eigenvalue that sets the largest real
-  // part at the unstable end of the bracket, tracked by Newton (refine_eigenpair)
-  // instead of a full eigen-decomposition per iterate.
-  OperatingPoint op;
-  auto linearise_at = [&](double p) {
+  void linearise_at(double p) {
     model.set(options.parameter, p);
     ++out.evaluations;
     op = linearise(model, guess);
     guess = op.equilibrium.q;
-  };
-  const bool unstable_at_b = fb > 0;  // else the crossing restabilises: follow a's unstable mode
-  const Eigen::VectorXcd& unstable_end = unstable_at_b ? values_b : values_a;
-  Eigen::Index kb = 0;
-  unstable_end.real().maxCoeff(&kb);
-  Eigenpair tracked;
-  tracked.value = unstable_end[kb];
-  if (tracked.value.imag() < 0) tracked.value = std::conj(tracked.value);
-  auto track = [&](double p, bool left = false) {
+  }
+
+  /// Re lambda(p) of the tracked pair (refine_eigenpair from its last value and vector).
+  double track(double p, bool left = false) {
     linearise_at(p);
     const Eigen::Index n = op.system.size();
     const Eigen::VectorXcd start = tracked.vector.size() ? Eigen::VectorXcd(tracked.vector.head(n)) : Eigen::VectorXcd();
@@ -156,43 +148,64 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     if (!e.converged) throw std::runtime_error("the critical eigenvalue could not be tracked");
     tracked = std::move(e);
     return tracked.value.real();
-  };
-  double p0 = 0.0;
-  Eigen::VectorXcd at_p0;  // the full spectrum at p0
-  bool tracked_ok = false;
-  try {
-    const double first = track(unstable_at_b ? b : a);
-    const double second = track(unstable_at_b ? a : b);
-    const double fa_t = unstable_at_b ? second : first, fb_t = unstable_at_b ? first : second;
-    if ((fa_t > 0) != (fb_t > 0)) {
-      p0 = detail::brent(track, a, b, fa_t, fb_t, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
+  }
+
+  /// Brent on the real part of the eigenvalue that sets the largest real part at the unstable
+  /// end of the bracket, tracked by Newton (refine_eigenpair) instead of a full
+  /// eigen-decomposition per iterate; false if that fails or another mode crosses first.
+  bool refine_tracked(const Bracket& r, double& p0) {
+    const bool unstable_at_b = r.fb > 0;  // else the crossing restabilises: follow a's unstable mode
+    const Eigen::VectorXcd& unstable_end = unstable_at_b ? r.values_b : r.values_a;
+    Eigen::Index kb = 0;
+    unstable_end.real().maxCoeff(&kb);
+    tracked.value = unstable_end[kb];
+    if (tracked.value.imag() < 0) tracked.value = std::conj(tracked.value);
+    try {
+      const double first = track(unstable_at_b ? r.b : r.a);
+      const double second = track(unstable_at_b ? r.a : r.b);
+      const double fa_t = unstable_at_b ? second : first, fb_t = unstable_at_b ? first : second;
+      if ((fa_t > 0) == (fb_t > 0)) return false;
+      p0 = detail::brent([&](double p) { return track(p); }, r.a, r.b, fa_t, fb_t, options.parameter_tolerance, 0.0,
+                         options.max_iterations, out.iterations);
       (void)track(p0, true);
       // The tracked mode must be the least stable one at p0; otherwise another mode
       // crossed inside the bracket first.
       const Eigen::VectorXcd all = in_band(eigen_decompose(op.state_matrix, false).values, options.max_hz);
       ++out.full_eigen_problems;
       const double tol = 1e-8 * std::abs(tracked.value);
-      tracked_ok = (all.array() - tracked.value).abs().minCoeff() <= tol &&
-                   all.real().maxCoeff() <= tracked.value.real() + tol;
-      if (tracked_ok) at_p0 = all;
+      if ((all.array() - tracked.value).abs().minCoeff() > tol || all.real().maxCoeff() > tracked.value.real() + tol)
+        return false;
+      at_p0 = all;
+      return true;
+    } catch (const std::exception&) {
+      return false;
     }
-  } catch (const std::exception&) {
-    tracked_ok = false;
   }
-  if (!tracked_ok) {
-    // Safe path: Brent on the largest real part itself.
-    model.set(options.parameter, a);
+
+  /// The safe path: Brent on the largest real part itself, then the least stable pair at p0.
+  double refine_safely(const Bracket& r) {
+    model.set(options.parameter, r.a);
     guess.reset();
-    (void)sigma(a);
-    p0 = detail::brent(sigma, a, b, fa, fb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
+    (void)spectrum(r.a);
+    const auto sigma = [&](double p) { return spectrum(p).real().maxCoeff(); };
+    const double p0 =
+        detail::brent(sigma, r.a, r.b, r.fa, r.fb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
     linearise_at(p0);
     at_p0 = in_band(eigen_decompose(op.state_matrix, false).values, options.max_hz);
     ++out.full_eigen_problems;
+    Eigen::Index kb = 0;
     at_p0.real().maxCoeff(&kb);
     tracked = refine_eigenpair(op.state_matrix, at_p0[kb].imag() < 0 ? std::conj(at_p0[kb]) : at_p0[kb], nullptr, true);
+    return p0;
   }
 
-  // Characterise the crossing at p0.
+  /// The crossing at p0 (tracked there): NotFound for a real eigenvalue, else its frequency,
+  /// transversality, vectors, margin and condition.
+  void characterise(double p0);
+};
+
+void DenseSearch::characterise(double p0) {
+  out.critical_value = p0;
   const std::complex<double> lambda = tracked.value;
   if (std::abs(lambda.imag()) <= 1e-9 * std::max(1.0, std::abs(lambda))) {
     out.status = Status::NotFound;
@@ -200,8 +213,7 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
     os << "the crossing at " << options.parameter << " = " << p0
        << " is by a real eigenvalue (static divergence), not a Hopf bifurcation";
     out.message = os.str();
-    out.critical_value = p0;
-    return out;
+    return;
   }
   const Eigen::VectorXcd& phi = tracked.vector;
   const Eigen::VectorXcd& w = tracked.left;  // w^T A = lambda w^T, w^T phi = 1
@@ -215,7 +227,6 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
   const Eigen::MatrixXd dA = (A_plus - A_minus) / (2.0 * h);
   out.transversality = (w.transpose() * dA * phi).value().real();
 
-  out.critical_value = p0;
   out.omega_rad_s = lambda.imag();
   out.frequency_hz = lambda.imag() / (2.0 * std::numbers::pi);
   out.direction = out.transversality > 0 ? "stable-to-unstable" : "unstable-to-stable";
@@ -248,6 +259,34 @@ HopfResult find_hopf(Model model, const HopfOptions& options) {
   out.assess_condition(eigenvalue_condition(sparse.mass, sparse.damping, sparse.tangent_stiffness(op.equilibrium.q),
                                             lambda, phi.head(n), left),
                        lambda, {at_p0.data(), at_p0.data() + at_p0.size()});
+}
+
+}  // namespace
+
+HopfResult find_hopf(Model model, const HopfOptions& options) {
+  HopfResult out = options.start(model);
+  DenseSearch search{model, options, out, {}, {}, {}, {}};
+  Bracket bracket;
+  try {
+    bracket = search.scan();
+  } catch (const std::exception& e) {
+    if (is_input_error(e)) throw;  // e.g. a derived parameter as -p, a stiffness that evaluates to inf
+    out.status = Status::NotFound;
+    out.message = std::string("while scanning ") + options.parameter + ": " + e.what();
+    return out;
+  }
+  if (!bracket.found) {
+    std::ostringstream os;
+    os << "no crossing of the imaginary axis for " << options.parameter << " in [" << out.range_from << ", "
+       << out.range_to << "]: the largest real part stays " << (bracket.smax < 0 ? "negative" : "positive")
+       << " (between " << bracket.smin << " and " << bracket.smax << " 1/s)";
+    out.status = Status::NotFound;
+    out.message = os.str();
+    return out;
+  }
+  double p0 = 0.0;
+  if (!search.refine_tracked(bracket, p0)) p0 = search.refine_safely(bracket);
+  search.characterise(p0);
   return out;
 }
 

@@ -199,27 +199,35 @@ bool full_model_agrees(Model& model, const std::string& parameter, double lo, do
   return true;
 }
 
-}  // namespace
+/// The scan of a range for the first sign change of the band's largest real part.
+struct Scan {
+  bool bracketed = false;
+  double a = 0.0, b = 0.0, fb = 0.0;  ///< the bracket [a, b] and the largest real part at b
+  double smin = std::numeric_limits<double>::infinity(), smax = -smin;  ///< the scan's largest real parts
+  Mode mode_a, mode_b;  ///< the least stable modes at the bracket's ends
+  std::string failure;  ///< why an eigenproblem of the scan failed (empty if none did)
+};
 
-HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band) {
-  band.validate();
-  HopfResult out = options.start(model);
-  const double lo = out.range_from, hi = out.range_to;
+/// One sparse Hopf search: the state its stages share. The scan runs on a reduction of an FE
+/// model (its dense spectrum within the band), the refinement on the full model: a wrong
+/// bracket is caught by the refinement or the check at p0, and the search then scans the
+/// full model.
+struct Search {
+  Model& model;
+  const HopfOptions& options;
+  const BandOptions& band;
+  HopfResult& out;
+  Tracker track;
+  std::optional<Reduction> predictor;    ///< the scan's reduction (FE models)
+  std::optional<Eigen::VectorXd> guess;  ///< the equilibrium at the last full-model value
+  StabilityResult at_p0;                 ///< the band at p0
+  std::optional<std::complex<double>> slope;  ///< d lambda / dp at p0, from Newton's method
+  double p0 = 0.0;
 
-  // Scan the range for the first sign change of the band's largest real part, follow the
-  // unstable end's least stable mode to its crossing; when another mode turns out to cross
-  // first (two crossings in one scan interval), scan again up to the crossing found.
-  std::optional<Eigen::VectorXd> guess;
-  const Eigen::Index n = model.dof_count();
-  double scan_lo = lo, scan_hi = hi, p0 = 0.0;
-  Tracker track{model, options.parameter, {}, {}, {}, {}, 0, &band.stage};
-  StabilityResult at_p0;
-  std::optional<std::complex<double>> slope;  // d lambda / dp at p0, from Newton's method
-  // The scan runs on a reduction of an FE model (its dense spectrum within the band), the
-  // refinement on the full model: a wrong bracket is caught by the refinement or the check
-  // at p0, and the search then scans the full model.
-  std::optional<Reduction> predictor;
-  if (model.has_matrices()) {
+  /// The reduction for the scan, where the model has matrices (typed elements are not
+  /// projectable: the scan is then on the full model).
+  void reduce_for_scan() {
+    if (!model.has_matrices()) return;
     try {
       ReductionOptions ro;
       ro.modes = kPredictorModes;
@@ -232,76 +240,76 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       // typed elements: not projectable, the full scan it is
     }
   }
-  for (int attempt = 0;; ++attempt) {
+
+  Scan scan(double from, double to) {
     if (predictor && band.stage)
       band.stage("Hopf: scanning " + options.parameter + " on the reduction (" + std::to_string(options.scan_steps) +
                  " points)");
-    double a = scan_lo, b = scan_lo, fb = 0.0;
-    double smin = std::numeric_limits<double>::infinity(), smax = -smin;  // the scan's largest real parts
-    Mode mode_a, mode_b;  // the least stable modes at the bracket's ends
-    bool bracketed = false;
-    for (int k = 0; k < options.scan_steps && !bracketed; ++k) {
-      const double p = scan_lo + (scan_hi - scan_lo) * k / (options.scan_steps - 1);
+    Scan s;
+    s.a = s.b = from;
+    for (int k = 0; k < options.scan_steps && !s.bracketed; ++k) {
+      const double p = from + (to - from) * k / (options.scan_steps - 1);
       model.set(options.parameter, p);
       const StabilityResult st = predictor ? predict(*predictor, options.parameter, p, band, false)
                                            : analyse_stability_sparse(model, band, &guess);
       ++out.evaluations;
       if (!predictor) ++out.full_eigen_problems;
       if (st.status != Status::Converged) {
-        out.status = Status::NotFound;
-        out.message = "while scanning " + options.parameter + " at " + std::to_string(p) + ": " + st.message;
-        return out;
+        s.failure = "while scanning " + options.parameter + " at " + std::to_string(p) + ": " + st.message;
+        return s;
       }
-      const double s = st.max_real_part;
-      smin = std::min(smin, s), smax = std::max(smax, s);
-      bracketed = k > 0 && (s > 0) != (fb > 0);
-      if (bracketed) a = b, mode_a = std::move(mode_b);
-      b = p, fb = s;
-      mode_b = st.modes[st.least_stable];  // its vector is used on the full model only (below)
+      const double sigma = st.max_real_part;
+      s.smin = std::min(s.smin, sigma), s.smax = std::max(s.smax, sigma);
+      s.bracketed = k > 0 && (sigma > 0) != (s.fb > 0);
+      if (s.bracketed) s.a = s.b, s.mode_a = std::move(s.mode_b);
+      s.b = p, s.fb = sigma;
+      s.mode_b = st.modes[st.least_stable];  // its vector is used on the full model only (below)
     }
-    if (!bracketed && predictor && !full_model_agrees(model, options.parameter, scan_lo, scan_hi, fb, band, guess, out)) {
-      predictor.reset();  // the reduction missed a crossing that the full model has: scan the full model
-      continue;
-    }
-    if (!bracketed) {
-      std::ostringstream os;
-      os << "no crossing of the imaginary axis in 0-" << band.max_hz << " Hz for " << options.parameter << " in ["
-         << scan_lo << ", " << scan_hi << "]: the band's largest real part stays " << (fb < 0 ? "negative" : "positive")
-         << " (between " << smin << " and " << smax << " 1/s"
-         << (predictor ? " on the reduction; the full model's has the same sign at both ends)" : ")");
-      out.status = Status::NotFound;
-      out.message = os.str();
-      return out;
-    }
+    return s;
+  }
+
+  [[nodiscard]] std::string no_crossing(const Scan& s, double from, double to) const {
+    std::ostringstream os;
+    os << "no crossing of the imaginary axis in 0-" << band.max_hz << " Hz for " << options.parameter << " in ["
+       << from << ", " << to << "]: the band's largest real part stays " << (s.fb < 0 ? "negative" : "positive")
+       << " (between " << s.smin << " and " << s.smax << " 1/s"
+       << (predictor ? " on the reduction; the full model's has the same sign at both ends)" : ")");
+    return os.str();
+  }
+
+  /// [a, b]'s crossing: Newton from the reduction's prediction (Brent on a bracket around it
+  /// where that fails), or Brent on the full model's bracket. Then p0, at_p0 and track are at
+  /// the crossing; empty on success, else why not (`s` holds the last bracket).
+  std::string refine(Scan& s) {
     track.guess = guess;
     if (!predictor) {  // the reduction's bracket is corrected from its own prediction
-      const Mode& unstable = fb > 0 ? mode_b : mode_a;
+      const Mode& unstable = s.fb > 0 ? s.mode_b : s.mode_a;
       track.pair.value = unstable.eigenvalue;
-      track.pair.u = unstable.state_vector.head(n);
+      track.pair.u = unstable.state_vector.head(model.dof_count());
     }
-    std::string failure;
     try {
       slope.reset();
       double ta = 0.0, tb = 0.0;
       if (predictor) {  // Newton from the reduction's crossing; if it fails, Brent on a bracket around it
-        const double pr = predict_crossing(*predictor, band, track, options, a, b);
+        const double pr = predict_crossing(*predictor, band, track, options, s.a, s.b);
         guess = track.guess;
         const QuadraticEigenpair start = track.pair;
         out.iterations = 0;
-        if (options.refinement == "newton") slope = newton_crossing(track, pr, lo, hi, p0, out.iterations);
+        if (options.refinement == "newton")
+          slope = newton_crossing(track, pr, out.range_from, out.range_to, p0, out.iterations);
         out.refinement = slope ? "Newton" : "Brent";
-        if (!slope) bracket_crossing(track, start, pr, lo, hi, guess, a, b, ta, tb);
+        if (!slope) bracket_crossing(track, start, pr, out.range_from, out.range_to, guess, s.a, s.b, ta, tb);
       } else {
-        const double first = track(fb > 0 ? b : a);
-        const double second = track(fb > 0 ? a : b);
-        ta = fb > 0 ? second : first, tb = fb > 0 ? first : second;
+        const double first = track(s.fb > 0 ? s.b : s.a);
+        const double second = track(s.fb > 0 ? s.a : s.b);
+        ta = s.fb > 0 ? second : first, tb = s.fb > 0 ? first : second;
       }
       if (!slope) {
         if ((ta > 0) == (tb > 0)) throw std::runtime_error("the followed mode does not cross in the bracket");
         // Stop once the real part is within the eigenvalue's own accuracy: below that its sign
         // is round-off, and Brent would bisect to parameter_tolerance for nothing.
         const double noise = kEigenvalueAccuracy * std::abs(track.pair.value);
-        p0 = detail::brent(track, a, b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations,
+        p0 = detail::brent(track, s.a, s.b, ta, tb, options.parameter_tolerance, 0.0, options.max_iterations,
                            out.iterations, noise);
         if (track.at != p0) (void)track(p0);
       }
@@ -313,26 +321,22 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
       const bool seen = std::any_of(at_p0.modes.begin(), at_p0.modes.end(),
                                     [&](const Mode& m) { return std::abs(m.eigenvalue - l) <= 1e-6 * std::abs(l); });
       if (!seen || at_p0.max_real_part > l.real() + 1e-8 * std::abs(l))
-        failure = "another mode crosses before " + options.parameter + " = " + std::to_string(p0);
-      else
-        break;
+        return "another mode crosses before " + options.parameter + " = " + std::to_string(p0);
+      return {};
     } catch (const std::exception& e) {
       if (is_input_error(e)) throw;
-      failure = e.what();
-      p0 = b;
+      p0 = s.b;
+      return e.what();
     }
-    if (attempt == 5) {
-      out.status = Status::NotFound;
-      out.message = "refining the crossing in [" + std::to_string(a) + ", " + std::to_string(b) + "]: " + failure;
-      return out;
-    }
-    if (predictor) {  // the reduction misled the bracket: scan the full model over the whole range
-      predictor.reset();
-      continue;
-    }
-    scan_lo = a;  // scan again, finer, up to where the failed refinement ended
-    scan_hi = p0;
   }
+
+  /// The Hopf point at p0 (track there): its frequency, transversality, vectors, margin,
+  /// condition and normal form; NotFound for a real eigenvalue, Singular without a left vector.
+  void characterise();
+};
+
+void Search::characterise() {
+  const Eigen::Index n = model.dof_count();
   model.set(options.parameter, p0);
   out.evaluations += track.evaluations;
   out.critical_value = p0;
@@ -341,22 +345,17 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     out.status = Status::NotFound;
     out.message = "the crossing at " + options.parameter + " = " + std::to_string(p0) +
                   " is by a real eigenvalue (static divergence), not a Hopf bifurcation";
-    return out;
+    return;
   }
   if (track.pair.left.size() == 0) {  // refine_quadratic_eigenpair's adjoint iteration failed
     out.status = Status::Singular;
     out.message = "the crossing at " + options.parameter + " = " + std::to_string(p0) +
                   ": the critical pair's left eigenvector was not found (no transversality, no normal form)";
-    return out;
+    return;
   }
   out.transversality = (slope ? *slope : track.slope()).real();
   Eigen::VectorXcd state(2 * n);
   state << track.pair.u, lambda * track.pair.u;
-  const Mode critical = [&] {
-    for (const Mode& m : at_p0.modes)
-      if (std::abs(m.eigenvalue - lambda) <= 1e-6 * std::abs(lambda)) return m;
-    return Mode{};
-  }();
   out.omega_rad_s = lambda.imag();
   out.frequency_hz = lambda.imag() / (2.0 * std::numbers::pi);
   out.direction = out.transversality > 0 ? "stable-to-unstable" : "unstable-to-stable";
@@ -370,9 +369,14 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   out.left_eigenvector = psi / std::conj(psi.dot(out.right_eigenvector));
   out.equilibrium = track.equilibrium.q;
   out.dof_names = track.system.dof_names();
-  out.dominant_dofs = critical.dominant_dofs;
   out.margin = std::numeric_limits<double>::infinity();
+  const auto critical = std::find_if(at_p0.modes.begin(), at_p0.modes.end(), [&](const Mode& m) {
+    return std::abs(m.eigenvalue - lambda) <= 1e-6 * std::abs(lambda);
+  });
+  if (critical != at_p0.modes.end()) out.dominant_dofs = critical->dominant_dofs;
+  std::vector<std::complex<double>> spectrum;
   for (const Mode& m : at_p0.modes) {
+    spectrum.push_back(m.eigenvalue);
     if (std::abs(m.eigenvalue - lambda) < 1e-6 * std::abs(lambda)) continue;
     if (std::abs(m.real_part) < out.margin) {
       out.margin = std::abs(m.real_part);
@@ -383,13 +387,11 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
   std::ostringstream os;
   os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
   out.message = os.str();
-  std::vector<std::complex<double>> spectrum;
-  for (const Mode& m : at_p0.modes) spectrum.push_back(m.eigenvalue);
   out.assess_condition(eigenvalue_condition(track.system.mass, track.system.damping,
                                             track.system.tangent_stiffness(track.equilibrium.q), lambda, track.pair.u,
                                             track.pair.left),
                        lambda, spectrum);
-  if (!out.ok()) return out;
+  if (!out.ok()) return;
   try {  // the criticality from the full model's own normal form
     if (band.stage) band.stage("Hopf: first Lyapunov coefficient (two sparse LUs)");
     out.lyapunov = sparse_lyapunov(track.system, track.equilibrium.q, lambda, track.pair.u, track.pair.left);
@@ -397,6 +399,51 @@ HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions&
     os << "; no first Lyapunov coefficient: " << e.what();
   }
   out.message = os.str();
+}
+
+}  // namespace
+
+HopfResult find_hopf(Model model, const HopfOptions& options, const BandOptions& band) {
+  band.validate();
+  HopfResult out = options.start(model);
+  Search search{model, options, band, out, {model, options.parameter, {}, {}, {}, {}, 0, &band.stage}};
+  search.reduce_for_scan();
+  // Scan the range for the first sign change of the band's largest real part, follow the
+  // unstable end's least stable mode to its crossing; when another mode turns out to cross
+  // first (two crossings in one scan interval), scan again up to the crossing found.
+  double scan_lo = out.range_from, scan_hi = out.range_to;
+  for (int attempt = 0;; ++attempt) {
+    Scan s = search.scan(scan_lo, scan_hi);
+    if (!s.failure.empty()) {
+      out.status = Status::NotFound;
+      out.message = s.failure;
+      return out;
+    }
+    if (!s.bracketed && search.predictor &&
+        !full_model_agrees(model, options.parameter, scan_lo, scan_hi, s.fb, band, search.guess, out)) {
+      search.predictor.reset();  // the reduction missed a crossing that the full model has: scan the full model
+      continue;
+    }
+    if (!s.bracketed) {
+      out.status = Status::NotFound;
+      out.message = search.no_crossing(s, scan_lo, scan_hi);
+      return out;
+    }
+    const std::string failure = search.refine(s);
+    if (failure.empty()) break;
+    if (attempt == 5) {
+      out.status = Status::NotFound;
+      out.message = "refining the crossing in [" + std::to_string(s.a) + ", " + std::to_string(s.b) + "]: " + failure;
+      return out;
+    }
+    if (search.predictor) {  // the reduction misled the bracket: scan the full model over the whole range
+      search.predictor.reset();
+      continue;
+    }
+    scan_lo = s.a;  // scan again, finer, up to where the failed refinement ended
+    scan_hi = search.p0;
+  }
+  search.characterise();
   return out;
 }
 

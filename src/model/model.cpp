@@ -355,23 +355,10 @@ void parse_contact_pairs(const Reader& rd, const toml::table& t, Model::Definiti
   def.pair_contacts.push_back(std::move(c));
 }
 
-void parse_definition(const toml::table& root, Model::Definition& def) {
-  Reader rd(def);
-  rd.check_keys(root, "the model file",
-                {"model", "parameters", "derived", "matrices", "dofs", "spring", "block", "rod", "load", "contact",
-                 "contact_pairs", "polynomial_spring"},
-                "section");
-
-  if (const toml::table* m = root["model"].as_table()) {
-    rd.check_keys(*m, "[model]", {"name", "description", "dofs"});
-    def.name = rd.string_field(*m, "name", "[model]", false, def.name);
-    def.description = rd.string_field(*m, "description", "[model]", false);
-  }
-
-  // Parameters: register every name first so that expressions may refer to any of them.
+/// [parameters]: every name registered first, so that expressions may refer to any of them.
+void parse_parameters(const Reader& rd, const toml::table& root, Model::Definition& def) {
   const toml::table* params = root["parameters"].as_table();
   if (!params) rd.fail(&root, "missing [parameters] table");
-  std::vector<const toml::node*> base_nodes;
   for (const auto& [key, node] : *params) {
     Parameter p;
     p.name = std::string(key.str());
@@ -391,7 +378,11 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     def.parameters.push_back(p);
   }
   def.base_count = def.parameters.size();
+}
 
+/// [derived]: the derived quantities, compiled, in a topological order (depth-first, with
+/// cycle detection).
+void parse_derived(const Reader& rd, const toml::table& root, Model::Definition& def) {
   std::vector<const toml::node*> derived_nodes;
   if (const toml::table* derived = root["derived"].as_table()) {
     for (const auto& [key, node] : *derived) {
@@ -437,8 +428,10 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     };
     for (std::size_t k = 0; k < nd; ++k) visit(k);
   }
+}
 
-  // Degrees of freedom: those of the matrices first, then the typed ones.
+/// The degrees of freedom: those of [matrices] first, then the typed ones of `dofs`.
+void parse_dofs(const Reader& rd, const toml::table& root, Model::Definition& def) {
   if (const toml::node* m = root.get("matrices")) {
     if (!m->as_table()) rd.fail(m, "'matrices' must be a table ([matrices])");
     parse_matrices(rd, *m->as_table(), def);
@@ -461,22 +454,25 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     def.dof_lines.push_back(static_cast<int>(node.source().begin.line));
     def.dofs.push_back(d);
   }
+}
 
-  auto tables = [&](std::string_view key) {
-    std::vector<const toml::table*> out;
-    if (const toml::node* n = root.get(key)) {
-      const toml::array* a = n->as_array();
-      if (!a) rd.fail(n, "'" + std::string(key) + "' must be an array of tables ([[" + std::string(key) + "]])");
-      for (const toml::node& e : *a) {
-        if (!e.as_table()) rd.fail(&e, "each '" + std::string(key) + "' entry must be a table");
-        out.push_back(e.as_table());
-      }
+/// The tables of the array `key` ([[key]]), none if absent.
+std::vector<const toml::table*> element_tables(const Reader& rd, const toml::table& root, std::string_view key) {
+  std::vector<const toml::table*> out;
+  if (const toml::node* n = root.get(key)) {
+    const toml::array* a = n->as_array();
+    if (!a) rd.fail(n, "'" + std::string(key) + "' must be an array of tables ([[" + std::string(key) + "]])");
+    for (const toml::node& e : *a) {
+      if (!e.as_table()) rd.fail(&e, "each '" + std::string(key) + "' entry must be a table");
+      out.push_back(e.as_table());
     }
-    return out;
-  };
+  }
+  return out;
+}
 
-  // [[spring]]: linear spring and/or damper to ground or between two DOFs.
-  for (const toml::table* t : tables("spring")) {
+/// [[spring]]: linear spring and/or damper to ground or between two DOFs.
+void parse_springs(const Reader& rd, const toml::table& root, Model::Definition& def) {
+  for (const toml::table* t : element_tables(rd, root, "spring")) {
     const std::string where = "spring";
     rd.check_keys(*t, "[[spring]]", {"dofs", "stiffness", "damping"});
     auto [i, j] = rd.dof_pair(*t, where);
@@ -495,9 +491,11 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     }
     if (!any) rd.fail(t, where + ": give 'stiffness' and/or 'damping'");
   }
+}
 
-  // [[block]]: a 2 x 2 stiffness (and optionally damping) block on two DOFs; may be non-symmetric.
-  for (const toml::table* t : tables("block")) {
+/// [[block]]: a 2 x 2 stiffness (and optionally damping) block on two DOFs; may be non-symmetric.
+void parse_blocks(const Reader& rd, const toml::table& root, Model::Definition& def) {
+  for (const toml::table* t : element_tables(rd, root, "block")) {
     const std::string where = "block";
     rd.check_keys(*t, "[[block]]", {"dofs", "stiffness", "damping"});
     auto [i, j] = rd.dof_pair(*t, where, false);
@@ -519,9 +517,11 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     }
     if (!any) rd.fail(t, where + ": give 'stiffness' and/or 'damping'");
   }
+}
 
-  // [[rod]]: linear rod K_rod g g^T, elongation delta = g . q (from a potential, symmetric).
-  for (const toml::table* t : tables("rod")) {
+/// [[rod]]: linear rod K_rod g g^T, elongation delta = g . q (from a potential, symmetric).
+void parse_rods(const Reader& rd, const toml::table& root, Model::Definition& def) {
+  for (const toml::table* t : element_tables(rd, root, "rod")) {
     rd.check_keys(*t, "[[rod]]", {"stiffness", "elongation"});
     RodDef rod{rd.expression_field(*t, "stiffness", "rod"), {}, line_of(*t)};
     const toml::table* el = (*t)["elongation"].as_table();
@@ -535,15 +535,19 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     }
     def.rods.push_back(std::move(rod));
   }
+}
 
-  // [[load]]: static generalised force on one DOF.
-  for (const toml::table* t : tables("load")) {
+/// [[load]]: static generalised force on one DOF.
+void parse_loads(const Reader& rd, const toml::table& root, Model::Definition& def) {
+  for (const toml::table* t : element_tables(rd, root, "load")) {
     rd.check_keys(*t, "[[load]]", {"dof", "value"});
     def.loads.push_back({rd.dof(t->get("dof"), "load"), rd.expression_field(*t, "value", "load"), line_of(*t)});
   }
+}
 
-  // [[contact]]: annular polynomial friction contact between a stator and a rotor body.
-  for (const toml::table* t : tables("contact")) {
+/// [[contact]]: annular polynomial friction contact between a stator and a rotor body.
+void parse_contacts(const Reader& rd, const toml::table& root, Model::Definition& def) {
+  for (const toml::table* t : element_tables(rd, root, "contact")) {
     rd.check_keys(*t, "[[contact]]",
                   {"name", "type", "inner_radius", "outer_radius", "friction", "law", "unilateral", "stator", "rotor"});
     ContactDef c;
@@ -572,9 +576,11 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
     c.psr = rd.dof(r->get("psi"), where + " rotor.psi");
     def.contacts.push_back(std::move(c));
   }
+}
 
-  // [[polynomial_spring]]: restoring force N(g), g = q_i - q_j (or q_i to ground).
-  for (const toml::table* t : tables("polynomial_spring")) {
+/// [[polynomial_spring]]: restoring force N(g), g = q_i - q_j (or q_i to ground).
+void parse_polynomial_springs(const Reader& rd, const toml::table& root, Model::Definition& def) {
+  for (const toml::table* t : element_tables(rd, root, "polynomial_spring")) {
     rd.check_keys(*t, "[[polynomial_spring]]", {"name", "dofs", "law", "unilateral"});
     SpringLawDef s;
     s.name = rd.string_field(*t, "name", "polynomial_spring", false, "polynomial spring");
@@ -585,8 +591,30 @@ void parse_definition(const toml::table& root, Model::Definition& def) {
                                         : Expression::constant(0.0);
     def.springs.push_back(std::move(s));
   }
+}
 
-  for (const toml::table* t : tables("contact_pairs")) parse_contact_pairs(rd, *t, def);
+void parse_definition(const toml::table& root, Model::Definition& def) {
+  Reader rd(def);
+  rd.check_keys(root, "the model file",
+                {"model", "parameters", "derived", "matrices", "dofs", "spring", "block", "rod", "load", "contact",
+                 "contact_pairs", "polynomial_spring"},
+                "section");
+  if (const toml::table* m = root["model"].as_table()) {
+    rd.check_keys(*m, "[model]", {"name", "description", "dofs"});
+    def.name = rd.string_field(*m, "name", "[model]", false, def.name);
+    def.description = rd.string_field(*m, "description", "[model]", false);
+  }
+
+  parse_parameters(rd, root, def);
+  parse_derived(rd, root, def);
+  parse_dofs(rd, root, def);
+  parse_springs(rd, root, def);
+  parse_blocks(rd, root, def);
+  parse_rods(rd, root, def);
+  parse_loads(rd, root, def);
+  parse_contacts(rd, root, def);
+  parse_polynomial_springs(rd, root, def);
+  for (const toml::table* t : element_tables(rd, root, "contact_pairs")) parse_contact_pairs(rd, *t, def);
 }
 
 /// Gauss-Legendre nodes and weights on [-1, 1] (Golub-Welsch).

@@ -177,7 +177,8 @@ void bind_modes(py::module_& m) {
 
 // ------------------------------------------------------------------ linear results
 
-void bind_linear(py::module_& m) {
+/// The equilibrium, the eigenvalues at one point and their sweep.
+void bind_stability(py::module_& m) {
   result_class<EquilibriumRun>(m, "EquilibriumResult",
                                "Static equilibrium K q0 - F - f_nl(q0) = 0 (paper eq. 14), from whirl.equilibrium().",
                                [](const EquilibriumRun& r) {
@@ -259,7 +260,10 @@ void bind_linear(py::module_& m) {
         return "SweepResult(" + r.parameter + ": " + std::to_string(r.values.size()) + " values, " +
                std::to_string(r.branches()) + " branches)";
       });
+}
 
+/// The Hopf point, and the Hopf curve with its generalised Hopf points.
+void bind_hopf(py::module_& m) {
   result_class<HopfRun>(m, "HopfResult",
                         "The Hopf point p0 where one pair lambda = +-i omega0 crosses the imaginary axis (eq. 29), from "
                         "whirl.hopf().",
@@ -329,7 +333,9 @@ void bind_linear(py::module_& m) {
         return "HopfCurveResult(" + r.parameter + " along " + r.along + ": " + std::to_string(r.points.size()) +
                " points, " + std::to_string(r.generalized_hopf.size()) + " generalised Hopf points)";
       });
+}
 
+void bind_map(py::module_& m) {
   result_class<MapRun>(m, "StabilityMap",
                        "Two-parameter stability map with its Hopf boundary (paper Figs 6-10), from whirl.map().",
                        [](const MapRun& r) { return r.report(); })
@@ -355,6 +361,12 @@ void bind_linear(py::module_& m) {
       .def("__repr__", [](const MapRun& r) {
         return "StabilityMap(" + r.x_parameter + " x " + r.y_parameter + ": " + r.message + ")";
       });
+}
+
+void bind_linear(py::module_& m) {
+  bind_stability(m);
+  bind_hopf(m);
+  bind_map(m);
 }
 
 // ------------------------------------------------------------------ non-linear results

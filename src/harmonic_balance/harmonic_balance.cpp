@@ -743,12 +743,9 @@ std::string sci(double v) {
   return buf;
 }
 
-}  // namespace
-
-HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, const Eigen::MatrixXd& initial_coefficients,
-                                             double initial_omega_rad_s, const HarmonicBalanceOptions& options) {
-  options.validate();
-  const Eigen::Index n = system.dimension();
+/// The start's shapes and values against the system's dimension n (std::invalid_argument).
+void check_start(Eigen::Index n, const Eigen::MatrixXd& initial_coefficients, double initial_omega_rad_s,
+                 const HarmonicBalanceOptions& options) {
   if (initial_coefficients.rows() != n)
     throw std::invalid_argument("whirl::solve_harmonic_balance: initial_coefficients have " +
                                 std::to_string(initial_coefficients.rows()) + " rows, the system has dimension " +
@@ -765,6 +762,99 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
     throw std::invalid_argument("whirl::solve_harmonic_balance: options.phase_coordinate = " +
                                 std::to_string(options.phase_coordinate) + ", expected < dimension " +
                                 std::to_string(n));
+}
+
+/// Equilibrate the Newton matrix's rows and columns, then factorise it; returns the LU's
+/// rcond. A mechanical state mixes displacements (~1e-4 m), velocities and stiffness/inertia
+/// ratios (~1e9), and the raw matrix looks singular (rcond ~1e-15) while the scaled one is
+/// benign. The Newton step is the same in exact arithmetic.
+double factorise_equilibrated(Eigen::MatrixXd& jac, Eigen::PartialPivLU<Eigen::MatrixXd>& lu, Eigen::VectorXd& row_scale,
+                              Eigen::VectorXd& col_scale) {
+  const Eigen::Index size = jac.rows();
+  col_scale = jac.cwiseAbs().colwise().maxCoeff().transpose();
+  for (Eigen::Index k = 0; k < size; ++k) col_scale[k] = col_scale[k] > 0.0 ? 1.0 / col_scale[k] : 1.0;
+  jac = jac * col_scale.asDiagonal();
+  row_scale = jac.cwiseAbs().rowwise().maxCoeff();
+  for (Eigen::Index k = 0; k < size; ++k) row_scale[k] = row_scale[k] > 0.0 ? 1.0 / row_scale[k] : 1.0;
+  jac = row_scale.asDiagonal() * jac;
+  lu.compute(jac);
+  return lu.rcond();
+}
+
+/// The step limit (pitfall 2): the largest fraction of dz, at most 1, that moves neither the
+/// orbit (the oscillating coefficients) nor the frequency z(m) by more than `ratio` of its size.
+double step_limit(const Eigen::VectorXd& z, const Eigen::VectorXd& dz, Eigen::Index n, double amplitude, double ratio) {
+  const Eigen::Index m = z.size() - 1;
+  const double omega = z(m);
+  const double dv_osc = dz.segment(n, m - n).norm();
+  double fraction = 1.0;
+  if (dv_osc > ratio * amplitude) fraction = ratio * amplitude / dv_osc;
+  if (std::abs(dz(m)) > ratio * omega) fraction = std::min(fraction, ratio * omega / std::abs(dz(m)));
+  return fraction;
+}
+
+/// Convergence (eq. 66): delta1 relative to ||D V|| (`dnorm`) and the phase row relative to the
+/// amplitude, the full Newton step relative to ||V|| and omega.
+bool converged(const Eigen::VectorXd& z, const Eigen::VectorXd& r, const Eigen::VectorXd& dz, double dnorm,
+               double amplitude, const HarmonicBalanceOptions& options) {
+  const Eigen::Index m = z.size() - 1;
+  const bool residual_ok = r.head(m).norm() <= options.residual_tolerance * dnorm &&
+                           std::abs(r(m)) <= options.residual_tolerance * amplitude;
+  const bool step_ok = dz.head(m).norm() <= options.step_tolerance * z.head(m).norm() &&
+                       std::abs(dz(m)) <= options.step_tolerance * z(m);
+  return residual_ok && step_ok;
+}
+
+/// Backtracking on the merit from z + fraction dz, halving the fraction: the first trial
+/// that decreases the merit (Armijo, 1e-4), or else the shortest finite trial (`accepted`
+/// false; recorded with a negative step_fraction). The trial in z_trial and r_trial, its
+/// fraction in `fraction`; false if no trial was finite with a positive frequency.
+template <class Merit>
+bool backtrack(HarmonicBalanceProblem& problem, int max_backtracks, const Merit& merit, double merit0,
+               const Eigen::VectorXd& z, const Eigen::VectorXd& dz, double& fraction, Eigen::VectorXd& z_trial,
+               Eigen::VectorXd& r_trial, bool& accepted) {
+  const Eigen::Index m = problem.coefficient_count();
+  double fallback = -1.0;
+  for (int b = 0; b <= max_backtracks; ++b, fraction *= 0.5) {
+    z_trial = z + fraction * dz;
+    if (!(z_trial(m) > 0.0)) continue;
+    problem.residual(z_trial, r_trial);
+    if (!r_trial.allFinite() || !(problem.oscillation_amplitude(z_trial) > 0.0)) continue;
+    fallback = fraction;
+    if (merit(z_trial, r_trial) <= (1.0 - 1e-4 * fraction) * merit0) {
+      accepted = true;
+      return true;
+    }
+  }
+  if (fallback < 0.0) return false;
+  fraction = fallback;
+  z_trial = z + fraction * dz;
+  problem.residual(z_trial, r_trial);
+  return true;
+}
+
+/// The relative residual of the converged z with twice the time samples: above 1e-6 the
+/// result's message warns of aliasing.
+void check_aliasing(const FirstOrderSystem& system, const HarmonicBalanceProblem& problem,
+                    const HarmonicBalanceOptions& options, const Eigen::VectorXd& z, double dnorm,
+                    HarmonicBalanceResult& result) {
+  const Eigen::Index m = problem.coefficient_count();
+  HarmonicBalanceProblem doubled(system, options.harmonics, 2 * problem.time_samples(), options.phase_coordinate);
+  Eigen::VectorXd r2(problem.unknown_count());
+  doubled.residual(z, r2);
+  result.aliasing_residual = dnorm > 0.0 ? r2.head(m).norm() / dnorm : r2.head(m).norm();
+  if (result.aliasing_residual > 1e-6)
+    result.message += "; warning: relative residual " + sci(result.aliasing_residual) + " with 2N = " +
+                      std::to_string(2 * problem.time_samples()) + " samples, increase time_samples (aliasing)";
+}
+
+}  // namespace
+
+HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, const Eigen::MatrixXd& initial_coefficients,
+                                             double initial_omega_rad_s, const HarmonicBalanceOptions& options) {
+  options.validate();
+  const Eigen::Index n = system.dimension();
+  check_start(n, initial_coefficients, initial_omega_rad_s, options);
 
   const int h = options.harmonics;
   HarmonicBalanceProblem problem(system, h, options.time_samples, options.phase_coordinate);
@@ -832,18 +922,7 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
         grad.segment(n, m - n) = z.segment(n, m - n) / amplitude;
         jac.topRows(m).noalias() -= (r.head(m) / amplitude) * grad.transpose();
       }
-      // Equilibrate rows and columns before factorising: a mechanical state mixes
-      // displacements (~1e-4 m), velocities and stiffness/inertia ratios (~1e9), and
-      // the raw matrix looks singular (rcond ~1e-15) while the scaled one is benign.
-      // The Newton step is the same in exact arithmetic.
-      col_scale = jac.cwiseAbs().colwise().maxCoeff().transpose();
-      for (Eigen::Index k = 0; k < size; ++k) col_scale[k] = col_scale[k] > 0.0 ? 1.0 / col_scale[k] : 1.0;
-      jac = jac * col_scale.asDiagonal();
-      row_scale = jac.cwiseAbs().rowwise().maxCoeff();
-      for (Eigen::Index k = 0; k < size; ++k) row_scale[k] = row_scale[k] > 0.0 ? 1.0 / row_scale[k] : 1.0;
-      jac = row_scale.asDiagonal() * jac;
-      lu.compute(jac);
-      rcond = lu.rcond();
+      rcond = factorise_equilibrated(jac, lu, row_scale, col_scale);
       if (!(rcond >= options.singular_rcond) || !std::isfinite(rcond))
         return finish(Status::Singular, "the Newton matrix is singular (rcond " + sci(rcond) + ") at iteration " +
                                             std::to_string(it));
@@ -853,37 +932,11 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
     if (!dz.allFinite())
       return finish(Status::Singular, "the Newton step is not finite at iteration " + std::to_string(it));
 
-    // Step limit (pitfall 2): never move the orbit by more than a fraction of its size at once.
-    const double omega = z(m);
-    const double dv_osc = dz.segment(n, m - n).norm();
-    double fraction = 1.0;
-    if (dv_osc > options.max_step_ratio * amplitude) fraction = options.max_step_ratio * amplitude / dv_osc;
-    if (std::abs(dz(m)) > options.max_step_ratio * omega)
-      fraction = std::min(fraction, options.max_step_ratio * omega / std::abs(dz(m)));
-
-    // Backtracking on the merit; if no trial decreases it, the shortest finite
-    // trial is taken (recorded with a negative step_fraction).
+    double fraction = step_limit(z, dz, n, amplitude, options.max_step_ratio);
     bool accepted = false;
-    double fallback = -1.0;
-    for (int b = 0; b <= options.max_backtracks; ++b, fraction *= 0.5) {
-      z_trial = z + fraction * dz;
-      if (!(z_trial(m) > 0.0)) continue;
-      problem.residual(z_trial, r_trial);
-      if (!r_trial.allFinite() || !(problem.oscillation_amplitude(z_trial) > 0.0)) continue;
-      fallback = fraction;
-      if (merit(z_trial, r_trial) <= (1.0 - 1e-4 * fraction) * merit0) {
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {
-      if (fallback < 0.0)
-        return finish(Status::Diverged, "every trial step at iteration " + std::to_string(it) +
-                                            " gave a non-finite residual or a non-positive frequency");
-      fraction = fallback;
-      z_trial = z + fraction * dz;
-      problem.residual(z_trial, r_trial);
-    }
+    if (!backtrack(problem, options.max_backtracks, merit, merit0, z, dz, fraction, z_trial, r_trial, accepted))
+      return finish(Status::Diverged, "every trial step at iteration " + std::to_string(it) +
+                                          " gave a non-finite residual or a non-positive frequency");
     z.swap(z_trial);
     r.swap(r_trial);
 
@@ -904,24 +957,10 @@ HarmonicBalanceResult solve_harmonic_balance(const FirstOrderSystem& system, con
                                           sci(new_amplitude) + " below " + sci(floor) + " at iteration " +
                                           std::to_string(it) + "): no limit cycle found from this guess");
 
-    // Convergence (eq. 66): delta1 relative to ||D V||, the full Newton step relative to ||V||.
     const double dnorm = derivative_norm(z, n, h);
-    const bool residual_ok = rec.residual_norm <= options.residual_tolerance * dnorm &&
-                             std::abs(r(m)) <= options.residual_tolerance * new_amplitude;
-    const bool step_ok = dz.head(m).norm() <= options.step_tolerance * z.head(m).norm() &&
-                         std::abs(dz(m)) <= options.step_tolerance * z(m);
-    if (residual_ok && step_ok) {
+    if (converged(z, r, dz, dnorm, new_amplitude, options)) {
       finish(Status::Converged, "delta1 and delta2 below tolerance after " + std::to_string(it) + " iterations");
-      if (options.check_aliasing) {
-        HarmonicBalanceProblem doubled(system, h, 2 * problem.time_samples(), options.phase_coordinate);
-        Eigen::VectorXd r2(size);
-        doubled.residual(z, r2);
-        result.aliasing_residual = dnorm > 0.0 ? r2.head(m).norm() / dnorm : r2.head(m).norm();
-        if (result.aliasing_residual > 1e-6)
-          result.message += "; warning: relative residual " + sci(result.aliasing_residual) + " with 2N = " +
-                            std::to_string(2 * problem.time_samples()) +
-                            " samples, increase time_samples (aliasing)";
-      }
+      if (options.check_aliasing) check_aliasing(system, problem, options, z, dnorm, result);
       return result;
     }
     // Chord iterations: keep the factorisation while it still contracts the merit

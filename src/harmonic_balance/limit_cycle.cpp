@@ -177,20 +177,8 @@ void fail(LimitCycleResult& out, Status s, const std::string& message) {
   out.message = message;
 }
 
-void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPoint& op_p,
-                   const LimitCycleOptions& o, LimitCycleResult& out, Clock::time_point& stage) {
-  const double p0 = hopf.critical_value, p_hat = out.value - p0;
-  const PolynomialSystem ps = expand_about_branch(model, o.parameter, p0, o.unfold ? o.order : 0);
-  out.timings_s["expansion_s"] = seconds_since(stage);
-  stage = Clock::now();
-  CentreManifoldOptions co;
-  co.order = o.order;
-  co.unfold = o.unfold;
-  co.resonance_threshold = o.resonance_threshold;
-  const CentreManifold cm = compute_centre_manifold(ps, co);
-  if (cm.status != Status::Converged) return fail(out, cm.status, "centre manifold: " + cm.message);
-  out.lyapunov = cm.lyapunov();
-  out.criticality = out.lyapunov->supercritical ? "supercritical" : "subcritical";
+/// The centre manifold's near resonances, in words, among the result's warnings.
+void resonance_warnings(const CentreManifold& cm, LimitCycleResult& out) {
   out.diagnostics.resonances = cm.warnings;
   for (const auto& w : cm.warnings) {
     std::ostringstream os;
@@ -199,40 +187,38 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
        << std::abs(w.denominator) << " rad/s = " << 100 * w.relative_distance << " % of omega0";
     out.diagnostics.warnings.push_back(os.str());
   }
-  // The critical eigenvalue at p, followed from p0 by Newton (refine_eigenpair).
-  const Eigen::VectorXcd start = hopf.right_eigenvector.head(op_p.system.size());
-  const Eigenpair at_p = refine_eigenpair(op_p.state_matrix, cm.critical_eigenvalue, &start);
-  if (!at_p.converged) return fail(out, Status::MaxIterations, "the critical eigenvalue at p could not be followed from p0");
-  const std::complex<double> lambda_p = at_p.value;
-  const auto series = cm.reduced_series(p_hat, lambda_p);
-  out.timings_s["centre_manifold_s"] = seconds_since(stage);
-  stage = Clock::now();
+}
 
-  std::optional<ReducedSystem> rs;
-  if (o.pade) {
-    std::array<PadeApproximant, 2> pa;
-    for (std::size_t a = 0; a < 2; ++a) {
-      const PadeResult pr = sod_pade(series[a], *o.pade);
-      out.diagnostics.pade_condition[a] = pr.condition_number;
-      if (pr.status != Status::Converged)
-        return fail(out, pr.status, "SOD Pade of f" + std::to_string(a + 1) + ": " + pr.message);
-      pa[a] = pr.approximant;
+/// The reduced right-hand side: the series, or their SOD Pade approximants; empty (`out`
+/// failed) where an approximant does not exist.
+std::optional<ReducedSystem> reduced_system(const std::array<BivariateSeries, 2>& series, const LimitCycleOptions& o,
+                                            LimitCycleResult& out) {
+  if (!o.pade) return ReducedSystem(series);
+  std::array<PadeApproximant, 2> pa;
+  for (std::size_t a = 0; a < 2; ++a) {
+    const PadeResult pr = sod_pade(series[a], *o.pade);
+    out.diagnostics.pade_condition[a] = pr.condition_number;
+    if (pr.status != Status::Converged) {
+      fail(out, pr.status, "SOD Pade of f" + std::to_string(a + 1) + ": " + pr.message);
+      return std::nullopt;
     }
-    rs.emplace(series, pa);
-  } else {
-    rs.emplace(series);
+    pa[a] = pr.approximant;
   }
-  out.timings_s["pade_s"] = seconds_since(stage);
-  stage = Clock::now();
+  return ReducedSystem(series, pa);
+}
 
-  // Start from the normal form: |vc1| = sqrt(-sigma / Re c1), omega + Im(c1) r^2.
-  const std::complex<double> c10 = series[0].at(1, 0);
+/// The reduced system's harmonic balance from the normal form's cycle: |vc1| = sqrt(-sigma /
+/// Re c1) at omega + Im(c1) r^2. Empty (`out` failed) without a small-amplitude cycle.
+std::optional<HarmonicBalanceResult> reduced_harmonic_balance(const ReducedSystem& rs, const BivariateSeries& f1,
+                                                              const LimitCycleOptions& o, LimitCycleResult& out) {
+  const std::complex<double> c10 = f1.at(1, 0);
   const double re_c1 = out.lyapunov->c1.real();
   if (!(c10.real() > 0.0) || !(re_c1 < 0.0)) {
     std::ostringstream os;
     os << "no small-amplitude cycle to start from: growth rate " << c10.real() << " 1/s and Re(c1) = " << re_c1
        << (re_c1 >= 0 ? " (subcritical Hopf)" : " (below the Hopf point)");
-    return fail(out, Status::NotFound, os.str());
+    fail(out, Status::NotFound, os.str());
+    return std::nullopt;
   }
   const double r = std::sqrt(-c10.real() / re_c1);
   const int H = o.harmonics ? o.harmonics : 1;
@@ -242,21 +228,43 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
   HarmonicBalanceOptions ho;
   ho.harmonics = H;
   ho.time_samples = o.time_samples ? o.time_samples : (o.pade ? std::max(64, default_time_samples(H)) : 0);
-  const HarmonicBalanceResult hb =
-      solve_harmonic_balance(*rs, guess, c10.imag() + out.lyapunov->c1.imag() * r * r, ho);
-  out.timings_s["harmonic_balance_s"] = seconds_since(stage);
-  stage = Clock::now();
-  out.diagnostics.newton_iterations = hb.iterations;
-  out.diagnostics.final_residual = hb.relative_residual;
-  out.diagnostics.step_norm = hb.step_norm;
-  out.reduced_coefficients = hb.coefficients;
-  if (hb.status != Status::Converged) return fail(out, hb.status, "reduced harmonic balance: " + hb.message);
-  out.harmonics = H;
-  out.omega_rad_s = hb.omega_rad_s;
-  out.frequency_hz = hb.frequency_hz();
+  return solve_harmonic_balance(rs, guess, c10.imag() + out.lyapunov->c1.imag() * r * r, ho);
+}
 
-  // Back to physical coordinates (method.md 10): y = V [vc; h(vc)] about x0(p0) in the
-  // simplified form (pitfall 4), about x0(p) with the unfolding.
+/// The invariance residual on the cycle and the Pade denominator's smallest value, with their
+/// warnings.
+void reduced_diagnostics(const CentreManifold& cm, const ReducedSystem& rs,
+                         const std::vector<std::array<std::complex<double>, 2>>& points,
+                         const std::vector<std::complex<double>>& vc, double lift_p_hat, const LimitCycleOptions& o,
+                         LimitCycleResult& out) {
+  // The residual varies smoothly over the cycle (harmonics up to the series degree):
+  // 32 samples per period resolve its maximum.
+  std::vector<std::array<std::complex<double>, 2>> coarse;
+  for (std::size_t k = 0; k < points.size(); k += std::max<std::size_t>(1, points.size() / 32)) coarse.push_back(points[k]);
+  out.diagnostics.invariance_residual = cm.max_invariance_residual(coarse, lift_p_hat).max_relative;
+  out.diagnostics.out_of_depth = out.diagnostics.invariance_residual > o.invariance_warning;
+  if (out.diagnostics.out_of_depth) {
+    std::ostringstream os;
+    os << "the reduced model is out of its depth: relative invariance residual " << out.diagnostics.invariance_residual
+       << " on the cycle (threshold " << o.invariance_warning
+       << "); its amplitudes can be far off, use --method hb for an accurate answer";
+    out.diagnostics.warnings.push_back(os.str());
+  }
+  out.diagnostics.conjugacy_error = rs.conjugacy_error(vc);
+  out.diagnostics.pade_min_denominator = rs.min_denominator(vc);
+  // d_00 = 1: a denominator this small on the cycle means a pole of the approximant nearby.
+  if (out.diagnostics.pade_min_denominator < 1e-2)
+    out.diagnostics.warnings.push_back("the Pade denominator nearly vanishes on the cycle (min |Q| = " +
+                                       std::to_string(out.diagnostics.pade_min_denominator) +
+                                       "): the approximant has a pole close to the orbit");
+}
+
+/// Back to physical coordinates (method.md 10): y = V [vc; h(vc)] about x0(p0) in the
+/// simplified form (pitfall 4), about x0(p) with the unfolding; the cycle's measures,
+/// diagnostics and variant into `out`, Converged.
+void lift_cycle(const CentreManifold& cm, const ReducedSystem& rs, const HarmonicBalanceResult& hb,
+                const HopfResult& hopf, const OperatingPoint& op_p, const LimitCycleOptions& o, double p_hat,
+                LimitCycleResult& out) {
   const int N = o.output_samples;
   const Eigen::MatrixXd s = hb.sample(N);
   const Eigen::Index n = op_p.system.size();
@@ -273,27 +281,8 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
   out.diagnostics.lift_imaginary = lifted.imaginary_norm;
   const Eigen::MatrixXd x = lifted.states.topRows(n).colwise() + reference;
   const Eigen::MatrixXd xd = lifted.states.bottomRows(n);
-  // The residual varies smoothly over the cycle (harmonics up to the series degree):
-  // 32 samples per period resolve its maximum.
-  std::vector<std::array<std::complex<double>, 2>> coarse;
-  for (std::size_t k = 0; k < points.size(); k += std::max<std::size_t>(1, points.size() / 32)) coarse.push_back(points[k]);
-  out.diagnostics.invariance_residual = cm.max_invariance_residual(coarse, lift_p_hat).max_relative;
-  out.diagnostics.out_of_depth = out.diagnostics.invariance_residual > o.invariance_warning;
-  if (out.diagnostics.out_of_depth) {
-    std::ostringstream os;
-    os << "the reduced model is out of its depth: relative invariance residual " << out.diagnostics.invariance_residual
-       << " on the cycle (threshold " << o.invariance_warning
-       << "); its amplitudes can be far off, use --method hb for an accurate answer";
-    out.diagnostics.warnings.push_back(os.str());
-  }
-  out.diagnostics.conjugacy_error = rs->conjugacy_error(vc);
-  out.diagnostics.pade_min_denominator = rs->min_denominator(vc);
-  // d_00 = 1: a denominator this small on the cycle means a pole of the approximant nearby.
-  if (out.diagnostics.pade_min_denominator < 1e-2)
-    out.diagnostics.warnings.push_back("the Pade denominator nearly vanishes on the cycle (min |Q| = " +
-                                       std::to_string(out.diagnostics.pade_min_denominator) +
-                                       "): the approximant has a pole close to the orbit");
-  physical_measures(x, op_p.equilibrium.q, std::max(3, 2 * H), out);
+  reduced_diagnostics(cm, rs, points, vc, lift_p_hat, o, out);
+  physical_measures(x, op_p.equilibrium.q, std::max(3, 2 * out.harmonics), out);
   out.times_s = Eigen::VectorXd::LinSpaced(N, 0.0, (N - 1) * (2 * std::numbers::pi / out.omega_rad_s) / N);
   out.displacements = x.transpose();
   out.velocities = xd.transpose();
@@ -302,10 +291,53 @@ void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPo
   v << "reduced m=" << o.order << (o.unfold ? " unfolded" : " simplified") << " "
     << (o.pade ? "pade[" + std::to_string(o.pade->numerator_degree) + "/" + std::to_string(o.pade->denominator_degree) + "]"
                : std::string("polynomial"))
-    << " H=" << H;
+    << " H=" << out.harmonics;
   out.variant = v.str();
   out.status = Status::Converged;
   out.message = "limit cycle found by the reduced chain";
+}
+
+void reduced_chain(const Model& model, const HopfResult& hopf, const OperatingPoint& op_p,
+                   const LimitCycleOptions& o, LimitCycleResult& out, Clock::time_point& stage) {
+  const double p0 = hopf.critical_value, p_hat = out.value - p0;
+  const PolynomialSystem ps = expand_about_branch(model, o.parameter, p0, o.unfold ? o.order : 0);
+  out.timings_s["expansion_s"] = seconds_since(stage);
+  stage = Clock::now();
+  CentreManifoldOptions co;
+  co.order = o.order;
+  co.unfold = o.unfold;
+  co.resonance_threshold = o.resonance_threshold;
+  const CentreManifold cm = compute_centre_manifold(ps, co);
+  if (cm.status != Status::Converged) return fail(out, cm.status, "centre manifold: " + cm.message);
+  out.lyapunov = cm.lyapunov();
+  out.criticality = out.lyapunov->supercritical ? "supercritical" : "subcritical";
+  resonance_warnings(cm, out);
+  // The critical eigenvalue at p, followed from p0 by Newton (refine_eigenpair).
+  const Eigen::VectorXcd start = hopf.right_eigenvector.head(op_p.system.size());
+  const Eigenpair at_p = refine_eigenpair(op_p.state_matrix, cm.critical_eigenvalue, &start);
+  if (!at_p.converged) return fail(out, Status::MaxIterations, "the critical eigenvalue at p could not be followed from p0");
+  const auto series = cm.reduced_series(p_hat, at_p.value);
+  out.timings_s["centre_manifold_s"] = seconds_since(stage);
+  stage = Clock::now();
+
+  const std::optional<ReducedSystem> rs = reduced_system(series, o, out);
+  if (!rs) return;
+  out.timings_s["pade_s"] = seconds_since(stage);
+  stage = Clock::now();
+
+  const std::optional<HarmonicBalanceResult> hb = reduced_harmonic_balance(*rs, series[0], o, out);
+  if (!hb) return;
+  out.timings_s["harmonic_balance_s"] = seconds_since(stage);
+  stage = Clock::now();
+  out.diagnostics.newton_iterations = hb->iterations;
+  out.diagnostics.final_residual = hb->relative_residual;
+  out.diagnostics.step_norm = hb->step_norm;
+  out.reduced_coefficients = hb->coefficients;
+  if (hb->status != Status::Converged) return fail(out, hb->status, "reduced harmonic balance: " + hb->message);
+  out.harmonics = hb->harmonics;
+  out.omega_rad_s = hb->omega_rad_s;
+  out.frequency_hz = hb->frequency_hz();
+  lift_cycle(cm, *rs, *hb, hopf, op_p, o, p_hat, out);
 }
 
 /// The continuation window for a cycle at factor f of p0: from the Hopf point past f by a

@@ -355,8 +355,113 @@ SampleAction CycleMonitor::push(const double* y) {
   return settled_now && options_.stop_when_settled ? SampleAction::Settled : SampleAction::Continue;
 }
 
+namespace {
+
+/// Log-linear least squares on the envelope a(t) over its growing phase (see the header):
+/// from after an initial decay to where it reaches kGrowthFraction of its final value.
+std::optional<double> envelope_growth_rate(const std::vector<double>& a, const std::vector<double>& tk) {
+  const std::size_t count = a.size();
+  if (count < 4) return std::nullopt;
+  const double a_final = a.back();
+  std::size_t k0 = 1, k1 = 0;
+  if (a_final > a[1]) {
+    for (std::size_t k = 1; k < count; ++k)
+      if (a[k] <= kGrowthFraction * a_final) k1 = k;
+    // skip an initial decay (fast modes dying out) before the growth
+    for (std::size_t k = 1; k <= k1; ++k)
+      if (a[k] < a[k0]) k0 = k;
+  } else {
+    k1 = count - 1;
+  }
+  if (k1 < k0 + 2) return std::nullopt;
+  double st = 0, sl = 0, stt = 0, stl = 0;
+  std::size_t used = 0;
+  for (std::size_t k = k0; k <= k1; ++k) {
+    if (!(a[k] > 0.0)) continue;
+    const double l = std::log(a[k]);
+    st += tk[k];
+    sl += l;
+    stt += tk[k] * tk[k];
+    stl += tk[k] * l;
+    ++used;
+  }
+  const double nn = static_cast<double>(used);
+  const double den = nn * stt - st * st;
+  if (used >= 3 && den > 0.0) return (nn * stl - st * sl) / den;
+  return std::nullopt;
+}
+
+/// The full-resolution buffer of the last samples: `rows` rows of n values from t0, dt apart.
+struct SampleBuffer {
+  const std::vector<double>& data;
+  std::size_t n;
+  long rows;
+  double t0, dt;
+
+  [[nodiscard]] double value(long r, Eigen::Index j) const {
+    return data[static_cast<std::size_t>(r) * n + static_cast<std::size_t>(j)];
+  }
+  [[nodiscard]] double time_of(long r) const { return t0 + static_cast<double>(r) * dt; }
+  /// Component j at time t, linear between samples.
+  [[nodiscard]] double interp(double t, Eigen::Index j) const {
+    const double x = (t - t0) / dt;
+    const long r = std::clamp(static_cast<long>(std::floor(x)), 0L, rows - 2);
+    const double f = x - static_cast<double>(r);
+    return value(r, j) * (1.0 - f) + value(r + 1, j) * f;
+  }
+  [[nodiscard]] long first_row_at_or_after(double t) const {
+    return std::clamp(static_cast<long>(std::ceil((t - t0) / dt - 1e-9)), 0L, rows - 1);
+  }
+  [[nodiscard]] long last_row_at_or_before(double t) const {
+    return std::clamp(static_cast<long>(std::floor((t - t0) / dt + 1e-9)), 0L, rows - 1);
+  }
+  /// The mean of component j over [ta, tb] (trapezoids, the ends interpolated).
+  [[nodiscard]] double time_average(Eigen::Index j, double ta, double tb) const {
+    const long ra = first_row_at_or_after(ta);
+    const long rb = last_row_at_or_before(tb);
+    if (ra > rb) return 0.5 * (interp(ta, j) + interp(tb, j));
+    double integral = 0.5 * (time_of(ra) - ta) * (interp(ta, j) + value(ra, j)) +
+                      0.5 * (tb - time_of(rb)) * (value(rb, j) + interp(tb, j));
+    for (long r = ra; r < rb; ++r) integral += 0.5 * dt * (value(r, j) + value(r + 1, j));
+    return integral / (tb - ta);
+  }
+  /// The times component c crosses `level` upwards, re-armed below level - hysteresis.
+  [[nodiscard]] std::vector<double> upcrossings(Eigen::Index c, double level, double hysteresis) const {
+    std::vector<double> times;
+    bool armed = false;
+    for (long r = 1; r < rows; ++r) {
+      const double v0 = value(r - 1, c), v = value(r, c);
+      if (!armed && v < level - hysteresis) armed = true;
+      if (armed && v0 < level && v >= level) {
+        times.push_back(t0 + (static_cast<double>(r - 1) + (level - v0) / (v - v0)) * dt);
+        armed = false;
+      }
+    }
+    return times;
+  }
+  /// Component j's extremes and mean over rows [ra, rb] (the extremes refined by parabolas).
+  [[nodiscard]] ComponentCycle component(Eigen::Index j, long ra, long rb, double ta, double tb) const {
+    long r_max = ra, r_min = ra;
+    for (long r = ra; r <= rb; ++r) {
+      if (value(r, j) > value(r_max, j)) r_max = r;
+      if (value(r, j) < value(r_min, j)) r_min = r;
+    }
+    auto refined = [&](long r) {
+      if (r <= 0 || r >= rows - 1) return value(r, j);
+      return parabola_vertex_value(value(r - 1, j), value(r, j), value(r + 1, j));
+    };
+    ComponentCycle cc;
+    cc.maximum = std::max(value(r_max, j), refined(r_max));
+    cc.minimum = std::min(value(r_min, j), refined(r_min));
+    cc.mean = time_average(j, ta, tb);
+    cc.half_peak_to_peak = 0.5 * (cc.maximum - cc.minimum);
+    return cc;
+  }
+};
+
+}  // namespace
+
 void CycleMonitor::finish(IntegrationResult& result) const {
-  const auto n = static_cast<std::size_t>(n_);
   // Decimated output.
   const auto points = static_cast<Eigen::Index>(out_t_.size());
   result.sample_times = Eigen::Map<const Eigen::VectorXd>(out_t_.data(), points);
@@ -375,92 +480,25 @@ void CycleMonitor::finish(IntegrationResult& result) const {
   }
   result.last_relative_change = last_relative_change_;
   result.settled = settled_;
+  result.growth_rate_per_s = envelope_growth_rate(result.envelope_amplitude, result.envelope_times_s);
+  measure_cycle(result);
+}
 
-  // Growth rate: log-linear least squares over the growing phase (see the header).
-  result.growth_rate_per_s.reset();
-  if (count >= 4) {
-    const auto& a = result.envelope_amplitude;
-    const auto& tk = result.envelope_times_s;
-    const double a_final = a.back();
-    std::size_t k0 = 1, k1 = 0;
-    if (a_final > a[1]) {
-      for (std::size_t k = 1; k < count; ++k)
-        if (a[k] <= kGrowthFraction * a_final) k1 = k;
-      // skip an initial decay (fast modes dying out) before the growth
-      for (std::size_t k = 1; k <= k1; ++k)
-        if (a[k] < a[k0]) k0 = k;
-    } else {
-      k1 = count - 1;
-    }
-    if (k1 >= k0 + 2) {
-      double st = 0, sl = 0, stt = 0, stl = 0;
-      std::size_t used = 0;
-      for (std::size_t k = k0; k <= k1; ++k) {
-        if (!(a[k] > 0.0)) continue;
-        const double l = std::log(a[k]);
-        st += tk[k];
-        sl += l;
-        stt += tk[k] * tk[k];
-        stl += tk[k] * l;
-        ++used;
-      }
-      const double nn = static_cast<double>(used);
-      const double den = nn * stt - st * st;
-      if (used >= 3 && den > 0.0) result.growth_rate_per_s = (nn * stl - st * sl) / den;
-    }
-  }
-
-  // Cycle measurement over the last whole periods, at full resolution.
+void CycleMonitor::measure_cycle(IntegrationResult& result) const {
   result.cycle_measured = false;
   result.measured_periods = 0;
   result.period_s = 0.0;
   result.frequency_hz = 0.0;
   result.components.clear();
-  const long rows = static_cast<long>(buffer_.size() / n);
-  if (rows < 3) return;
-  const double t0 = t_start_ + static_cast<double>(buffer_first_k_) * dt_;
-  auto value = [&](long r, Eigen::Index j) { return buffer_[static_cast<std::size_t>(r) * n + static_cast<std::size_t>(j)]; };
-  auto interp = [&](double t, Eigen::Index j) {
-    const double x = (t - t0) / dt_;
-    long r = static_cast<long>(std::floor(x));
-    r = std::clamp(r, 0L, rows - 2);
-    const double f = x - static_cast<double>(r);
-    return value(r, j) * (1.0 - f) + value(r + 1, j) * f;
-  };
-  auto first_row_at_or_after = [&](double t) {
-    return std::clamp(static_cast<long>(std::ceil((t - t0) / dt_ - 1e-9)), 0L, rows - 1);
-  };
-  auto last_row_at_or_before = [&](double t) {
-    return std::clamp(static_cast<long>(std::floor((t - t0) / dt_ + 1e-9)), 0L, rows - 1);
-  };
-  auto time_average = [&](Eigen::Index j, double ta, double tb) {
-    const long ra = first_row_at_or_after(ta);
-    const long rb = last_row_at_or_before(tb);
-    if (ra > rb) return 0.5 * (interp(ta, j) + interp(tb, j));
-    const auto time_of = [&](long r) { return t0 + static_cast<double>(r) * dt_; };
-    double integral = 0.5 * (time_of(ra) - ta) * (interp(ta, j) + value(ra, j)) +
-                      0.5 * (tb - time_of(rb)) * (value(rb, j) + interp(tb, j));
-    for (long r = ra; r < rb; ++r) integral += 0.5 * dt_ * (value(r, j) + value(r + 1, j));
-    return integral / (tb - ta);
-  };
+  const auto n = static_cast<std::size_t>(n_);
+  const SampleBuffer buffer{buffer_, n, static_cast<long>(buffer_.size() / n),
+                            t_start_ + static_cast<double>(buffer_first_k_) * dt_, dt_};
+  if (buffer.rows < 3) return;
   const Track& ref = tracks_[reference_];
   const Eigen::Index c = ref.index;
   const double hysteresis = kHysteresisFraction * ref.own_amplitude;
-  auto upcrossings = [&](double level) {
-    std::vector<double> times;
-    bool armed = false;
-    for (long r = 1; r < rows; ++r) {
-      const double v0 = value(r - 1, c), v = value(r, c);
-      if (!armed && v < level - hysteresis) armed = true;
-      if (armed && v0 < level && v >= level) {
-        times.push_back(t0 + (static_cast<double>(r - 1) + (level - v0) / (v - v0)) * dt_);
-        armed = false;
-      }
-    }
-    return times;
-  };
   if (!ref.crossed_once || !(ref.own_amplitude > 0.0)) return;
-  std::vector<double> crossings = upcrossings(ref.center);
+  std::vector<double> crossings = buffer.upcrossings(c, ref.center, hysteresis);
   if (crossings.size() < 2) return;
   auto window = [&](const std::vector<double>& x, double& ta, double& tb) {
     const std::size_t periods = std::min<std::size_t>(static_cast<std::size_t>(options_.measure_periods), x.size() - 1);
@@ -471,8 +509,7 @@ void CycleMonitor::finish(IntegrationResult& result) const {
   double ta = 0, tb = 0;
   int periods = window(crossings, ta, tb);
   // The up-crossings of the mean over whole periods, iterated once from the centre.
-  const double mean_ref = time_average(c, ta, tb);
-  std::vector<double> crossings_mean = upcrossings(mean_ref);
+  const std::vector<double> crossings_mean = buffer.upcrossings(c, buffer.time_average(c, ta, tb), hysteresis);
   if (crossings_mean.size() >= 2) periods = window(crossings_mean, ta, tb);
   if (!(tb > ta)) return;
 
@@ -480,25 +517,8 @@ void CycleMonitor::finish(IntegrationResult& result) const {
   result.measured_periods = periods;
   result.period_s = (tb - ta) / periods;
   result.frequency_hz = 1.0 / result.period_s;
-  result.components.resize(n);
-  const long ra = first_row_at_or_after(ta);
-  const long rb = last_row_at_or_before(tb);
-  for (Eigen::Index j = 0; j < n_; ++j) {
-    long r_max = ra, r_min = ra;
-    for (long r = ra; r <= rb; ++r) {
-      if (value(r, j) > value(r_max, j)) r_max = r;
-      if (value(r, j) < value(r_min, j)) r_min = r;
-    }
-    auto refined = [&](long r) {
-      if (r <= 0 || r >= rows - 1) return value(r, j);
-      return parabola_vertex_value(value(r - 1, j), value(r, j), value(r + 1, j));
-    };
-    ComponentCycle& cc = result.components[static_cast<std::size_t>(j)];
-    cc.maximum = std::max(value(r_max, j), refined(r_max));
-    cc.minimum = std::min(value(r_min, j), refined(r_min));
-    cc.mean = time_average(j, ta, tb);
-    cc.half_peak_to_peak = 0.5 * (cc.maximum - cc.minimum);
-  }
+  const long ra = buffer.first_row_at_or_after(ta), rb = buffer.last_row_at_or_before(tb);
+  for (Eigen::Index j = 0; j < n_; ++j) result.components.push_back(buffer.component(j, ra, rb, ta, tb));
 }
 
 // ---------------------------------------------------------------------------

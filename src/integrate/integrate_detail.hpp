@@ -57,6 +57,8 @@ class CycleMonitor {
     double seg_max = 0.0, seg_min = 0.0;
   };
 
+  /// The cycle over the last whole periods of the reference component, at full resolution.
+  void measure_cycle(IntegrationResult& result) const;
   void close_reference_period(double t_cross);
   void open_reference_period(double t_cross, const double* y);
   bool settle_test();

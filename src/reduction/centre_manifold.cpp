@@ -551,51 +551,32 @@ constexpr double kMinRcond = 1e-13;
 
 }  // namespace
 
-CentreManifold compute_centre_manifold(const PolynomialSystem& system, const CentreManifoldOptions& options) {
-  options.validate();
-  check_system(system);
+namespace {
 
-  CentreManifold cm;
-  cm.order = options.order;
-  cm.unfold = options.unfold;
-  const Eigen::Index n = system.linear.rows();
-  cm.dimension = n;
-  if (!all_finite(system)) {
-    cm.status = Status::InvalidInput;
-    cm.message = "the system has non-finite entries";
-    return cm;
-  }
+/// One real eigenvalue, or one pair by its Im > 0 representative, with its unit vector.
+struct ModalPair {
+  std::complex<double> lambda;
+  Eigen::VectorXcd vector;
+  bool pair;
+};
 
-  // 1. Modal coordinates, from the balanced eigensolver: a reduction's A spans stiffness
-  // over mass ratios of 1e11, and unbalanced QR moved the 99,090-DOF brake's critical pair
-  // (a coupled, nearly defective one) off the axis by more than the tolerance below.
-  EigenDecomposition eig;
-  try {
-    eig = eigen_decompose(system.linear, true);
-  } catch (const std::exception& e) {
-    cm.status = Status::Singular;
-    cm.message = std::string("the eigenvalue solver failed on A: ") + e.what();
-    return cm;
-  }
-  const Eigen::VectorXcd ev = eig.values;
-  const Eigen::MatrixXcd evec = eig.vectors;
-  const double radius = ev.cwiseAbs().maxCoeff();
-  const double tol = options.centre_tolerance;
-
-  struct Mode {
-    std::complex<double> lambda;
-    Eigen::VectorXcd vector;
-    bool pair;
-  };
-  std::vector<Mode> modes;  // one entry per real eigenvalue or per pair (Im > 0 representative)
-  for (Eigen::Index k = 0; k < n; ++k) {
-    if (ev[k].imag() == 0.0) {
-      Eigen::VectorXcd x = evec.col(k).real().cast<std::complex<double>>();
-      modes.push_back({ev[k], detail::normalise(x), false});
-    } else if (ev[k].imag() > 0.0) {
-      modes.push_back({ev[k], detail::normalise(evec.col(k)), true});
+std::vector<ModalPair> modal_pairs(const EigenDecomposition& eig) {
+  std::vector<ModalPair> modes;
+  for (Eigen::Index k = 0; k < eig.values.size(); ++k) {
+    if (eig.values[k].imag() == 0.0) {
+      Eigen::VectorXcd x = eig.vectors.col(k).real().cast<std::complex<double>>();
+      modes.push_back({eig.values[k], detail::normalise(x), false});
+    } else if (eig.values[k].imag() > 0.0) {
+      modes.push_back({eig.values[k], detail::normalise(eig.vectors.col(k)), true});
     }
   }
+  return modes;
+}
+
+/// The index of the one pair on the imaginary axis (|Re| <= tol |lambda|); empty, with the
+/// reason in `message`, unless it is unique and every other eigenvalue is stable.
+std::optional<std::size_t> centre_pair(const std::vector<ModalPair>& modes, double tol, double radius,
+                                       std::string& message) {
   int n_centre = 0;
   std::size_t centre = 0;
   std::ostringstream problems;
@@ -613,24 +594,21 @@ CentreManifold compute_centre_manifold(const PolynomialSystem& system, const Cen
       problems << "an unstable eigenvalue " << lam << "; ";
     }
   }
-  if (n_centre != 1 || !problems.str().empty()) {
-    cm.status = Status::InvalidInput;
-    std::ostringstream msg;
-    msg << "A must have exactly one pair +-i omega0 on the imaginary axis (|Re| <= " << tol
-        << " |lambda|) and every other eigenvalue in the left half-plane; found " << n_centre << " critical pair(s)";
-    if (!problems.str().empty()) msg << " and " << problems.str().substr(0, problems.str().size() - 2);
-    cm.message = msg.str();
-    return cm;
-  }
+  if (n_centre == 1 && problems.str().empty()) return centre;
+  std::ostringstream msg;
+  msg << "A must have exactly one pair +-i omega0 on the imaginary axis (|Re| <= " << tol
+      << " |lambda|) and every other eigenvalue in the left half-plane; found " << n_centre << " critical pair(s)";
+  if (!problems.str().empty()) msg << " and " << problems.str().substr(0, problems.str().size() - 2);
+  message = msg.str();
+  return std::nullopt;
+}
 
-  auto data = std::make_shared<detail::CentreManifoldData>();
-  auto& d = *data;
-  d.n = n;
-  d.ns = n - 2;
-  d.order = options.order;
-  d.unfold = options.unfold;
-  d.lambda.resize(n);
-  d.V.resize(n, n);
+/// The modal basis V = [phi, conj(phi), the stable modes] and its eigenvalues into d and cm,
+/// with the stability margin.
+void modal_basis(const std::vector<ModalPair>& modes, std::size_t centre, detail::CentreManifoldData& d,
+                 CentreManifold& cm) {
+  d.lambda.resize(d.n);
+  d.V.resize(d.n, d.n);
   Eigen::Index col = 0;
   auto put = [&](std::complex<double> lam, const Eigen::VectorXcd& x) {
     d.lambda[col] = lam;
@@ -655,27 +633,14 @@ CentreManifold compute_centre_manifold(const PolynomialSystem& system, const Cen
   cm.modal_basis = d.V;
   cm.critical_eigenvalue = d.lambda[0];
   cm.omega0 = d.lambda[0].imag();
+}
 
-  const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(d.V);
-  cm.inverse_rcond = lu.rcond();
-  if (!(cm.inverse_rcond >= kMinRcond)) {
-    cm.status = Status::Singular;
-    cm.message = "the eigenvector matrix V is singular to working precision (rcond " +
-                 std::to_string(cm.inverse_rcond) + "): A is not diagonalisable";
-    return cm;
-  }
-  const Eigen::MatrixXcd Vinv = lu.inverse();
-  cm.modal_basis_inverse = Vinv;
-  {
-    const Eigen::MatrixXcd Ac = system.linear.cast<std::complex<double>>();
-    const double scale = system.linear.norm() * d.V.norm();
-    cm.eigen_residual = scale > 0.0 ? (Ac * d.V - d.V * d.lambda.asDiagonal()).norm() / scale : 0.0;
-  }
-
+/// The parameter's linear terms and the polynomial terms in modal coordinates.
+void modal_terms(const PolynomialSystem& system, const Eigen::MatrixXcd& Vinv, detail::CentreManifoldData& d) {
   for (const auto& A_l : system.linear_parameter) d.B.push_back(Vinv * A_l.cast<std::complex<double>>() * d.V);
   const auto K = static_cast<Eigen::Index>(system.terms.size());
-  d.terms.W = Eigen::MatrixXcd::Zero(n, K);
-  d.terms.U = Eigen::MatrixXcd::Zero(n, K);
+  d.terms.W = Eigen::MatrixXcd::Zero(d.n, K);
+  d.terms.U = Eigen::MatrixXcd::Zero(d.n, K);
   for (Eigen::Index k = 0; k < K; ++k) {
     const auto& t = system.terms[static_cast<std::size_t>(k)];
     d.terms.degree.push_back(t.degree);
@@ -685,10 +650,13 @@ CentreManifold compute_centre_manifold(const PolynomialSystem& system, const Cen
     for (const auto& [i, value] : t.b) d.terms.U.col(k) += value * Vinv.col(i);
     d.max_degree = std::max(d.max_degree, t.degree);
   }
-  cm.series_degree = std::max(1, d.max_degree) * options.order;
+}
 
-  // 2. The manifold, order by order (eq. 47 collected by monomials).
+/// The manifold h, order by order (eq. 47 collected by monomials), with its near-resonance
+/// warnings; false, with cm Singular, at an exact resonance.
+bool solve_homological(detail::CentreManifoldData& d, const CentreManifoldOptions& options, CentreManifold& cm) {
   const int m = options.order;
+  const Eigen::Index n = d.n;
   d.layout = detail::MonomialLayout(m, options.unfold);
   const auto& L = d.layout;
   d.h = Eigen::MatrixXcd::Zero(L.size(), d.ns);
@@ -721,16 +689,83 @@ CentreManifold compute_centre_manifold(const PolynomialSystem& system, const Cen
               << ") at (i, j, l) = (" << i << ", " << j << ", " << l
               << "): the polynomial centre manifold does not exist at order " << q;
           cm.message = msg.str();
-          return cm;
+          return false;
         }
         d.h(r, k) = rhs / den;
       }
     }
   }
+  return true;
+}
+
+}  // namespace
+
+CentreManifold compute_centre_manifold(const PolynomialSystem& system, const CentreManifoldOptions& options) {
+  options.validate();
+  check_system(system);
+
+  CentreManifold cm;
+  cm.order = options.order;
+  cm.unfold = options.unfold;
+  const Eigen::Index n = system.linear.rows();
+  cm.dimension = n;
+  if (!all_finite(system)) {
+    cm.status = Status::InvalidInput;
+    cm.message = "the system has non-finite entries";
+    return cm;
+  }
+
+  // 1. Modal coordinates, from the balanced eigensolver: a reduction's A spans stiffness
+  // over mass ratios of 1e11, and unbalanced QR moved the 99,090-DOF brake's critical pair
+  // (a coupled, nearly defective one) off the axis by more than the tolerance below.
+  EigenDecomposition eig;
+  try {
+    eig = eigen_decompose(system.linear, true);
+  } catch (const std::exception& e) {
+    cm.status = Status::Singular;
+    cm.message = std::string("the eigenvalue solver failed on A: ") + e.what();
+    return cm;
+  }
+  const std::vector<ModalPair> modes = modal_pairs(eig);
+  const std::optional<std::size_t> centre =
+      centre_pair(modes, options.centre_tolerance, eig.values.cwiseAbs().maxCoeff(), cm.message);
+  if (!centre) {
+    cm.status = Status::InvalidInput;
+    return cm;
+  }
+
+  auto data = std::make_shared<detail::CentreManifoldData>();
+  auto& d = *data;
+  d.n = n;
+  d.ns = n - 2;
+  d.order = options.order;
+  d.unfold = options.unfold;
+  modal_basis(modes, *centre, d, cm);
+
+  const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(d.V);
+  cm.inverse_rcond = lu.rcond();
+  if (!(cm.inverse_rcond >= kMinRcond)) {
+    cm.status = Status::Singular;
+    cm.message = "the eigenvector matrix V is singular to working precision (rcond " +
+                 std::to_string(cm.inverse_rcond) + "): A is not diagonalisable";
+    return cm;
+  }
+  const Eigen::MatrixXcd Vinv = lu.inverse();
+  cm.modal_basis_inverse = Vinv;
+  {
+    const Eigen::MatrixXcd Ac = system.linear.cast<std::complex<double>>();
+    const double scale = system.linear.norm() * d.V.norm();
+    cm.eigen_residual = scale > 0.0 ? (Ac * d.V - d.V * d.lambda.asDiagonal()).norm() / scale : 0.0;
+  }
+  modal_terms(system, Vinv, d);
+  cm.series_degree = std::max(1, d.max_degree) * options.order;
+
+  // 2. The manifold, order by order.
+  if (!solve_homological(d, options, cm)) return cm;
 
   cm.status = Status::Converged;
   std::ostringstream msg;
-  msg << "order-" << m << (options.unfold ? " unfolded" : " simplified") << " centre manifold of a " << n
+  msg << "order-" << options.order << (options.unfold ? " unfolded" : " simplified") << " centre manifold of a " << n
       << "-state system at omega0 = " << cm.omega0 << " rad/s";
   if (!cm.warnings.empty()) msg << ", " << cm.warnings.size() << " near-resonance warning(s)";
   cm.message = msg.str();

@@ -79,7 +79,6 @@ struct HopfResult {
   /// coupling sets in without damping). Warned above kCoalescenceWarning, Singular above
   /// kCoalescenceSingular.
   double coalescence = std::numeric_limits<double>::quiet_NaN();
-
   std::complex<double> nearest_other_eigenvalue;  ///< the eigenvalue that sets the margin
   Eigen::VectorXcd right_eigenvector;  ///< phi: A phi = i omega0 phi (state space), normalised (docs/method.md pitfall 1)
   Eigen::VectorXcd left_eigenvector;   ///< psi: psi^H A = i omega0 psi^H, scaled so psi^H phi = 1

@@ -206,6 +206,9 @@ def trust():
             (["report", "--fast", "--out", os.path.join(d, "r"), "--script", "/nonexistent/make_report.py"], 5,
              "no plotting script"),
             (["limit-cycle", "--method", "reduced", "--order", "12"], 4, "validity"),
+            # c = 1e-9: the critical pair 1e-9 from its partner, its transversality 80,000 times too
+            # small (docs/method.md section 4); exit 0 before.
+            (["hopf", "--model", "two-dof-mode-coupling", "--set", "c=1e-9"], 4, "nearly defective"),
             (["simulate"], 3, "decays to the equilibrium"),  # mu = 0.3 < mu0: measured a 6 kHz "cycle", exit 4
             (["branch", "--set", "P=2e6", "--no-checks", "--time-limit", "0.3", "--out", os.path.join(d, "b.csv")], 7,
              "time limit"),
@@ -218,6 +221,12 @@ def trust():
                   f"exit {p.returncode}, stderr {p.stderr[-400:]!r}")
         check("an unwritable --out is found before the computation (no file left behind)",
               sorted(os.listdir(d)) == ["a-file", "frition.toml"], f"{os.listdir(d)}")
+        # A nearly coalescing pair that is still resolved: converged, with the ratio and a warning.
+        h = json.loads(run("hopf", "--model", "two-dof-mode-coupling", "--set", "c=1e-6", "--json").stdout)
+        check("hopf: a nearly coalescing pair is converged with its coalescence ratio in the JSON",
+              h["status"] == "converged" and 1e-5 < h["coalescence"] < 1e-3 and h["eigenvalue_condition"] > 1e5, f"{h}")
+        p = run("hopf", "--model", "two-dof-mode-coupling", "--set", "c=1e-6")
+        check("hopf: ... and a warning in the report", "warning: two modes nearly coalesce" in p.stdout, p.stdout)
         p = run("simulate", "-p", "P", "--mu-factor", "1.1", "-q", expect=3)
         check("simulate without a Hopf point prints no numbers for the run that did not happen",
               "P = 0" not in p.stdout and "nan" not in p.stdout, p.stdout)

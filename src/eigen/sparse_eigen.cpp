@@ -481,10 +481,6 @@ bool is_new(const std::vector<QuadraticEigenpair>& found, const QuadraticEigenpa
   return outside.norm() > 0.5;
 }
 
-}  // namespace
-
-namespace {
-
 /// sqrt(|A|_1 |A|_inf), an upper bound of the 2-norm (the largest column and row sums of |A|).
 double two_norm_bound(const SparseMatrix& A) {
   const Eigen::RowVectorXd columns = Eigen::RowVectorXd::Ones(A.rows()) * A.cwiseAbs();

@@ -132,6 +132,12 @@ struct DenseSearch {
     return r;
   }
 
+  /// The spectrum of the last linearisation, within the band.
+  Eigen::VectorXcd spectrum_of_op() {
+    ++out.full_eigen_problems;
+    return in_band(eigen_decompose(op.state_matrix, false).values, options.max_hz);
+  }
+
   void linearise_at(double p) {
     model.set(options.parameter, p);
     ++out.evaluations;
@@ -170,8 +176,7 @@ struct DenseSearch {
       (void)track(p0, true);
       // The tracked mode must be the least stable one at p0; otherwise another mode
       // crossed inside the bracket first.
-      const Eigen::VectorXcd all = in_band(eigen_decompose(op.state_matrix, false).values, options.max_hz);
-      ++out.full_eigen_problems;
+      const Eigen::VectorXcd all = spectrum_of_op();
       const double tol = 1e-8 * std::abs(tracked.value);
       if ((all.array() - tracked.value).abs().minCoeff() > tol || all.real().maxCoeff() > tracked.value.real() + tol)
         return false;
@@ -191,8 +196,7 @@ struct DenseSearch {
     const double p0 =
         detail::brent(sigma, r.a, r.b, r.fa, r.fb, options.parameter_tolerance, 0.0, options.max_iterations, out.iterations);
     linearise_at(p0);
-    at_p0 = in_band(eigen_decompose(op.state_matrix, false).values, options.max_hz);
-    ++out.full_eigen_problems;
+    at_p0 = spectrum_of_op();
     Eigen::Index kb = 0;
     at_p0.real().maxCoeff(&kb);
     tracked = refine_eigenpair(op.state_matrix, at_p0[kb].imag() < 0 ? std::conj(at_p0[kb]) : at_p0[kb], nullptr, true);

@@ -2,7 +2,7 @@
 """Finite-element pad-on-disc brake generator for whirl (CalculiX matrices).
 
     /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/fe2k [--pads 1|2] [--variant cycle-check]
-                     [--pad-mesh-ratio 1.5]
+                     [--pad-mesh-ratio 1.5] [--order 2]
     /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/disc --free-disc
 
 Geometry (SI units, m): an annular steel disc ri <= r <= ro, 0 <= z <= h, rotating
@@ -20,13 +20,17 @@ the disc's r/theta grid lines, so the pad contact-face nodes coincide with disc 
 --pad-mesh-ratio R (not 1) the pad has round(R x) of the x radial and angular cells the
 disc has under it: its contact-face nodes do not coincide with the disc's, and each is
 paired with the disc face it lies on (node to surface, contact_pairs.surface_pairs).
+With --order 2 the elements are quadratic, 20-node hexahedra C3D20 (fe_mesh.serendipity:
+a node at the middle of each edge), which do not lock in bending as C3D8 does; the contact
+faces then have 8 nodes, and the DOFs of a mesh about 3.6 times as many.
 
 Outputs in --out DIR:
   brake.inp           the CalculiX deck (*FREQUENCY, SOLVER=MATRIXSTORAGE)
   brake.sti/.mas/.dof stiffness, mass, DOF list written by CalculiX (kept)
   load.mtx            consistent nodal forces per unit pressure (N/Pa), .dof order
   contact_pairs.csv   node_a (pad), node_b (disc), area (m^2), n (pad -> disc), t (e_theta);
-                      with --pad-mesh-ratio: node_a, the disc face's 4 nodes and weights, area, n, t
+                      with --pad-mesh-ratio: node_a, the disc face's 4 nodes (8 with --order 2) and
+                      weights, area, n, t
   model.toml          the whirl model file
 With --free-disc instead: the disc alone, a normal *FREQUENCY run (CalculiX's own
 eigenfrequencies -> free_disc_frequencies.json) plus the MATRIXSTORAGE run.
@@ -152,20 +156,26 @@ def pad_divisions(d, ratio):
     return d
 
 
-def count_dofs(d, pads, free_disc):
-    nr = d["nr1"] + d["nr2"]
-    n = 3 * nr * d["nt"] * (d["nz"] + 1)            # disc, inner ring clamped
+def count_dofs(d, pads, free_disc, order=1):
+    """The free DOFs of the mesh of divisions d, with mid-side nodes if order is 2."""
+    q = order == 2
+    nr, nt, nz = d["nr1"] + d["nr2"], d["nt"], d["nz"]
+    # disc, inner ring clamped: per free (r, theta) grid point its corners, the mid-sides of
+    # its radial and angular edges on nz + 1 planes, and those of its nz axial edges
+    n = 3 * nr * nt * ((nz + 1) * (1 + 2 * q) + nz * q)
     if not free_disc:
-        per = (d.get("pad_nr", d["nr2"]) + 1) * (d.get("pad_nt", pad_cells(d)) + 1)
-        n += pads * (3 * per * d["nzp"] + per)      # back face: only z free
+        pr, pt = d.get("pad_nr", d["nr2"]), d.get("pad_nt", pad_cells(d))
+        plane = (pr + 1) * (pt + 1) + q * (pr * (pt + 1) + (pr + 1) * pt)    # nodes of a plane of the pad
+        axial = q * (pr + 1) * (pt + 1) * d["nzp"]                           # mid-sides of its axial edges
+        n += pads * (3 * (plane * d["nzp"] + axial) + plane)                # back face: only z free
     return n
 
 
-def choose_divisions(target, pads, free_disc):
+def choose_divisions(target, pads, free_disc, order=1):
     best = None
     for e in np.geomspace(0.2, 0.0005, 600):
         d = divisions(e, GEOM)
-        n = count_dofs(d, pads, free_disc)
+        n = count_dofs(d, pads, free_disc, order)
         if best is None or abs(math.log(n / target)) < abs(math.log(best[1] / target)):
             best = (d, n)
     return best
@@ -180,9 +190,10 @@ def write_inp(path, mesh, info, free_disc, nmodes=None):
             f.write(f"{n}," + ",".join(f"{0.0 if abs(c) < 1e-14 else c:.13g}" for c in p) + "\n")
         eid = 1
         for name, els in mesh.elsets.items():
-            f.write(f"*ELEMENT, TYPE=C3D8, ELSET={name}\n")
+            f.write(f"*ELEMENT, TYPE={'C3D20' if len(els[0]) == 20 else 'C3D8'}, ELSET={name}\n")
             for e in els:
-                f.write(f"{eid}," + ",".join(map(str, e)) + "\n")
+                record = [eid, *e]   # at most 16 values a line, a line that goes on ends in a comma
+                f.write(",\n".join(",".join(map(str, record[i:i + 16])) for i in range(0, len(record), 16)) + "\n")
                 eid += 1
         nset(f, "CLAMP", info["clamp"])
         for p, pad in enumerate(info["pads"]):
@@ -313,6 +324,8 @@ def main():
     ap.add_argument("--variant", choices=sorted(DESIGNS), default="default",
                     help="contact law and damping: default (the squeal coupling in 0-8 kHz) or cycle-check (the "
                          "first crossing over all frequencies usable on the smallest mesh; see the file's comments)")
+    ap.add_argument("--order", type=int, choices=(1, 2), default=1,
+                    help="1: linear elements, 8-node hexahedra C3D8 (default); 2: quadratic, 20-node C3D20")
     ap.add_argument("--pad-mesh-ratio", type=float, default=1.0,
                     help="the pad's in-plane cells per disc cell under it (default 1: the meshes match on the "
                          "interface, node-to-node pairs); e.g. 1.5: a non-matching pad mesh, node-to-surface pairs")
@@ -323,11 +336,13 @@ def main():
         sys.exit("--pad-mesh-ratio needs a pad (not --free-disc)")
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()
-    d, n_expect = choose_divisions(a.dofs, a.pads, a.free_disc)
+    d, n_expect = choose_divisions(a.dofs, a.pads, a.free_disc, a.order)
     if a.pad_mesh_ratio != 1.0:
         d = pad_divisions(d, a.pad_mesh_ratio)
-        n_expect = count_dofs(d, a.pads, a.free_disc)
+        n_expect = count_dofs(d, a.pads, a.free_disc, a.order)
     mesh, info = fe_mesh.build(d, GEOM, a.pads, a.free_disc)
+    if a.order == 2:
+        fe_mesh.serendipity(mesh, info)
     xyz = np.array(mesh.xyz)
     t_mesh = time.time() - t0
     argv = sys.argv[1:]
@@ -353,7 +368,7 @@ def main():
         pairs = []
         for p, pad in enumerate(info["pads"]):
             nz = pad["normal"]
-            for nid, A in contact_pairs.quad_nodal_areas(xyz, pad["back"]).items():
+            for nid, A in contact_pairs.nodal_areas(xyz, pad["back"], consistent=True).items():
                 for k in range(3):
                     if nz[k] != 0:
                         load[row[(nid, k + 1)]] += A * nz[k]     # pushes the pad toward the disc
@@ -369,7 +384,7 @@ def main():
             f.writelines(f"{v:.16e}\n" for v in load)
         contact_pairs.write_csv(os.path.join(a.out, "contact_pairs.csv"), pairs)
         model_toml(os.path.join(a.out, "model.toml"), ndofs, argv, DESIGNS[a.variant])
-    summary = dict(dofs=ndofs, target=int(a.dofs), variant=a.variant, divisions=d, nodes=len(xyz),
+    summary = dict(dofs=ndofs, target=int(a.dofs), variant=a.variant, order=a.order, divisions=d, nodes=len(xyz),
                    elements=sum(len(e) for e in mesh.elsets.values()),
                    pad_angle_deg=info["pad_angle_deg"], mesh_s=round(t_mesh, 3),
                    **{k: round(v, 3) for k, v in timing.items()})

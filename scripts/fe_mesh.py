@@ -10,11 +10,14 @@ that a pad's contact-face nodes coincide with the disc's face nodes in position 
 distinct nodes (fe_brake.py pairs them by position). With d["pad_nr"], d["pad_nt"] (fe_brake.py
 --pad-mesh-ratio) the pad has its own numbers of radial and angular cells instead of the
 disc's, and its contact-face nodes do not coincide with the disc's (paired node to surface).
+`serendipity` makes the mesh quadratic (CalculiX C3D20: a node at the middle of each edge).
 """
 import math
 
 import gmsh
 import numpy as np
+
+from contact_pairs import HEX_EDGES
 
 
 class Mesh:
@@ -148,3 +151,34 @@ def build(d, g, pads, free_disc):
         return mesh, info
     finally:
         gmsh.finalize()
+
+
+def serendipity(mesh, info):
+    """The mesh and info of build() made quadratic, in place: a node at the midpoint of every
+    element edge (on the chord of a curved edge), shared by the elements of a body; each
+    hexahedron gets its 12 mid-side nodes in CalculiX's C3D20 order (those of the edges
+    1-2, 2-3, 3-4, 4-1, 5-6, 6-7, 7-8, 8-5, 1-5, 2-6, 3-7, 4-8), each face of info its 4
+    (corners, then the mid-sides of its edges in cycle), and a node set of info (the clamp,
+    each disc face) the mid-sides of the edges whose both ends it holds."""
+    middle = {}
+
+    def mid(a, b):
+        key = (min(a, b), max(a, b))
+        if key not in middle:
+            mesh.xyz.append(0.5 * (np.asarray(mesh.xyz[a - 1]) + np.asarray(mesh.xyz[b - 1])))
+            middle[key] = len(mesh.xyz)
+        return middle[key]
+
+    for name, els in mesh.elsets.items():
+        mesh.elsets[name] = [tuple(e) + tuple(mid(e[i], e[j]) for i, j in HEX_EDGES) for e in els]
+
+    def face(q):
+        return tuple(q) + tuple(mid(q[k], q[(k + 1) % 4]) for k in range(4))
+
+    def node_set(ids):
+        ids = set(ids)
+        return sorted(ids | {m for (a, b), m in middle.items() if a in ids and b in ids})
+    info["clamp"] = node_set(info["clamp"])
+    for pad in info["pads"]:
+        pad["back"], pad["contact"] = [face(q) for q in pad["back"]], [face(q) for q in pad["contact"]]
+        pad["disc_face"] = node_set(pad["disc_face"])

@@ -73,8 +73,8 @@ class Brake:
         row = {k: i for i, k in enumerate(dofs)}
         cp = self.model["contact_pairs"][0]
         c = np.loadtxt(os.path.join(d, cp["file"]), delimiter=",", skiprows=1, ndmin=2)
-        # node to node: node_a, node_b, area, n, t; node to surface: node_a, 4 x (node_b_i, w_i), area, n, t
-        b = c[:, 1:-7].reshape(len(c), -1, 2) if c.shape[1] == 16 else np.c_[c[:, 1], np.ones(len(c))][:, None, :]
+        # node to node: node_a, node_b, area, n, t; node to surface: node_a, K x (node_b_i, w_i), area, n, t
+        b = c[:, 1:-7].reshape(len(c), -1, 2) if c.shape[1] != 9 else np.c_[c[:, 1], np.ones(len(c))][:, None, :]
         self.area = c[:, -7]
         na, nv, tv = c[:, 0].astype(int), c[:, -6:-3], c[:, -3:]
         self.npairs = len(c)

@@ -218,10 +218,10 @@ struct Search {
   const BandOptions& band;
   HopfResult& out;
   Tracker track;
-  std::optional<Reduction> predictor;    ///< the scan's reduction (FE models)
-  std::optional<Eigen::VectorXd> guess;  ///< the equilibrium at the last full-model value
-  StabilityResult at_p0;                 ///< the band at p0
-  std::optional<std::complex<double>> slope;  ///< d lambda / dp at p0, from Newton's method
+  std::optional<Reduction> predictor{};    ///< the scan's reduction (FE models)
+  std::optional<Eigen::VectorXd> guess{};  ///< the equilibrium at the last full-model value
+  StabilityResult at_p0{};                 ///< the band at p0
+  std::optional<std::complex<double>> slope{};  ///< d lambda / dp at p0, from Newton's method
   double p0 = 0.0;
 
   /// The reduction for the scan, where the model has matrices (typed elements are not

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "whirl/model.hpp"
@@ -65,6 +66,27 @@ Eigen::SparseMatrix<double> from_triplets(Eigen::Index rows, Eigen::Index cols, 
   Eigen::SparseMatrix<double> m(rows, cols);
   m.setFromTriplets(t.begin(), t.end());
   return m;
+}
+
+/// The columns that follow node_a and precede the area in a contact-pair header.
+std::string slot_columns(std::size_t slots) {
+  std::string s;
+  for (std::size_t k = 1; k <= slots; ++k) s += ",node_b" + std::to_string(k) + ",w" + std::to_string(k);
+  return s;
+}
+
+/// The number of face-node slots of a contact-pair header: 0 for node to node, K for the
+/// node-to-surface header of K slots, nullopt for any other line.
+std::optional<std::size_t> header_slots(const std::string& line) {
+  const std::string head = "node_a", tail = ",area,nx,ny,nz,tx,ty,tz";
+  if (line == head + ",node_b" + tail) return 0;
+  if (line.size() <= head.size() + tail.size() || line.rfind(head, 0) != 0 ||
+      line.compare(line.size() - tail.size(), tail.size(), tail) != 0)
+    return std::nullopt;
+  const std::string middle = line.substr(head.size(), line.size() - head.size() - tail.size());
+  const auto slots = static_cast<std::size_t>(std::count(middle.begin(), middle.end(), ',') / 2);
+  if (slots == 0 || middle != slot_columns(slots)) return std::nullopt;
+  return slots;
 }
 
 }  // namespace
@@ -163,16 +185,16 @@ std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file
   std::ifstream in = open(file);
   std::string line;
   int line_no = 1;
-  // The node-to-node header and the node-to-surface one (up to four face nodes and weights).
-  const std::string node_header = "node_a,node_b,area,nx,ny,nz,tx,ty,tz";
-  const std::string surface_header = "node_a,node_b1,w1,node_b2,w2,node_b3,w3,node_b4,w4,area,nx,ny,nz,tx,ty,tz";
   if (!std::getline(in, line)) line.clear();
   line = line.substr(0, line.find_last_not_of(" \r") + 1);
-  if (line != node_header && line != surface_header)
-    fail(file, 1, "the first line must be the header '" + node_header + "' (node-to-node) or '" + surface_header +
-                      "' (node-to-surface)");
-  const bool surface = line == surface_header;
-  const std::size_t columns = surface ? 16 : 9, slots = surface ? 4 : 1, geometry = columns - 7;  // area's column
+  const std::optional<std::size_t> header = header_slots(line);
+  if (!header)
+    fail(file, 1, "the first line must be the header 'node_a,node_b,area,nx,ny,nz,tx,ty,tz' (node-to-node) or "
+                  "'node_a,node_b1,w1,...,node_bK,wK,area,nx,ny,nz,tx,ty,tz' (node-to-surface, K face nodes; K = 4: "
+                  "'node_a" + slot_columns(4) + ",area,nx,ny,nz,tx,ty,tz')");
+  const bool surface = *header > 0;
+  const std::size_t slots = surface ? *header : 1, columns = 1 + (surface ? 2 * slots : 1) + 7;
+  const std::size_t geometry = columns - 7;  // area's column
   std::vector<ContactPairRow> out;
   while (std::getline(in, line)) {
     ++line_no;
@@ -207,8 +229,8 @@ std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file
     for (std::size_t s = 0; s < slots; ++s) {
       const long id = node(v[1 + (surface ? 2 * s : 0)], surface);
       const double w = surface ? v[2 + 2 * s] : 1.0;
-      if (!(w >= -1e-9 && w <= 1.0 + 1e-9))
-        fail(file, line_no, "weight " + std::to_string(s + 1) + " ('" + cells[2 + 2 * s] + "') is outside [0, 1]");
+      if (!(w >= -0.25 - 1e-9 && w <= 1.0 + 1e-9))
+        fail(file, line_no, "weight " + std::to_string(s + 1) + " ('" + cells[2 + 2 * s] + "') is outside [-0.25, 1]");
       if (id == 0) {
         if (w != 0.0) fail(file, line_no, "an unused slot (node 0) must have weight 0");
         continue;

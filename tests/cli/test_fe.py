@@ -15,6 +15,9 @@ usage: test_fe.py CHECK WHIRL_BINARY SOURCE_DIR
   surface_pairs  node-to-surface pairs (contact_pairs.py --surface, fe_brake.py --pad-mesh-ratio): the
                  node-to-node pairs on the matching mesh, rigid and linear fields of the disc on a
                  non-matching one, and the non-matching brake's Hopf point against the scipy reference.
+  quadratic      the brake of 20-node hexahedra (fe_brake.py --order 2): pairs of its 8-node faces
+                 from the deck, on matching and non-matching meshes, its Hopf point against the scipy
+                 reference, and the crossing's convergence under refinement (C3D8 locks).
 """
 import json
 import math
@@ -278,13 +281,13 @@ def interface_pairs(d):
 
 
 def read_pairs(path):
-    """(node_a, b nodes (pairs x 4), weights (pairs x 4), area, n, t) of a contact-pair CSV
-    of either header; a node-to-node pair is one node of weight 1."""
+    """(node_a, b nodes (pairs x K), weights (pairs x K), area, n, t) of a contact-pair CSV
+    of either header (K slots); a node-to-node pair is one node of weight 1."""
     c = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     if c.shape[1] == 9:
-        b, w = np.c_[c[:, 1], np.zeros((len(c), 3))], np.c_[np.ones(len(c)), np.zeros((len(c), 3))]
+        b, w = c[:, 1:2], np.ones((len(c), 1))
     else:
-        b, w = c[:, 1:9:2], c[:, 2:9:2]
+        b, w = c[:, 1:-7:2], c[:, 2:-7:2]
     return c[:, 0].astype(int), b.astype(int), w, c[:, -7], c[:, -6:-3], c[:, -3:]
 
 
@@ -321,12 +324,12 @@ def surface_pairs():
                                   timeout=600)
         # The projection on warped faces: p = x(xi0, eta0) + s n(xi0, eta0) has its foot at
         # (xi0, eta0), where p - x is normal to both tangents, by construction.
-        from contact_pairs import project, quad_shape
+        from contact_pairs import project, shape
         worst = 0.0
         for _ in range(50):
             X = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]) + 0.3 * rng.standard_normal((4, 3))
             xi0 = rng.uniform(-0.9, 0.9, 2)
-            N, dNa, dNb = quad_shape(*xi0)
+            N, dNa, dNb = shape(4, *xi0)
             normal = np.cross(dNa @ X, dNb @ X)
             p = N @ X + 0.05 * rng.standard_normal() * normal / np.linalg.norm(normal)
             worst = max(worst, np.abs(project(X, p) - xi0).max())
@@ -481,6 +484,157 @@ def fe_brake():
         check("free disc: every CalculiX frequency is one of whirl's to 2e-6", worst <= 2e-6, f"worst {worst:.2e}")
 
 
-{"matrix_market": matrix_market, "fe_brake": fe_brake, "surface_pairs": surface_pairs}[CHECK]()
+# Reference elements in the node order of Abaqus and CalculiX: corners, then a mid-side
+# node at the midpoint of each edge, in the manuals' order of the edges.
+REFERENCE_SOLIDS = {
+    "C3D4": ([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)], []),
+    "C3D10": ([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)], [(1, 2), (2, 3), (3, 1), (1, 4), (2, 4), (3, 4)]),
+    "C3D6": ([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (0, 1, 1)], []),
+    "C3D15": ([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (0, 1, 1)],
+              [(1, 2), (2, 3), (3, 1), (4, 5), (5, 6), (6, 4), (1, 4), (2, 5), (3, 6)]),
+    "C3D8": ([(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)], []),
+    "C3D20": ([(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)],
+              [(1, 2), (2, 3), (3, 4), (4, 1), (5, 6), (6, 7), (7, 8), (8, 5), (1, 5), (2, 6), (3, 7), (4, 8)]),
+}
+
+
+def solid_faces_and_shapes(t, rng):
+    """contact_pairs.py's solids and faces: a deck of one element of each type, read back
+    (a C3D20's record continues on a second line), has its faces' mid-side nodes at the
+    midpoints of consecutive corners, outward normals, and nodal areas that sum to the
+    element's surface area (1/3 each on a linear triangle; 1/19 and 16/57 of a flat 6-node
+    triangle's area at its corners and mid-sides); the Newton projection finds the foot on
+    warped faces of 3, 6 and 8 nodes."""
+    from contact_pairs import faces_on, nodal_areas, project, read_inp, shape
+    deck, first = [], 1
+    for kind, (corners, edges) in REFERENCE_SOLIDS.items():
+        X = np.array(corners, float)
+        X = np.r_[X, np.reshape([(X[i - 1] + X[j - 1]) / 2 for i, j in edges], (-1, 3))] + [3.0 * first, 0, 0]
+        nodes = list(range(first, first + len(X)))
+        deck.append((kind, X, nodes))
+        first += len(X)
+    with open(f"{t}/solids.inp", "w") as f:
+        f.write("*NODE\n" + "".join(f"{n}," + ",".join(map(repr, x)) + "\n" for _, X, ns in deck for n, x in zip(ns, X)))
+        for k, (kind, _, ns) in enumerate(deck):
+            record = [k + 1, *ns]
+            f.write(f"*ELEMENT, TYPE={kind}\n" + ",\n".join(",".join(map(str, record[i:i + 16]))
+                                                           for i in range(0, len(record), 16)) + "\n")
+    xyz, _, solids = read_inp(f"{t}/solids.inp")
+    tet, wedge = 1.5 + math.sqrt(3) / 2, 3 + math.sqrt(2)   # the reference elements' surface areas
+    surface = {"C3D4": tet, "C3D10": tet, "C3D6": wedge, "C3D15": wedge, "C3D8": 6.0, "C3D20": 6.0}
+    for (kind, X, ns), e in zip(deck, solids):
+        faces = faces_on(xyz, [e], ns)
+        ok = tuple(ns) == e and len(faces) == {4: 4, 6: 5, 8: 6}[len(REFERENCE_SOLIDS[kind][0])]
+        for q, v in faces:
+            P = xyz[np.array(q) - 1]
+            k = {3: 3, 4: 4, 6: 3, 8: 4}[len(q)]
+            ok &= len(q) in (k, 2 * k) and v @ (P.mean(axis=0) - X.mean(axis=0)) > 0
+            if len(q) == 2 * k:
+                ok &= np.abs(P[k:] - (P[:k] + np.roll(P[:k], -1, axis=0)) / 2).max() <= 1e-15
+        total = sum(nodal_areas(xyz, [q for q, _ in faces]).values())
+        ok &= abs(total - surface[kind]) <= 1e-12
+        check(f"contact_pairs.py: the faces of a {kind}, their mid-sides, normals and areas", ok, f"area {total}")
+    T6 = np.array([[0, 0, 0], [2, 0, 0], [0, 1, 0], [1, 0, 0], [1, 0.5, 0], [0, 0.5, 0]])
+    lumped = nodal_areas(T6, [tuple(range(1, 7))])
+    check("contact_pairs.py: a flat 6-node triangle's areas are 1/19 and 16/57 of it, a 3-node one's 1/3",
+          max(abs(lumped[i] - (1 / 19 if i <= 3 else 16 / 57)) for i in lumped) <= 1e-14 and
+          max(abs(a - 1 / 3) for a in nodal_areas(T6, [(1, 2, 3)]).values()) <= 1e-15)
+    worst = {}
+    for k in (3, 6, 8):
+        for _ in range(50):
+            C = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]] if k in (3, 6) else [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+            X = np.r_[C, (C + np.roll(C, -1, axis=0)) / 2] if k in (6, 8) else C
+            X = X + 0.05 * rng.standard_normal(X.shape)   # warped, gently enough that the foot is unique
+            xi0 = rng.uniform(0.05, 0.45, 2) if k in (3, 6) else rng.uniform(-0.9, 0.9, 2)
+            N, dNa, dNb = shape(k, *xi0)
+            normal = np.cross(dNa @ X, dNb @ X)
+            p = N @ X + 0.02 * rng.standard_normal() * normal / np.linalg.norm(normal)
+            worst[k] = max(worst.get(k, 0.0), np.abs(project(X, p) - xi0).max())
+    check("contact_pairs.py: the projection finds the foot on warped faces of 3, 6 and 8 nodes to 1e-12",
+          max(worst.values()) <= 1e-12, str(worst))
+
+
+def quadratic():
+    """The brake of 20-node hexahedra (fe_brake.py --order 2, CalculiX C3D20), whose contact
+    faces have 8 nodes: the deck's pairs are the generator's; on the matching mesh the
+    node-to-surface pairs are the node-to-node ones (a serendipity face's shape functions
+    are 1 at their node, 0 at the others); on a non-matching pad the weights (some negative)
+    interpolate a linear field of the disc exactly at every foot inside the disc's faces;
+    the HRZ areas are positive and sum to the pad's footprint; whirl's Hopf point reads the
+    8-slot CSV as the scipy reference does; and the band's crossing, which moves by 18 % from
+    1077 to 9449 DOFs with C3D8 (bending locks them), moves by less than 1 % from the
+    smallest C3D20 mesh to the next."""
+    sys.path.insert(0, f"{SOURCE}/scripts")
+    from fe_brake import GEOM
+    rng = np.random.default_rng(11)
+    with tempfile.TemporaryDirectory() as t:
+        def brake(d, *extra):
+            return json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--out", d, "--order", "2",
+                                              *extra], check=True, capture_output=True, text=True, timeout=600).stdout)
+
+        def tool(d, *extra):
+            subprocess.run([PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--a", "PAD1_CONTACT", "--b",
+                            "DISC_FACE1", "--out", f"{d}/deck.csv", *extra], check=True, capture_output=True, timeout=600)
+            return read_pairs(f"{d}/deck.csv")
+
+        def hopf(d):
+            return json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz", "8000").stdout)
+
+        solid_faces_and_shapes(t, rng)
+        match, other, finer = f"{t}/matching", f"{t}/nonmatching", f"{t}/finer"
+        gen = brake(match, "--dofs", "1000")
+        xyz = deck_xyz(match, gen["nodes"])
+        u = rng.standard_normal((gen["nodes"], 3))
+        node, surf, mine = tool(match), tool(match, "--surface"), read_pairs(f"{match}/contact_pairs.csv")
+        nt, m, nr = gen["divisions"]["nt"], round(gen["pad_angle_deg"] * gen["divisions"]["nt"] / 360), gen["divisions"]["nr2"]
+        corners_and_mid_sides = (nr + 1) * (m + 1) + nr * (m + 1) + (nr + 1) * m
+        check("C3D20: the deck's node-to-node pairs are the generator's, one per corner and mid-side node of the face",
+              (node[0] == mine[0]).all() and (node[1] == mine[1]).all() and
+              np.abs(gaps(node, u) - gaps(mine, u)).max() <= 1e-12 and len(node[0]) == corners_and_mid_sides,
+              f"{len(node[0])} pairs")
+        exact = 0.5 * (GEOM["ro"] ** 2 - GEOM["rp"] ** 2) * m * math.sin(2 * math.pi / nt)
+        check("C3D20: areas positive, summing to the pad's footprint to 1e-12",
+              node[3].min() > 0 and abs(node[3].sum() / exact - 1) <= 1e-12, f"{node[3].sum()} vs {exact}")
+        onehot = surf[1] == node[1][:, :1]
+        check("C3D20, matching mesh: surface pairs of 8-node faces put weight 1 on the coincident node",
+              surf[1].shape[1] == 8 and (onehot.sum(axis=1) == 1).all() and np.abs(surf[2] - onehot).max() <= 1e-12 and
+              np.abs(gaps(surf, u) - gaps(node, u)).max() <= 1e-12 * np.abs(u).max())
+
+        nm = brake(other, "--dofs", "1000", "--pad-mesh-ratio", "1.5")
+        pairs, xyz = tool(other, "--surface"), deck_xyz(other, nm["nodes"])
+        a, b, w, area = pairs[:4]
+        check("C3D20, non-matching mesh: weights in [-1/4, 1], some negative, summing to 1",
+              w.min() >= -0.25 and w.min() < -1e-3 and w.max() <= 1 and np.abs(w.sum(axis=1) - 1).max() <= 1e-13)
+        A, c = rng.standard_normal((3, 3)), rng.standard_normal(3)
+        field = xyz @ A.T + c
+        err = np.linalg.norm(np.einsum("pi,pik->pk", w, field[b - 1]) - (xyz[a - 1] @ A.T + c), axis=1)
+        # the disc's faces are flat (z = h), so every pad node inside the disc's polygon lies on
+        # one: those within its inscribed circle r <= ro cos(pi / nt) at least
+        inside = np.hypot(*xyz[a - 1, :2].T) <= GEOM["ro"] * math.cos(math.pi / nt) - 1e-9
+        check("C3D20, non-matching mesh: a linear field of the disc is interpolated exactly at the feet",
+              inside.sum() > len(a) / 2 and err[inside].max() <= 1e-12 * np.linalg.norm(A, 2) * GEOM["ro"],
+              f"{inside.sum()} of {len(a)} nodes inside, worst {err[inside].max():.1e}")
+        pad_nt = nm["divisions"]["pad_nt"]
+        exact = 0.5 * (GEOM["ro"] ** 2 - GEOM["rp"] ** 2) * pad_nt * math.sin(2 * math.pi * m / nt / pad_nt)
+        check("C3D20, non-matching mesh: areas positive, summing to the pad's footprint to 1e-12",
+              area.min() > 0 and abs(area.sum() / exact - 1) <= 1e-12)
+
+        h = hopf(other)
+        ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", other, "--json"],
+                                        check=True, capture_output=True, text=True, timeout=900).stdout)
+        check("C3D20, non-matching brake (8-slot pairs): mu0 the scipy reference's to 1e-6",
+              h["status"] == "converged" and h["dofs"] == nm["dofs"] and abs(h["critical_value"] - ref["mu0"]) <= 1e-6,
+              f"{h['critical_value']} vs {ref['mu0']}")
+        fine = brake(finer, "--dofs", "3000")
+        h1, h2 = hopf(match), hopf(finer)
+        mu1, mu2 = h1["critical_value"], h2["critical_value"]
+        print(f"     C3D20: mu0 {mu1:.6f} at {h1['frequency_hz']:.2f} Hz on {gen['dofs']} DOFs, {mu2:.6f} at "
+              f"{h2['frequency_hz']:.2f} Hz on {fine['dofs']} DOFs")
+        check("C3D20: the band's crossing moves by less than 1 % from the smallest mesh to the next, its frequency by 5 %",
+              h1["status"] == h2["status"] == "converged" and abs(mu1 / mu2 - 1) <= 0.01 and
+              abs(h1["frequency_hz"] / h2["frequency_hz"] - 1) <= 0.05)
+
+
+{"matrix_market": matrix_market, "fe_brake": fe_brake, "surface_pairs": surface_pairs, "quadratic": quadratic}[CHECK]()
 if failures:
     raise SystemExit(f"{len(failures)} check(s) failed: {failures}")

@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <array>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +16,7 @@
 #include <initializer_list>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "whirl/model.hpp"
 #include "whirl/sparse_system.hpp"
@@ -24,11 +25,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kNodes = 5;  // node 1 on body a, nodes 2-5 a face of body b; DOFs node.1-3 in node order
+constexpr int kNodes = 9;  // node 1 on body a, nodes 2-9 a face of body b; DOFs node.1-3 in node order
+constexpr Eigen::Index kDofs = 3 * kNodes;
 constexpr double kArea = 2.5e-4, kMu = 0.4, kK1 = 3.0e11, kK2 = 2.0e16, kK3 = 5.0e20;
 // The sliding direction shares the normal's components: a point's force list sums both.
 const Eigen::Vector3d kNormal(0.0, 0.6, 0.8), kSliding(0.6, 0.64, -0.48);
-constexpr std::array<double, 4> kWeights{0.1, 0.2, 0.3, 0.4};
+const std::vector<double> kWeights{0.1, 0.2, 0.3, 0.4};
 
 /// A model of kNodes nodes (identity M and K, Matrix Market) with one [[contact_pairs]] file
 /// whose text is `csv`, in a fresh folder.
@@ -72,6 +74,13 @@ class PairModel {
 };
 
 const char* kSurfaceHeader = "node_a,node_b1,w1,node_b2,w2,node_b3,w3,node_b4,w4,area,nx,ny,nz,tx,ty,tz\n";
+
+/// The node-to-surface header of `slots` face nodes.
+std::string surface_header(int slots) {
+  std::string s = "node_a";
+  for (int k = 1; k <= slots; ++k) s += ",node_b" + std::to_string(k) + ",w" + std::to_string(k);
+  return s + ",area,nx,ny,nz,tx,ty,tz\n";
+}
 const char* kNodeHeader = "node_a,node_b,area,nx,ny,nz,tx,ty,tz\n";
 
 std::string number(double x) {
@@ -88,10 +97,10 @@ std::string geometry() {
 }
 
 /// The surface row of node 1 against the face 2-5 with the weights `w` (slot nodes `b`).
-std::string surface_row(std::array<long, 4> b = {2, 3, 4, 5}, std::array<std::string, 4> w = {"0.1", "0.2", "0.3", "0.4"},
-                        const std::string& a = "1") {
+std::string surface_row(const std::vector<long>& b = {2, 3, 4, 5},
+                        const std::vector<std::string>& w = {"0.1", "0.2", "0.3", "0.4"}, const std::string& a = "1") {
   std::string s = a;
-  for (std::size_t i = 0; i < 4; ++i) s.append(",").append(std::to_string(b[i])).append(",").append(w[i]);
+  for (std::size_t i = 0; i < b.size(); ++i) s.append(",").append(std::to_string(b[i])).append(",").append(w[i]);
   return s.append(",").append(geometry()).append("\n");
 }
 
@@ -100,15 +109,15 @@ Eigen::Index row(int node, int direction) { return 3 * (node - 1) + direction - 
 
 /// The hand computation: the gap vector a (n on node 1, -w_i n on node i + 2) and the force
 /// vector b = -a + mu (t on node 1, -w_i t on node i + 2), dense.
-void hand_vectors(Eigen::VectorXd& a, Eigen::VectorXd& b) {
-  a = Eigen::VectorXd::Zero(3 * kNodes);
-  Eigen::VectorXd t = Eigen::VectorXd::Zero(3 * kNodes);
+void hand_vectors(Eigen::VectorXd& a, Eigen::VectorXd& b, const std::vector<double>& weights = kWeights) {
+  a = Eigen::VectorXd::Zero(kDofs);
+  Eigen::VectorXd t = Eigen::VectorXd::Zero(kDofs);
   for (int d = 0; d < 3; ++d) {
     a[row(1, d + 1)] = kNormal[d];
     t[row(1, d + 1)] = kSliding[d];
-    for (int i = 0; i < 4; ++i) {
-      a[row(i + 2, d + 1)] = -kWeights[static_cast<std::size_t>(i)] * kNormal[d];
-      t[row(i + 2, d + 1)] = -kWeights[static_cast<std::size_t>(i)] * kSliding[d];
+    for (std::size_t i = 0; i < weights.size(); ++i) {
+      a[row(static_cast<int>(i) + 2, d + 1)] = -weights[i] * kNormal[d];
+      t[row(static_cast<int>(i) + 2, d + 1)] = -weights[i] * kSliding[d];
     }
   }
   b = -a + kMu * t;
@@ -133,18 +142,18 @@ TEST(SurfacePairs, AssembleToTheHandComputedGapForceAndTangent) {
   ASSERT_EQ(s.elements[0].points.size(), 1u);
   const whirl::ForcePoint& p = s.elements[0].points[0];
   EXPECT_EQ(p.weight, kArea);
-  EXPECT_LE((dense(p.a, 15) - a).cwiseAbs().maxCoeff(), 1e-15);
-  EXPECT_LE((dense(p.b, 15) - b).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LE((dense(p.a, kDofs) - a).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LE((dense(p.b, kDofs) - b).cwiseAbs().maxCoeff(), 1e-15);
 
   // A displacement of a few micrometres: the gap, the force and the tangent stiffness.
-  Eigen::VectorXd q(15);
-  for (Eigen::Index i = 0; i < 15; ++i) q[i] = 1e-6 * std::sin(1.0 + 2.3 * static_cast<double>(i));
+  Eigen::VectorXd q(kDofs);
+  for (Eigen::Index i = 0; i < kDofs; ++i) q[i] = 1e-6 * std::sin(1.0 + 2.3 * static_cast<double>(i));
   const double g = a.dot(q);
   ASSERT_GT(std::abs(g), 1e-7);
   const Eigen::VectorXd f = s.nonlinear_force(q), want = kArea * law(g) * b;
   EXPECT_LE((f - want).cwiseAbs().maxCoeff(), 1e-12 * want.cwiseAbs().maxCoeff());
   const Eigen::MatrixXd Kt = Eigen::MatrixXd(s.tangent_stiffness(q));
-  const Eigen::MatrixXd Kt_hand = Eigen::MatrixXd::Identity(15, 15) - kArea * slope(g) * b * a.transpose();
+  const Eigen::MatrixXd Kt_hand = Eigen::MatrixXd::Identity(kDofs, kDofs) - kArea * slope(g) * b * a.transpose();
   EXPECT_LE((Kt - Kt_hand).cwiseAbs().maxCoeff(), 1e-12 * Kt_hand.cwiseAbs().maxCoeff());
   // the same on the dense path
   const whirl::MechanicalSystem m = model.assemble();
@@ -154,9 +163,9 @@ TEST(SurfacePairs, AssembleToTheHandComputedGapForceAndTangent) {
 TEST(SurfacePairs, ARigidTranslationOfBodyBChangesTheGapByNDotD) {
   const PairModel files(std::string(kSurfaceHeader) + surface_row());
   const whirl::SparseSystem s = files.load().assemble_sparse();
-  const Eigen::VectorXd a = dense(s.elements[0].points[0].a, 15);
+  const Eigen::VectorXd a = dense(s.elements[0].points[0].a, kDofs);
   const Eigen::Vector3d d(0.3, -1.1, 0.7);
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(15);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(kDofs);
   for (int n = 2; n <= kNodes; ++n)
     for (int k = 0; k < 3; ++k) q[row(n, k + 1)] = d[k];
   EXPECT_NEAR(a.dot(q), -kNormal.dot(d), 1e-15);
@@ -169,8 +178,46 @@ TEST(SurfacePairs, OneNodeOfWeightOneIsTheNodeToNodePair) {
   const auto& ps = s.elements[0].points[0];
   const auto& pn = n.elements[0].points[0];
   EXPECT_EQ(ps.weight, pn.weight);
-  EXPECT_EQ(dense(ps.a, 15), dense(pn.a, 15));
-  EXPECT_EQ(dense(ps.b, 15), dense(pn.b, 15));
+  EXPECT_EQ(dense(ps.a, kDofs), dense(pn.a, kDofs));
+  EXPECT_EQ(dense(ps.b, kDofs), dense(pn.b, kDofs));
+  // and so is the header of one slot
+  const PairModel one(surface_header(1) + "1,3,1," + geometry() + "\n");
+  const whirl::SparseSystem s1 = one.load().assemble_sparse();
+  const auto& p1 = s1.elements[0].points[0];
+  EXPECT_EQ(dense(p1.a, kDofs), dense(pn.a, kDofs));
+  EXPECT_EQ(dense(p1.b, kDofs), dense(pn.b, kDofs));
+}
+
+/// The shape functions of the 8-node serendipity quadrilateral at (xi, eta): corners
+/// (-1,-1), (1,-1), (1,1), (-1,1), then the mid-sides of the edges 1-2, 2-3, 3-4, 4-1.
+std::vector<double> serendipity(double xi, double eta) {
+  const double c[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, m[4][2] = {{0, -1}, {1, 0}, {0, 1}, {-1, 0}};
+  std::vector<double> n;
+  for (const auto& v : c) n.push_back(0.25 * (1 + xi * v[0]) * (1 + eta * v[1]) * (xi * v[0] + eta * v[1] - 1));
+  for (const auto& v : m)
+    n.push_back(v[0] == 0 ? 0.5 * (1 - xi * xi) * (1 + eta * v[1]) : 0.5 * (1 + xi * v[0]) * (1 - eta * eta));
+  return n;
+}
+
+TEST(SurfacePairs, AQuadraticFaceOfEightNodesAssemblesWithItsShapeFunctions) {
+  // A point of a C3D20's face: the serendipity weights, some of them negative, sum to 1.
+  const std::vector<double> w = serendipity(0.3, -0.6);
+  std::vector<std::string> cells;
+  for (const double x : w) cells.push_back(number(x));
+  ASSERT_LT(*std::min_element(w.begin(), w.end()), -0.1);
+  const PairModel files(surface_header(8) + surface_row({2, 3, 4, 5, 6, 7, 8, 9}, cells));
+  const whirl::SparseSystem s = files.load().assemble_sparse();
+  Eigen::VectorXd a, b;
+  hand_vectors(a, b, w);
+  const whirl::ForcePoint& p = s.elements[0].points[0];
+  EXPECT_LE((dense(p.a, kDofs) - a).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LE((dense(p.b, kDofs) - b).cwiseAbs().maxCoeff(), 1e-15);
+  // the weights sum to 1, so a rigid translation d of body b changes the gap by -n . d
+  const Eigen::Vector3d d(0.3, -1.1, 0.7);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(kDofs);
+  for (int n = 2; n <= kNodes; ++n)
+    for (int k = 0; k < 3; ++k) q[row(n, k + 1)] = d[k];
+  EXPECT_NEAR(dense(p.a, kDofs).dot(q), -kNormal.dot(d), 1e-15);
 }
 
 /// Loading the model with `csv` throws a ModelError with every fragment.
@@ -192,8 +239,9 @@ TEST(SurfacePairs, EveryMalformedRowIsAnErrorNamingFileAndLine) {
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"nan", "0.2", "0.3", "0.5"}),
                    {"pairs.csv:2", "value 3 ('nan') is not a finite number"});
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"inf", "0.2", "0.3", "0.5"}), {"pairs.csv:2", "not a finite number"});
-  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"1.5", "-0.5", "0", "0"}), {"pairs.csv:2", "weight 1 ('1.5') is outside [0, 1]"});
-  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.5", "0.6", "-0.1", "0"}), {"pairs.csv:2", "weight 3 ('-0.1') is outside [0, 1]"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"1.5", "-0.5", "0", "0"}), {"pairs.csv:2", "weight 1 ('1.5') is outside [-0.25, 1]"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.5", "0.6", "-0.3", "0.2"}),
+                   {"pairs.csv:2", "weight 3 ('-0.3') is outside [-0.25, 1]"});
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.3"}), {"pairs.csv:2", "sum to 1 (to 1e-9), they sum to 0.9"});
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.400001"}), {"pairs.csv:2", "sum to 1"});
   expect_csv_error(h + surface_row() + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.4"}, "1.5"),
@@ -207,9 +255,11 @@ TEST(SurfacePairs, EveryMalformedRowIsAnErrorNamingFileAndLine) {
   expect_csv_error(h + "1,2,1,3,0,4,0,5,0\n", {"pairs.csv:2", "expected 16 comma-separated values, got 9"});
   expect_csv_error(std::string(kNodeHeader) + "1,1," + geometry() + "\n", {"pairs.csv:2", "node 1 appears twice"});
   expect_csv_error(std::string(kNodeHeader) + surface_row(), {"pairs.csv:2", "expected 9 comma-separated values, got 16"});
-  // node 6 has no DOF in the DOF file: a pair whose nodes have none at all is an error
-  expect_csv_error(std::string(kNodeHeader) + "6,7," + geometry() + "\n", {"pairs.csv:2", "(6, 7)", "no DOF"});
-  for (const std::string header : {"node_a,node_b1,w1,area,nx,ny,nz,tx,ty,tz\n", "\n", ""})
+  // node 10 has no DOF in the DOF file: a pair whose nodes have none at all is an error
+  expect_csv_error(std::string(kNodeHeader) + "10,11," + geometry() + "\n", {"pairs.csv:2", "(10, 11)", "no DOF"});
+  expect_csv_error(surface_header(6) + surface_row(), {"pairs.csv:2", "expected 20 comma-separated values, got 16"});
+  for (const std::string header : {"node_a,node_b1,w2,area,nx,ny,nz,tx,ty,tz\n", "node_a,node_b1,w1,node_b2,area,nx,ny,nz,tx,ty,tz\n",
+                                   "node_a,area,nx,ny,nz,tx,ty,tz\n", "\n", ""})
     expect_csv_error(header + surface_row(), {"pairs.csv:1", "node_a,node_b,area,nx,ny,nz,tx,ty,tz",
                                               "node_a,node_b1,w1,node_b2,w2,node_b3,w3,node_b4,w4,area,nx,ny,nz,tx,ty,tz"});
 }
@@ -218,7 +268,7 @@ TEST(SurfacePairs, WeightsWithinTheToleranceAreAccepted) {
   // -1e-10 and a sum 1 + 5e-10: inside the 1e-9 the reader allows (round-off of a projection)
   const PairModel files(std::string(kSurfaceHeader) + surface_row({2, 3, 4, 5}, {"-1e-10", "0.5", "0.5", "6e-10"}));
   const whirl::SparseSystem s = files.load().assemble_sparse();
-  EXPECT_NEAR(dense(s.elements[0].points[0].a, 15)[row(2, 3)], 1e-10 * kNormal[2], 1e-25);
+  EXPECT_NEAR(dense(s.elements[0].points[0].a, kDofs)[row(2, 3)], 1e-10 * kNormal[2], 1e-25);
 }
 
 TEST(SurfacePairs, MutatedFilesLoadOrEndInACleanError) {

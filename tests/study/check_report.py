@@ -158,9 +158,14 @@ def check_linear():
 # ------------------------------------------------------------------------- cycles
 
 def check_cycles():
+    with tempfile.TemporaryDirectory(prefix="whirl_check_") as tmp:
+        check_cycles_in(tmp)
+
+
+def check_cycles_in(tmp):
+    """Re-runs each cycle's and the simulation's command, writing into the folder tmp."""
     header, rows = read_csv(S["amplitudes_file"])
     amp = {r[0]: dict(zip(header, map(fnum, r))) for r in rows}
-    tmp = tempfile.mkdtemp(prefix="whirl_check_")
     for name, c in S["cycles"].items():
         out = os.path.join(tmp, name + ".csv")
         j = run(c["command"], out)

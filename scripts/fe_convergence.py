@@ -3,7 +3,8 @@
 and of the reduced model's as modes are added (docs/fe-models.md "Reduction").
 
 usage: /usr/bin/python3 scripts/fe_convergence.py [--whirl build/bin/whirl] [--sizes 1000 4000 10000]
-                                                  [--modes 10 20 40 80 160] [--out docs/fe-convergence.md]
+                                                  [--orders 1 2] [--modes 10 20 40 80 160]
+                                                  [--out docs/fe-convergence.md]
 
 Every model is built by scripts/fe_brake.py into a temporary folder; every number is whirl's
 JSON output (`whirl hopf --json`), in the band 0-8000 Hz of scripts/reference/fe_brake_reference.py.
@@ -30,9 +31,9 @@ def hopf(whirl, model, *extra):
     return json.loads(p.stdout), wall, ""
 
 
-def build(dofs, folder):
-    p = subprocess.run([sys.executable, f"{HERE}/fe_brake.py", "--dofs", str(dofs), "--out", folder],
-                       check=True, capture_output=True, text=True)
+def build(dofs, folder, order=1):
+    p = subprocess.run([sys.executable, f"{HERE}/fe_brake.py", "--dofs", str(dofs), "--out", folder, "--order",
+                        str(order)], check=True, capture_output=True, text=True)
     return json.loads(p.stdout.strip().splitlines()[-1])["dofs"]
 
 
@@ -40,6 +41,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--whirl", default=os.path.join(HERE, "..", "build", "bin", "whirl"))
     ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 4000, 10000], help="target DOF counts")
+    ap.add_argument("--orders", type=int, nargs="+", default=[1, 2], choices=(1, 2),
+                    help="element orders of the refinement: 1 (C3D8), 2 (C3D20); the reductions are of order 1")
     ap.add_argument("--modes", type=int, nargs="+", default=[10, 20, 40, 80, 160], help="normal modes of the reductions")
     ap.add_argument("--out", default=os.path.join(HERE, "..", "docs", "fe-convergence.md"))
     a = ap.parse_args()
@@ -49,23 +52,31 @@ def main():
              "machine that ran the script (2 shared cores). The 99,090-DOF mesh, too costly for it, is "
              "measured apart in `docs/fe-models.md` (\"The FE brake generator\").", "",
              "## Mesh refinement (full model, sparse path)", "",
-             "| target DOFs | DOFs | mu0 | frequency (Hz) | change of mu0 | wall (s) |", "|---|---|---|---|---|---|"]
+             "Each element order is a refinement series of its own (`scripts/fe_brake.py --order`): 8-node "
+             "hexahedra C3D8, which lock in bending on the coarse meshes, and 20-node C3D20.", "",
+             "| elements | target DOFs | DOFs | mu0 | frequency (Hz) | change of mu0 | wall (s) |",
+             "|---|---|---|---|---|---|---|"]
     smallest = None
-    previous = None
     with tempfile.TemporaryDirectory() as root:
-        for n in a.sizes:
-            folder = f"{root}/n{n}"
-            dofs = build(n, folder)
-            h, wall, err = hopf(a.whirl, f"{folder}/model.toml")
-            if h is None:
-                lines.append(f"| {n} | {dofs} | failed: {err} | | | {wall:.1f} |")
-                continue
-            change = "" if previous is None else f"{h['critical_value'] - previous:+.4f}"
-            previous = h["critical_value"]
-            lines.append(f"| {n} | {dofs} | {h['critical_value']:.6f} | {h['frequency_hz']:.2f} | {change} | {wall:.1f} |")
-            print(lines[-1], file=sys.stderr)
-            if smallest is None:
-                smallest = (folder, dofs, h)
+        for order in a.orders:
+            previous = None
+            for n in a.sizes:
+                folder = f"{root}/o{order}n{n}"
+                dofs = build(n, folder, order)
+                h, wall, err = hopf(a.whirl, f"{folder}/model.toml")
+                kind = "C3D8" if order == 1 else "C3D20"
+                if h is None:
+                    lines.append(f"| {kind} | {n} | {dofs} | failed: {err} | | | {wall:.1f} |")
+                    continue
+                change = "" if previous is None else f"{h['critical_value'] - previous:+.4f}"
+                previous = h["critical_value"]
+                lines.append(f"| {kind} | {n} | {dofs} | {h['critical_value']:.6f} | {h['frequency_hz']:.2f} | {change} | "
+                             f"{wall:.1f} |")
+                print(lines[-1], file=sys.stderr)
+                if smallest is None and order == 1:
+                    smallest = (folder, dofs, h)
+        if smallest is None:
+            sys.exit("the reductions need a mesh of order 1 (--orders 1 ...) that did not fail")
         folder, dofs, full = smallest
         lines += ["", f"## Reduction ({dofs} DOFs, the smallest mesh)", "",
                   f"Full model: mu0 = {full['critical_value']:.8f} at {full['frequency_hz']:.3f} Hz. The reduced "

@@ -7,6 +7,7 @@
 /// equilibrium below p0, and the linear (complex-eigenvalue) analysis no longer
 /// tells where the brake can squeal.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,12 @@ struct HopfCurvePoint {
   double frequency_hz = 0.0;    ///< omega0 / (2 pi)
   std::optional<LyapunovCoefficient> lyapunov;  ///< l1 = Re(c1) / omega0 at (p0, q), order-2 centre manifold
   std::string criticality;      ///< "supercritical" (l1 < 0), "subcritical" (l1 > 0)
+  /// The Hopf search's condition of the critical eigenvalue and its coalescence ratio
+  /// (HopfResult; NaN where the search found no eigenvalue): above kCoalescenceWarning l1
+  /// has a relative error of about the ratio, and above kCoalescenceSingular the point is
+  /// Singular, its numbers empty.
+  double eigenvalue_condition = std::numeric_limits<double>::quiet_NaN();
+  double coalescence = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A generalised Hopf (Bautin) point: Re c1 = 0 on the Hopf curve.

@@ -315,7 +315,11 @@ void bind_hopf(py::module_& m) {
           "lyapunov_coefficient",
           [](const HopfCurvePoint& p) { return p.lyapunov ? py::cast(p.lyapunov->l1) : py::none(); },
           "l1 = Re(c1) / omega0, or None where the point failed")
-      .def_readonly("criticality", &HopfCurvePoint::criticality, "'supercritical' or 'subcritical'");
+      .def_readonly("criticality", &HopfCurvePoint::criticality, "'supercritical' or 'subcritical'")
+      .def_readonly("eigenvalue_condition", &HopfCurvePoint::eigenvalue_condition,
+                    "the critical eigenvalue's relative condition number (NaN if none was found)")
+      .def_readonly("coalescence", &HopfCurvePoint::coalescence,
+                    "its error over the distance to the nearest other eigenvalue: l1's relative error above 1e-5");
   py::class_<GeneralizedHopf>(m, "GeneralizedHopf", "A generalised Hopf (Bautin) point: Re c1 = 0 on the Hopf curve.")
       .def_readonly("along", &GeneralizedHopf::along, "the second parameter's value")
       .def_readonly("critical_value", &GeneralizedHopf::critical_value, "p0 there")

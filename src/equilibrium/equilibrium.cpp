@@ -26,6 +26,11 @@ void EquilibriumOptions::validate() const {
 
 namespace {
 
+/// A Newton step this small relative to q is at the round-off of the solve (1e-12 to 1e-11 on
+/// the 20-node FE brakes, whose residual then stalls), and a residual within this factor of
+/// the tolerance is accepted there.
+constexpr double kRoundOffStep = 1e-10, kStalledResidual = 1e3;
+
 /// Newton with backtracking and load stepping on either form of the system: `solve_step`
 /// solves K_t(q) dq = r (a dense LU, or UMFPACK's sparse LU).
 template <class System>
@@ -65,11 +70,17 @@ struct Newton {
       }
       if (!(trial_norm < norm)) {
         // No decrease: converged to round-off if the step is negligible, else failed.
-        return (t * dq).norm() <= 1e-14 * (q.norm() + 1e-300) && norm <= 1e3 * o.residual_tolerance * scale(q, load_factor);
+        return (t * dq).norm() <= 1e-14 * (q.norm() + 1e-300) && norm <= kStalledResidual * o.residual_tolerance * scale(q, load_factor);
       }
       q = trial;
       R = residual(q, load_factor);
       norm = R.norm();
+      // A step at the solve's round-off (kRoundOffStep) leaves ||R|| at its own round-off,
+      // which an ill-conditioned tangent (quadratic FE elements) keeps above the tolerance:
+      // converged, within kStalledResidual of it. Before, Newton went on with steps of noise
+      // that the line search took for decreases (186 iterations instead of 6 at 9589 DOFs).
+      if ((t * dq).norm() <= kRoundOffStep * q.norm() && norm <= kStalledResidual * o.residual_tolerance * scale(q, load_factor))
+        return true;
     }
     return norm <= o.residual_tolerance * scale(q, load_factor);
   }
@@ -127,7 +138,8 @@ EquilibriumResult solve(const System& system, const EquilibriumOptions& options,
     out.status = Status::Converged;
     out.message = "converged";
     if (system.has_contact() && system.min_contact_stress(q) < 0.0)
-      out.message += " (warning: part of the contact annulus is open at this equilibrium, min stress " +
+      out.message += " (warning: part of the contact is in tension at this equilibrium (the annulus of a lumped "
+                     "model, contact pairs of an FE one), least stress " +
                      std::to_string(system.min_contact_stress(q)) + " Pa; the model assumes permanent contact)";
   } else {
     out.status = q.allFinite() ? Status::MaxIterations : Status::Diverged;

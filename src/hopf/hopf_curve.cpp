@@ -38,6 +38,8 @@ HopfCurvePoint point_at(Model model, const HopfCurveOptions& o, double q) {
   const HopfResult h = find_hopf(model, ho);
   pt.status = h.status;
   pt.message = h.message;
+  pt.eigenvalue_condition = h.eigenvalue_condition;
+  pt.coalescence = h.coalescence;
   if (!h.ok()) return pt;
   pt.critical_value = h.critical_value;
   pt.frequency_hz = h.frequency_hz;
@@ -113,10 +115,14 @@ std::string HopfCurveResult::report() const {
      << std::setw(16) << "l1" << "  criticality\n";
   for (const auto& p : points) {
     os << "  " << std::setprecision(7) << std::setw(14) << p.along;
-    if (p.lyapunov)
+    if (p.lyapunov) {
       os << std::setw(16) << std::setprecision(9) << p.critical_value << std::setw(12) << std::setprecision(6)
-         << p.frequency_hz << std::setw(16) << std::setprecision(4) << p.lyapunov->l1 << "  " << p.criticality << '\n';
-    else
+         << p.frequency_hz << std::setw(16) << std::setprecision(4) << p.lyapunov->l1 << "  " << p.criticality;
+      if (p.coalescence > kCoalescenceWarning)
+        os << "  (warning: two modes nearly coalesce: l1's relative error about " << std::setprecision(2)
+           << p.coalescence << ")";
+      os << '\n';
+    } else
       os << "  (" << to_string(p.status) << ": " << p.message << ")\n";
   }
   for (const auto& g : generalized_hopf)

@@ -352,6 +352,8 @@ Json to_json(const HopfCurveResult& r, const Model& model) {
   Json pts = Json::array();
   for (const auto& p : r.points) {
     Json j = {{r.along, p.along}, {"status", to_string(p.status)}};
+    if (std::isfinite(p.coalescence))
+      j.update({{"eigenvalue_condition", p.eigenvalue_condition}, {"coalescence", p.coalescence}});
     if (p.lyapunov)
       j.update({{"critical_value", p.critical_value}, {"frequency_hz", p.frequency_hz},
                 {"lyapunov_coefficient", p.lyapunov->l1}, {"c1", complex_json(p.lyapunov->c1)},

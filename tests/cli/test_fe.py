@@ -625,6 +625,10 @@ def quadratic():
         check("C3D20, non-matching brake (8-slot pairs): mu0 the scipy reference's to 1e-6",
               h["status"] == "converged" and h["dofs"] == nm["dofs"] and abs(h["critical_value"] - ref["mu0"]) <= 1e-6,
               f"{h['critical_value']} vs {ref['mu0']}")
+        eq = json.loads(run("equilibrium", "-m", f"{match}/model.toml", "--json", "-q").stdout)
+        check("C3D20: the equilibrium converges in Newton's few steps, at the residual's round-off (18 iterations "
+              "before, stalled at it)", eq["status"] == "converged" and eq["iterations"] <= 8,
+              f"{eq['iterations']} iterations, |R| = {eq['residual_norm']:.2e} N")
         fine = brake(finer, "--dofs", "3000")
         h1, h2 = hopf(match), hopf(finer)
         mu1, mu2 = h1["critical_value"], h2["critical_value"]

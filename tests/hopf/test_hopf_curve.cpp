@@ -80,4 +80,40 @@ TEST(HopfCurve, NoCrossingInTheRangeIsAFailedPointNotAZero) {
   EXPECT_NE(r.points.back().status, whirl::Status::Converged);
 }
 
+TEST(HopfCurve, ItsPointsCarryTheCriticalEigenvaluesConditionAndTheNearlyDefectiveOnesAreSingular) {
+  // Along the damping c the two modes near their coalescence (Hopf.NearlyCoalescingModesAreFlagged):
+  // at c = 1.5e-6 the point is found with a coalescence ratio past the warning (at 1e-6 the
+  // other pair is within the centre manifold's 1e-6 |lambda| of the axis), at 1e-9 it is Singular.
+  whirl::HopfCurveOptions o;
+  o.along = "c";
+  o.from = 1.5e-6;
+  o.to = 1e-9;
+  o.steps = 2;
+  const whirl::HopfCurveResult r = whirl::hopf_curve(two_dof(), o);
+  ASSERT_EQ(r.points.size(), 2u);
+  const whirl::HopfCurvePoint &warned = r.points[0], &singular = r.points[1];
+  ASSERT_TRUE(warned.lyapunov.has_value()) << warned.message;
+  EXPECT_GT(warned.coalescence, whirl::kCoalescenceWarning);
+  EXPECT_LT(warned.coalescence, whirl::kCoalescenceSingular);
+  EXPECT_GT(warned.eigenvalue_condition, 1.0);
+  EXPECT_NE(r.report().find("warning: two modes nearly coalesce"), std::string::npos) << r.report();
+  EXPECT_EQ(singular.status, whirl::Status::Singular);
+  EXPECT_FALSE(singular.lyapunov.has_value());
+  EXPECT_GT(singular.coalescence, whirl::kCoalescenceSingular);
+  EXPECT_NE(singular.message.find("nearly defective"), std::string::npos) << singular.message;
+  EXPECT_FALSE(r.ok());
+  // the well-separated modes of the default damping: a ratio far below the warning
+  const whirl::HopfCurveResult fine = [] {
+    whirl::HopfCurveOptions d;
+    d.along = "k3";
+    d.from = 0.1;
+    d.to = 0.2;
+    d.steps = 2;
+    return whirl::hopf_curve(two_dof(), d);
+  }();
+  ASSERT_TRUE(fine.ok()) << fine.message;
+  EXPECT_LT(fine.points[0].coalescence, 1e-8);
+  EXPECT_EQ(fine.report().find("nearly coalesce"), std::string::npos);
+}
+
 }  // namespace

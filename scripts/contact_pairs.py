@@ -316,7 +316,7 @@ def read_inp(path):
     """(xyz indexed by node id - 1, {NSET name: node ids}, [solids: node-id tuples]) of a deck:
     the element types of SOLIDS (an element's nodes may continue on the next lines); other
     element types are skipped."""
-    nodes, nsets, solids = {}, {}, []
+    nodes, nsets, solids, where = {}, {}, [], []
     block, name, generate, count, record = None, None, False, 0, []
     with open(path) as f:
         for lineno, raw in enumerate(f, 1):
@@ -325,7 +325,7 @@ def read_inp(path):
                 continue
             if line.startswith("*"):
                 if record:
-                    raise ValueError(f"{path}:{lineno}: the element {record[0]} has {len(record) - 1} of its {count} nodes")
+                    raise ValueError(f"{path}:{where[-1]}: the element {record[0]} has {len(record) - 1} of its {count} nodes")
                 words = [w.strip() for w in line.split(",")]
                 key = words[0].upper()
                 opts = {w.split("=")[0].strip().upper(): w.split("=", 1)[1].strip() if "=" in w else ""
@@ -351,6 +351,8 @@ def read_inp(path):
                     else:
                         nsets[name].extend(int(x) for x in fields)
                 elif block == "solid":
+                    if not record:
+                        where.append(lineno)
                     record += [int(x) for x in fields]
                     if len(record) > count + 1:
                         raise ValueError(f"the element {record[0]} has more than its {count} nodes")
@@ -360,9 +362,13 @@ def read_inp(path):
             except ValueError as e:
                 raise ValueError(f"{path}:{lineno}: {e}") from None
     if record:
-        raise ValueError(f"{path}: the element {record[0]} has {len(record) - 1} of its {count} nodes")
+        raise ValueError(f"{path}:{where[-1]}: the element {record[0]} has {len(record) - 1} of its {count} nodes")
     if not nodes:
         raise ValueError(f"{path}: no *NODE block")
+    for e, lineno in zip(solids, where):
+        missing = [k for k in e if k not in nodes]
+        if missing:
+            raise ValueError(f"{path}:{lineno}: the element names node {missing[0]}, which no *NODE line defines")
     n = max(nodes)
     xyz = np.full((n, 3), np.nan)
     for k, v in nodes.items():

@@ -467,8 +467,14 @@ def fe_brake():
         check("fe brake: frequency agrees with the scipy reference to 1e-5",
               abs(h["frequency_hz"] - ref["frequency_hz"]) <= 1e-5 * ref["frequency_hz"],
               f"{h['frequency_hz']} vs {ref['frequency_hz']}")
+    free_disc_frequencies("free disc")
+
+
+def free_disc_frequencies(label, *extra):
+    """The free disc's eigenfrequencies from whirl's reading of CalculiX's matrices against
+    CalculiX's own *FREQUENCY step on the same mesh (fe_brake.py --free-disc, `extra`)."""
     with tempfile.TemporaryDirectory() as d:
-        subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--free-disc", "--out", d],
+        subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--free-disc", "--out", d, *extra],
                        check=True, capture_output=True, timeout=600)
         with open(f"{d}/model.toml", "w") as f:
             f.write('[parameters]\n[matrices]\nformat = "calculix"\ndofs = "brake.dof"\nmass = "brake.mas"\n'
@@ -481,8 +487,8 @@ def fe_brake():
         got = sorted(m["frequency_hz"] for m in modes)
         worst = max(min(abs(g - f) for g in got) / f for f in ccx_hz)
         # CalculiX prints 7 significant digits: 2e-6 is its rounding, not whirl's error.
-        check("free disc: every CalculiX frequency is one of whirl's to 2e-6", worst <= 2e-6, f"worst {worst:.2e}")
-
+        check(f"{label}: every CalculiX frequency is one of whirl's to 2e-6", len(ccx_hz) >= 10 and worst <= 2e-6,
+              f"{len(ccx_hz)} frequencies, worst {worst:.2e}")
 
 # Reference elements in the node order of Abaqus and CalculiX: corners, then a mid-side
 # node at the midpoint of each edge, in the manuals' order of the edges.
@@ -534,6 +540,14 @@ def solid_faces_and_shapes(t, rng):
         total = sum(nodal_areas(xyz, [q for q, _ in faces]).values())
         ok &= abs(total - surface[kind]) <= 1e-12
         check(f"contact_pairs.py: the faces of a {kind}, their mid-sides, normals and areas", ok, f"area {total}")
+    for record, message in (("1,1,2,3,7", "bad.inp:7: the element names node 7, which no *NODE line defines"),
+                            ("1,1,2,3,", "bad.inp:7: the element 1 has 3 of its 4 nodes")):
+        with open(f"{t}/bad.inp", "w") as f:
+            f.write(f"*NODE\n1,0,0,0\n2,1,0,0\n3,0,1,0\n4,0,0,1\n*ELEMENT, TYPE=C3D4\n{record}\n*NSET, NSET=A\n1,2,3\n")
+        p = subprocess.run([PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{t}/bad.inp", "--a", "A", "--b", "A",
+                            "--out", f"{t}/bad.csv"], capture_output=True, text=True, timeout=60)
+        check(f"contact_pairs.py: a bad element record is an error naming it ({record})",
+              p.returncode == 1 and message in p.stderr and "Traceback" not in p.stderr, p.stderr.strip())
     T6 = np.array([[0, 0, 0], [2, 0, 0], [0, 1, 0], [1, 0, 0], [1, 0.5, 0], [0, 0.5, 0]])
     lumped = nodal_areas(T6, [tuple(range(1, 7))])
     check("contact_pairs.py: a flat 6-node triangle's areas are 1/19 and 16/57 of it, a 3-node one's 1/3",
@@ -561,7 +575,8 @@ def quadratic():
     are 1 at their node, 0 at the others); on a non-matching pad the weights (some negative)
     interpolate a linear field of the disc exactly at every foot inside the disc's faces;
     the HRZ areas are positive and sum to the pad's footprint; whirl's Hopf point reads the
-    8-slot CSV as the scipy reference does; and the band's crossing, which moves by 18 % from
+    8-slot CSV as the scipy reference does; the free C3D20 disc's frequencies from whirl's
+    reading of the matrices are CalculiX's own; and the band's crossing, which moves by 18 % from
     1077 to 9449 DOFs with C3D8 (bending locks them), moves by less than 1 % from the
     smallest C3D20 mesh to the next."""
     sys.path.insert(0, f"{SOURCE}/scripts")
@@ -581,6 +596,7 @@ def quadratic():
             return json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz", "8000").stdout)
 
         solid_faces_and_shapes(t, rng)
+        free_disc_frequencies("C3D20 free disc", "--order", "2")
         match, other, finer = f"{t}/matching", f"{t}/nonmatching", f"{t}/finer"
         gen = brake(match, "--dofs", "1000")
         xyz = deck_xyz(match, gen["nodes"])

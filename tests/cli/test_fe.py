@@ -249,12 +249,17 @@ def study_of_reductions(d, ref):
     check("fe brake: study found the cycle at 1.2 MPa", len(ok) == 1 and ok[0]["value"] == 1.2e6)
 
 
+def generate(d, *args):
+    """scripts/fe_brake.py --out d with `args`: its summary (JSON on stdout)."""
+    return json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--out", d, *args], check=True,
+                                     capture_output=True, text=True, timeout=600).stdout)
+
+
 def interface_pairs(d):
     """scripts/contact_pairs.py on the generator's deck (its node sets of the interface) gives
     the generator's pairs, and their areas, normals and sliding directions are the geometry's:
     the pad's footprint of m trapezoidal cells, area (ro^2 - rp^2) m sin(2 pi / nt) / 2."""
-    gen = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d],
-                                    check=True, capture_output=True, text=True, timeout=600).stdout)
+    gen = generate(d, "--dofs", "1000")
     sys.path.insert(0, f"{SOURCE}/scripts")
     from fe_brake import GEOM
     tool = [PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--out", f"{d}/deck_pairs.csv"]
@@ -315,8 +320,7 @@ def surface_pairs():
     rng = np.random.default_rng(7)
     with tempfile.TemporaryDirectory() as t:
         def brake(d, *extra):
-            return json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--out", d,
-                                              *extra], check=True, capture_output=True, text=True, timeout=600).stdout)
+            return generate(d, "--dofs", "1000", *extra)
 
         def tool(d, *extra, out="deck.csv"):
             return subprocess.run([PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--a",
@@ -474,8 +478,7 @@ def free_disc_frequencies(label, *extra):
     """The free disc's eigenfrequencies from whirl's reading of CalculiX's matrices against
     CalculiX's own *FREQUENCY step on the same mesh (fe_brake.py --free-disc, `extra`)."""
     with tempfile.TemporaryDirectory() as d:
-        subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--dofs", "1000", "--free-disc", "--out", d, *extra],
-                       check=True, capture_output=True, timeout=600)
+        generate(d, "--dofs", "1000", "--free-disc", *extra)
         with open(f"{d}/model.toml", "w") as f:
             f.write('[parameters]\n[matrices]\nformat = "calculix"\ndofs = "brake.dof"\nmass = "brake.mas"\n'
                     'stiffness = "brake.sti"\n')
@@ -584,8 +587,7 @@ def quadratic():
     rng = np.random.default_rng(11)
     with tempfile.TemporaryDirectory() as t:
         def brake(d, *extra):
-            return json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/fe_brake.py", "--out", d, "--order", "2",
-                                              *extra], check=True, capture_output=True, text=True, timeout=600).stdout)
+            return generate(d, "--order", "2", *extra)
 
         def tool(d, *extra):
             subprocess.run([PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--a", "PAD1_CONTACT", "--b",

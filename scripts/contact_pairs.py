@@ -2,7 +2,7 @@
 """Contact pairs of a meshed friction interface, for whirl's [[contact_pairs]].
 
     /usr/bin/python3 scripts/contact_pairs.py DECK.inp --a PAD_FACE --b DISC_FACE --out pairs.csv
-                     [--surface [--outside 0.05]] [--axis 0,0,1] [--origin 0,0,0]
+                     [--surface | --segment] [--outside 0.05] [--axis 0,0,1] [--origin 0,0,0]
                      [--direction X,Y,Z] [--tolerance 1e-6]
 
 DECK.inp is an Abaqus/CalculiX input deck: *NODE, *NSET lists or GENERATE ranges, and
@@ -49,6 +49,20 @@ of a disc, meshed with other vertices by each body) a foot outside the face is m
 onto its boundary (xi, eta clamped to [-1, 1] on a quadrilateral, to the nearest point of
 the reference triangle on a triangle). The gap
 is zero in the undeformed geometry whatever that distance, as node to node.
+
+Surface to surface (--segment; the meshes need not match): a pair per quadrature point of
+a's faces (CONTACT_RULES: 2 x 2 Gauss points on a quadrilateral of 4 or 8 nodes, 3 points
+on a triangle), projected onto b's faces as above:
+
+  node_a1, wa1, ..., node_aJ, waJ, node_b1, wb1, ..., node_bK, wbK, area, nx, ny, nz, tx, ty, tz
+
+a's face's nodes with their shape functions at the point (J the most nodes of a's faces),
+b's as above, and the area the point's quadrature weight times the face's Jacobian (they sum
+to a's faces' area). The gap is g = n . (sum_j wa_j u_aj - sum_i wb_i u_bi): the contact
+stress is the law of the gap at each point, and the nodal forces are consistent on both
+sides. On quadratic faces this is what nodal pairs cannot be: a uniform compression there
+needs negative corner forces (the consistent shares of a uniform pressure), which a nodal
+pair can only give by pulling.
 
 scripts/fe_brake.py makes its brake's pairs with the same functions.
 """
@@ -240,6 +254,11 @@ def project(X, p, iterations=30):
     k = len(X)
     xi = np.full(2, 1.0 / 3.0) if k in (3, 6) else np.zeros(2)
     h = 1e-4
+    # About the face's centre: the residual's round-off is then that of the face's size, not of
+    # the distance to the origin (on a fine mesh of a disc of radius 0.2 m, 5e-3 faces left the
+    # steps at 1e-14 and the iteration unconverged).
+    centre = X.mean(axis=0)
+    X, p = X - centre, p - centre
 
     def tangents(a, b):
         _, dNa, dNb = shape(k, a, b)
@@ -262,24 +281,21 @@ def project(X, p, iterations=30):
     return None
 
 
-def surface_pairs(xyz, faces_a, faces_b, outside=0.05, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0),
-                  direction=None, candidates=16):
-    """Node-to-surface rows (node_a, [(node_b_i, w_i)] * K, area, n, t), K the most nodes of
-    b's faces (a smaller face's unused slots are node 0, weight 0); faces from faces_on."""
-    area = a_areas(xyz, faces_a)
+def feet(xyz, points, labels, faces_b, outside, kind="node", candidates=16):
+    """The normal projection of each point onto b's faces (from faces_on): per point the face's
+    index and its shape functions at the foot and their derivatives (f, N, dNa, dNb). A point
+    farther than `outside` face sizes from every face is an error listing every such point
+    (by its label; `kind` names them)."""
     if not faces_b:
         raise ValueError("no element face has all its nodes in body b's node set")
     faces = [np.array(q) for q, _ in faces_b]
-    slots = max(len(q) for q in faces)
-    outward = np.array([v for _, v in faces_b])
-    size = np.sqrt(np.linalg.norm(outward, axis=1))
+    size = np.sqrt(np.linalg.norm(np.array([v for _, v in faces_b]), axis=1))
     centres = np.array([xyz[q - 1].mean(axis=0) for q in faces])
-    _, near = cKDTree(centres).query(xyz[np.array(sorted(area)) - 1], k=min(candidates, len(faces)))
-    rows, missed = [], []
-    for na, candidates_of_a in zip(sorted(area), near):
-        p = xyz[na - 1]
+    _, near = cKDTree(centres).query(points, k=min(candidates, len(faces)))
+    out, missed = [], []
+    for p, label, candidates_of_p in zip(points, labels, near):
         best = None
-        for f in np.atleast_1d(candidates_of_a):
+        for f in np.atleast_1d(candidates_of_p):
             X = xyz[faces[f] - 1]
             xi = project(X, p)
             if xi is None:
@@ -289,27 +305,116 @@ def surface_pairs(xyz, faces_a, faces_b, outside=0.05, axis=(0.0, 0.0, 1.0), ori
             if best is None or dist < best[0]:
                 best = (dist, f, N, dNa, dNb)
         if best is None or best[0] > outside * size[best[1]]:
-            missed.append((na, best[0] / size[best[1]] if best else math.inf))
+            missed.append((label, best[0] / size[best[1]] if best else math.inf))
             continue
-        _, f, N, dNa, dNb = best
-        X = xyz[faces[f] - 1]
-        m = np.cross(dNa @ X, dNb @ X)
-        n = -m / np.linalg.norm(m) * np.sign(m @ outward[f])     # b's inward normal: from a toward b
-        weights = [x for pair in zip(map(int, faces[f]), N) for x in pair] + [0, 0.0] * (slots - len(X))
-        rows.append((int(na), *weights, area[na], *n, *sliding(p, n, axis, origin, direction, na)))
+        out.append(best[1:])
     if missed:
-        raise ValueError(f"{len(missed)} node(s) of body a lie on no face of body b (farther than --outside "
+        raise ValueError(f"{len(missed)} {kind}(s) of body a lie on no face of body b (farther than --outside "
                          f"{outside:g} face sizes from every face): " +
                          ", ".join(f"{n} ({o:.3g} face sizes)" for n, o in missed))
+    return out
+
+
+def b_side(xyz, faces_b, foot, slots):
+    """The slots of b's face at a foot (f, N, dNa, dNb) of `feet`, padded to `slots`, and the
+    normal from a toward b there (b's face's inward normal)."""
+    f, N, dNa, dNb = foot
+    q = faces_b[f][0]
+    X = xyz[np.array(q) - 1]
+    m = np.cross(dNa @ X, dNb @ X)
+    n = -m / np.linalg.norm(m) * np.sign(m @ faces_b[f][1])
+    return [x for pair in zip(map(int, q), N) for x in pair] + [0, 0.0] * (slots - len(q)), n
+
+
+def slots(faces):
+    """The most nodes of the faces (from faces_on): a CSV side's slot count."""
+    return max(len(q) for q, _ in faces)
+
+
+def surface_pairs(xyz, faces_a, faces_b, outside=0.05, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0),
+                  direction=None):
+    """Node-to-surface rows (node_a, [(node_b_i, w_i)] * K, area, n, t), K the most nodes of
+    b's faces (a smaller face's unused slots are node 0, weight 0); faces from faces_on."""
+    area = a_areas(xyz, faces_a)
+    nodes = sorted(area)
+    rows = []
+    for na, foot in zip(nodes, feet(xyz, xyz[np.array(nodes) - 1], nodes, faces_b, outside)):
+        weights, n = b_side(xyz, faces_b, foot, slots(faces_b))
+        rows.append((int(na), *weights, area[na], *n, *sliding(xyz[na - 1], n, axis, origin, direction, na)))
     return rows
 
 
-def write_csv(path, rows):
-    """The CSV of pairs or surface_pairs rows (the header by the row's length)."""
+# The contact points of a face of body a in segment_pairs: Gauss's 2 x 2 on quadrilaterals
+# (of 4 or 8 nodes), the 3 points of Strang and Fix (exact to degree 2) on triangles.
+CONTACT_RULES = {4: GAUSS2, 8: GAUSS2, **dict.fromkeys((3, 6), [(1 / 6, 1 / 6, 1 / 6), (2 / 3, 1 / 6, 1 / 6),
+                                                               (1 / 6, 2 / 3, 1 / 6)])}
+
+
+def segment_pairs(xyz, faces_a, faces_b, outside=0.05, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0),
+                  direction=None):
+    """Surface-to-surface rows ([(node_a_j, wa_j)] * J, [(node_b_i, w_i)] * K, area, n, t): one
+    per quadrature point of a's faces (CONTACT_RULES), a's face's nodes with their shape
+    functions there, the area its quadrature weight times the surface's Jacobian, and b's
+    face at the point's normal projection with its shape functions at the foot. The contact
+    stress is then the law of the gap at each point, and its nodal forces are consistent on
+    both sides (on a quadratic face the corners take their negative shares, where nodal pairs
+    must pull)."""
+    if not faces_a:
+        raise ValueError("no element face has all its nodes in body a's node set")
+    points, labels, sides = [], [], []
+    for q, _ in faces_a:
+        X = xyz[np.array(q) - 1]
+        for k, (xi, eta, w) in enumerate(CONTACT_RULES[len(q)]):
+            N, dNa, dNb = shape(len(q), xi, eta)
+            points.append(N @ X)
+            labels.append(f"face {'-'.join(map(str, q))} point {k + 1}")
+            pad = [0, 0.0] * (slots(faces_a) - len(q))
+            sides.append(([x for pair in zip(map(int, q), N) for x in pair] + pad,
+                          w * np.linalg.norm(np.cross(dNa @ X, dNb @ X))))
+    rows = []
+    projected = feet(xyz, np.array(points), labels, faces_b, outside, "quadrature point")
+    for p, label, (a_slots, area), foot in zip(points, labels, sides, projected):
+        weights, n = b_side(xyz, faces_b, foot, slots(faces_b))
+        rows.append((*a_slots, *weights, area, *n, *sliding(p, n, axis, origin, direction, label)))
+    return rows
+
+
+def segment_header(slots_a, slots_b):
+    """The surface-to-surface header of `slots_a` nodes of a's faces and `slots_b` of b's."""
+    return (",".join(f"node_a{k},wa{k}" for k in range(1, slots_a + 1)) + "," +
+            ",".join(f"node_b{k},wb{k}" for k in range(1, slots_b + 1)) + ",area,nx,ny,nz,tx,ty,tz\n")
+
+
+def write_csv(path, rows, slots_a=0):
+    """The CSV of pairs or surface_pairs rows (slots_a 0: the header by the row's length), or
+    of segment_pairs rows (slots_a: the slots of a's faces)."""
+    if slots_a:
+        header = segment_header(slots_a, (len(rows[0]) - 7 - 2 * slots_a) // 2)
+    elif not rows or len(rows[0]) == 9:
+        header = CSV_HEADER
+    else:
+        header = surface_header((len(rows[0]) - 8) // 2)
     with open(path, "w") as f:
-        f.write(CSV_HEADER if not rows or len(rows[0]) == 9 else surface_header((len(rows[0]) - 8) // 2))
+        f.write(header)
         for r in rows:
             f.write(",".join("%d" % x if isinstance(x, int) else "%.16e" % x for x in r) + "\n")
+
+
+def read_csv(path):
+    """A contact-pair CSV of any of the three headers, as arrays over its P rows: (a's nodes
+    (P x J), their weights, b's nodes (P x K), their weights, area, n (P x 3), t (P x 3)); a
+    single node is one slot of weight 1, an unused slot node 0 of weight 0."""
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+    c = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2, comments="#")
+
+    def side(name, weight):
+        cols = [k for k, h in enumerate(header) if h.startswith("node_" + name)]
+        nodes = c[:, cols].astype(int)
+        w = c[:, [k + 1 for k in cols]] if header[cols[0] + 1].startswith(weight) else np.ones(nodes.shape)
+        return nodes, w
+
+    return (*side("a", "wa"), *side("b", "w"), c[:, -7], c[:, -6:-3], c[:, -3:])
 
 
 def read_inp(path):
@@ -396,9 +501,12 @@ def main():
     ap.add_argument("--tolerance", type=float, default=1e-6, help="largest distance of paired nodes (m), node to node")
     ap.add_argument("--surface", action="store_true",
                     help="pair each node of a with a point of a face of b (node to surface: the meshes need not match)")
+    ap.add_argument("--segment", action="store_true",
+                    help="a pair per quadrature point of a's faces, each a point of a face of b (surface to "
+                         "surface: consistent on quadratic faces; the meshes need not match)")
     ap.add_argument("--outside", type=float, default=0.05,
-                    help="with --surface: how far a node may lie from the nearest face of b (outside it, or off "
-                         "its surface), in face sizes (default 0.05)")
+                    help="with --surface or --segment: how far a point of a may lie from the nearest face of b "
+                         "(outside it, or off its surface), in face sizes (default 0.05)")
     a = ap.parse_args()
     try:
         xyz, nsets, solids = read_inp(a.deck)
@@ -406,14 +514,19 @@ def main():
             if s.upper() not in nsets:
                 raise ValueError(f"{a.deck}: no *NSET named {s} (sets: {', '.join(sorted(nsets)) or 'none'})")
         faces_a = faces_on(xyz, solids, nsets[a.a.upper()])
-        if a.surface:
+        if a.surface and a.segment:
+            raise ValueError("--surface and --segment are two kinds of pairs: give one")
+        if a.segment:
+            rows = segment_pairs(xyz, faces_a, faces_on(xyz, solids, nsets[a.b.upper()]), a.outside, a.axis, a.origin,
+                                 a.direction)
+        elif a.surface:
             rows = surface_pairs(xyz, faces_a, faces_on(xyz, solids, nsets[a.b.upper()]), a.outside, a.axis, a.origin,
                                  a.direction)
         else:
             rows = pairs(xyz, faces_a, nsets[a.b.upper()], a.tolerance, a.axis, a.origin, a.direction)
     except (OSError, ValueError) as e:
         sys.exit(f"contact_pairs.py: {e}")
-    write_csv(a.out, rows)
+    write_csv(a.out, rows, slots(faces_a) if a.segment else 0)
     print(f"{len(rows)} pairs, total area {sum(r[-7] for r in rows):.6g} m^2 -> {a.out}")
 
 

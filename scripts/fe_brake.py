@@ -2,7 +2,7 @@
 """Finite-element pad-on-disc brake generator for whirl (CalculiX matrices).
 
     /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/fe2k [--pads 1|2] [--variant cycle-check]
-                     [--pad-mesh-ratio 1.5] [--order 2]
+                     [--pad-mesh-ratio 1.5] [--order 2] [--segment]
     /usr/bin/python3 scripts/fe_brake.py --dofs 2000 --out out/disc --free-disc
 
 Geometry (SI units, m): an annular steel disc ri <= r <= ro, 0 <= z <= h, rotating
@@ -22,7 +22,10 @@ disc has under it: its contact-face nodes do not coincide with the disc's, and e
 paired with the disc face it lies on (node to surface, contact_pairs.surface_pairs).
 With --order 2 the elements are quadratic, 20-node hexahedra C3D20 (fe_mesh.serendipity:
 a node at the middle of each edge), which do not lock in bending as C3D8 does; the contact
-faces then have 8 nodes, and the DOFs of a mesh about 3.6 times as many.
+faces then have 8 nodes, and the DOFs of a mesh about 3.6 times as many.  With --segment
+the pairs are surface to surface (contact_pairs.segment_pairs): one per 2 x 2 Gauss point
+of each pad face, the pad face's nodes and the disc face's with their shape functions there,
+consistent on the quadratic faces, where a nodal pair at a corner must pull.
 
 Outputs in --out DIR:
   brake.inp           the CalculiX deck (*FREQUENCY, SOLVER=MATRIXSTORAGE)
@@ -30,7 +33,8 @@ Outputs in --out DIR:
   load.mtx            consistent nodal forces per unit pressure (N/Pa), .dof order
   contact_pairs.csv   node_a (pad), node_b (disc), area (m^2), n (pad -> disc), t (e_theta);
                       with --pad-mesh-ratio: node_a, the disc face's 4 nodes (8 with --order 2) and
-                      weights, area, n, t
+                      weights, area, n, t; with --segment: a row per Gauss point of the pad's
+                      faces, the pad face's nodes and weights, then the disc face's, area, n, t
   model.toml          the whirl model file
 With --free-disc instead: the disc alone, a normal *FREQUENCY run (CalculiX's own
 eigenfrequencies -> free_disc_frequencies.json) plus the MATRIXSTORAGE run.
@@ -329,11 +333,14 @@ def main():
     ap.add_argument("--pad-mesh-ratio", type=float, default=1.0,
                     help="the pad's in-plane cells per disc cell under it (default 1: the meshes match on the "
                          "interface, node-to-node pairs); e.g. 1.5: a non-matching pad mesh, node-to-surface pairs")
+    ap.add_argument("--segment", action="store_true",
+                    help="surface-to-surface pairs, one per 2 x 2 Gauss point of the pad's contact faces "
+                         "(contact_pairs.segment_pairs) instead of one per node")
     a = ap.parse_args()
     if not a.pad_mesh_ratio > 0:
         sys.exit("--pad-mesh-ratio must be positive")
-    if a.free_disc and a.pad_mesh_ratio != 1.0:
-        sys.exit("--pad-mesh-ratio needs a pad (not --free-disc)")
+    if a.free_disc and (a.pad_mesh_ratio != 1.0 or a.segment):
+        sys.exit("--pad-mesh-ratio and --segment need a pad (not --free-disc)")
     os.makedirs(a.out, exist_ok=True)
     t0 = time.time()
     d, n_expect = choose_divisions(a.dofs, a.pads, a.free_disc, a.order)
@@ -373,7 +380,11 @@ def main():
                     if nz[k] != 0:
                         load[row[(nid, k + 1)]] += A * nz[k]     # pushes the pad toward the disc
             faces = contact_pairs.faces_on(xyz, mesh.elsets[f"LINING{p + 1}"], {n for q in pad["contact"] for n in q})
-            if a.pad_mesh_ratio == 1.0:
+            slots_a = contact_pairs.slots(faces) if a.segment else 0
+            if a.segment:
+                pairs += contact_pairs.segment_pairs(xyz, faces, contact_pairs.faces_on(xyz, mesh.elsets["DISC"],
+                                                                                        pad["disc_face"]))
+            elif a.pad_mesh_ratio == 1.0:
                 pairs += contact_pairs.pairs(xyz, faces, pad["disc_face"], 1e-9 * GEOM["ro"])   # e_theta about +z
             else:
                 pairs += contact_pairs.surface_pairs(xyz, faces, contact_pairs.faces_on(xyz, mesh.elsets["DISC"],
@@ -382,7 +393,7 @@ def main():
             f.write("%%MatrixMarket matrix array real general\n")
             f.write(f"% nodal forces per unit hydraulic pressure (N/Pa), rows in brake.dof order\n{ndofs} 1\n")
             f.writelines(f"{v:.16e}\n" for v in load)
-        contact_pairs.write_csv(os.path.join(a.out, "contact_pairs.csv"), pairs)
+        contact_pairs.write_csv(os.path.join(a.out, "contact_pairs.csv"), pairs, slots_a)
         model_toml(os.path.join(a.out, "model.toml"), ndofs, argv, DESIGNS[a.variant])
     summary = dict(dofs=ndofs, target=int(a.dofs), variant=a.variant, order=a.order, divisions=d, nodes=len(xyz),
                    elements=sum(len(e) for e in mesh.elsets.values()),

@@ -37,6 +37,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from scipy.optimize import brentq
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import contact_pairs  # noqa: E402  (scripts/contact_pairs.py: the CSV of any header)
+
 
 def read_sym(path, n):
     a = np.loadtxt(path)
@@ -72,19 +75,16 @@ class Brake:
         self.f = read_mtx_vector(os.path.join(d, mat["load"])) * 1.0   # N/Pa
         row = {k: i for i, k in enumerate(dofs)}
         cp = self.model["contact_pairs"][0]
-        c = np.loadtxt(os.path.join(d, cp["file"]), delimiter=",", skiprows=1, ndmin=2)
-        # node to node: node_a, node_b, area, n, t; node to surface: node_a, K x (node_b_i, w_i), area, n, t
-        b = c[:, 1:-7].reshape(len(c), -1, 2) if c.shape[1] != 9 else np.c_[c[:, 1], np.ones(len(c))][:, None, :]
-        self.area = c[:, -7]
-        na, nv, tv = c[:, 0].astype(int), c[:, -6:-3], c[:, -3:]
-        self.npairs = len(c)
+        # every header: a's nodes and weights, b's, area, n, t (contact_pairs.read_csv)
+        an, aw, bn, bw, self.area, nv, tv = contact_pairs.read_csv(os.path.join(d, cp["file"]))
+        self.npairs = len(self.area)
         Di, Dj, Dv, Ni, Nj, Nv, Ti, Tj, Tv = ([] for _ in range(9))
         for p in range(self.npairs):
             for k in range(3):
-                for node, sgn in ((na[p], 1.0), *((int(nb), -w) for nb, w in b[p])):
-                    r = row.get((node, k + 1))
-                    if r is None:
-                        continue          # fixed DOF: no displacement, force goes to the support
+                for node, sgn in (*zip(an[p], aw[p]), *zip(bn[p], -bw[p])):
+                    r = row.get((int(node), k + 1))
+                    if r is None or sgn == 0:
+                        continue          # fixed DOF (no displacement, force to the support) or unused slot
                     if nv[p, k]:
                         Di.append(p); Dj.append(r); Dv.append(sgn * nv[p, k])
                     if tv[p, k]:

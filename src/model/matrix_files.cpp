@@ -68,25 +68,42 @@ Eigen::SparseMatrix<double> from_triplets(Eigen::Index rows, Eigen::Index cols, 
   return m;
 }
 
-/// The columns that follow node_a and precede the area in a contact-pair header.
-std::string slot_columns(std::size_t slots) {
+/// The weighted slots `node_<side>1,<weight>1,...` of a contact-pair header, each column
+/// after a comma.
+std::string slot_columns(const std::string& side, const std::string& weight, std::size_t slots) {
   std::string s;
-  for (std::size_t k = 1; k <= slots; ++k) s += ",node_b" + std::to_string(k) + ",w" + std::to_string(k);
+  for (std::size_t k = 1; k <= slots; ++k) s += ",node_" + side + std::to_string(k) + "," + weight + std::to_string(k);
   return s;
 }
 
-/// The number of face-node slots of a contact-pair header: 0 for node to node, K for the
-/// node-to-surface header of K slots, nullopt for any other line.
-std::optional<std::size_t> header_slots(const std::string& line) {
-  const std::string head = "node_a", tail = ",area,nx,ny,nz,tx,ty,tz";
-  if (line == head + ",node_b" + tail) return 0;
-  if (line.size() <= head.size() + tail.size() || line.rfind(head, 0) != 0 ||
-      line.compare(line.size() - tail.size(), tail.size(), tail) != 0)
-    return std::nullopt;
-  const std::string middle = line.substr(head.size(), line.size() - head.size() - tail.size());
-  const auto slots = static_cast<std::size_t>(std::count(middle.begin(), middle.end(), ',') / 2);
-  if (slots == 0 || middle != slot_columns(slots)) return std::nullopt;
+/// The slots of a contact-pair header's two sides: 0 for a single node (node_a or node_b).
+struct PairHeader {
+  std::size_t a = 0, b = 0;
+};
+
+/// The number of slots of `text` (",node_b1,w1,..." for side "b", weight "w"), or nullopt.
+std::optional<std::size_t> count_slots(const std::string& text, const std::string& side, const std::string& weight) {
+  const auto slots = static_cast<std::size_t>(std::count(text.begin(), text.end(), ',') / 2);
+  if (slots == 0 || text != slot_columns(side, weight, slots)) return std::nullopt;
   return slots;
+}
+
+/// The header's slots: node to node `node_a,node_b,...`; node to surface
+/// `node_a,node_b1,w1,...`; surface to surface `node_a1,wa1,...,node_b1,wb1,...`; nullopt
+/// for any other line.
+std::optional<PairHeader> header_slots(const std::string& line) {
+  const std::string tail = ",area,nx,ny,nz,tx,ty,tz";
+  if (line.size() <= tail.size() || line.compare(line.size() - tail.size(), tail.size(), tail) != 0) return std::nullopt;
+  const std::string body = "," + line.substr(0, line.size() - tail.size());
+  if (body == ",node_a,node_b") return PairHeader{};
+  if (body.rfind(",node_a,", 0) == 0) {
+    const auto b = count_slots(body.substr(7), "b", "w");
+    return b ? std::optional<PairHeader>(PairHeader{0, *b}) : std::nullopt;
+  }
+  const std::size_t split = body.find(",node_b1,");
+  if (split == std::string::npos) return std::nullopt;
+  const auto a = count_slots(body.substr(0, split), "a", "wa"), b = count_slots(body.substr(split), "b", "wb");
+  return a && b ? std::optional<PairHeader>(PairHeader{*a, *b}) : std::nullopt;
 }
 
 }  // namespace
@@ -187,14 +204,16 @@ std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file
   int line_no = 1;
   if (!std::getline(in, line)) line.clear();
   line = line.substr(0, line.find_last_not_of(" \r") + 1);
-  const std::optional<std::size_t> header = header_slots(line);
+  const std::optional<PairHeader> header = header_slots(line);
   if (!header)
-    fail(file, 1, "the first line must be the header 'node_a,node_b,area,nx,ny,nz,tx,ty,tz' (node-to-node) or "
-                  "'node_a,node_b1,w1,...,node_bK,wK,area,nx,ny,nz,tx,ty,tz' (node-to-surface, K face nodes; K = 4: "
-                  "'node_a" + slot_columns(4) + ",area,nx,ny,nz,tx,ty,tz')");
-  const bool surface = *header > 0;
-  const std::size_t slots = surface ? *header : 1, columns = 1 + (surface ? 2 * slots : 1) + 7;
-  const std::size_t geometry = columns - 7;  // area's column
+    fail(file, 1, "the first line must be the header 'node_a,node_b,area,nx,ny,nz,tx,ty,tz' (node to node), "
+                  "'node_a,node_b1,w1,...,node_bK,wK,area,nx,ny,nz,tx,ty,tz' (node to surface, K face nodes; K = 4: "
+                  "'node_a" + slot_columns("b", "w", 4) + ",area,nx,ny,nz,tx,ty,tz') or "
+                  "'node_a1,wa1,...,node_aJ,waJ,node_b1,wb1,...,node_bK,wbK,area,nx,ny,nz,tx,ty,tz' (a point of "
+                  "a face of each body)");
+  const std::size_t slots_a = std::max<std::size_t>(header->a, 1), slots_b = std::max<std::size_t>(header->b, 1);
+  const std::size_t geometry = (header->a ? 2 * slots_a : 1) + (header->b ? 2 * slots_b : 1);  // area's column
+  const std::size_t columns = geometry + 7;
   std::vector<ContactPairRow> out;
   while (std::getline(in, line)) {
     ++line_no;
@@ -216,37 +235,42 @@ std::vector<ContactPairRow> read_contact_pairs(const std::filesystem::path& file
       if (used == 0 || cells[k].find_first_not_of(" \r", used) != std::string::npos || !std::isfinite(v[k]))
         fail(file, line_no, "value " + std::to_string(k + 1) + " ('" + cells[k] + "') is not a finite number");
     }
-    // A node id: a whole number, positive (0 only in an unused slot of the surface format).
-    auto node = [&](double x, bool may_be_zero) {
-      const bool whole = x >= 0.0 && x < 1e15 && std::floor(x) == x;
-      if (!whole || (x == 0.0 && !may_be_zero))
-        fail(file, line_no, "node ids must be positive integers (an unused slot of a face: node 0, weight 0)");
-      return static_cast<long>(x);
-    };
     ContactPairRow r;
-    r.node_a = node(v[0], false);
-    double sum = 0.0;
-    for (std::size_t s = 0; s < slots; ++s) {
-      const long id = node(v[1 + (surface ? 2 * s : 0)], surface);
-      const double w = surface ? v[2 + 2 * s] : 1.0;
-      if (!(w >= -0.25 - 1e-9 && w <= 1.0 + 1e-9))
-        fail(file, line_no, "weight " + std::to_string(s + 1) + " ('" + cells[2 + 2 * s] + "') is outside [-0.25, 1]");
-      if (id == 0) {
-        if (w != 0.0) fail(file, line_no, "an unused slot (node 0) must have weight 0");
-        continue;
+    // One side's used slots from column `first`: (node, weight), the weights summing to 1.
+    const auto side = [&](std::size_t first, std::size_t slots, bool weighted, const char* body, const char* weight) {
+      std::vector<std::pair<long, double>> nodes;
+      double sum = 0.0;
+      for (std::size_t s = 0; s < slots; ++s) {
+        const std::size_t at = first + (weighted ? 2 * s : s);
+        const double x = v[at], w = weighted ? v[at + 1] : 1.0;
+        // A node id: a whole number, positive (0 only in an unused slot of a face).
+        if (!(x >= 0.0 && x < 1e15 && std::floor(x) == x) || (x == 0.0 && !weighted))
+          fail(file, line_no, "node ids must be positive integers (an unused slot of a face: node 0, weight 0)");
+        const auto id = static_cast<long>(x);
+        if (!(w >= -0.25 - 1e-9 && w <= 1.0 + 1e-9))
+          fail(file, line_no, "weight " + std::string(weight) + std::to_string(s + 1) + " ('" + cells[at + 1] +
+                                  "') is outside [-0.25, 1]");
+        if (id == 0) {
+          if (w != 0.0) fail(file, line_no, "an unused slot (node 0) must have weight 0");
+          continue;
+        }
+        const auto same = [&](const auto& e) { return e.first == id; };
+        if (std::any_of(r.a.begin(), r.a.end(), same) || std::any_of(nodes.begin(), nodes.end(), same))
+          fail(file, line_no, "node " + std::to_string(id) + " appears twice in the pair");
+        nodes.emplace_back(id, w);
+        sum += w;
       }
-      if (id == r.node_a || std::any_of(r.b.begin(), r.b.end(), [&](const auto& e) { return e.first == id; }))
-        fail(file, line_no, "node " + std::to_string(id) + " appears twice in the pair");
-      r.b.emplace_back(id, w);
-      sum += w;
-    }
-    if (r.b.empty()) fail(file, line_no, "the pair has no node on body b");
-    if (std::abs(sum - 1.0) > 1e-9) {
-      std::ostringstream os;
-      os.precision(17);
-      os << "the weights must sum to 1 (to 1e-9), they sum to " << sum;
-      fail(file, line_no, os.str());
-    }
+      if (nodes.empty()) fail(file, line_no, std::string("the pair has no node on body ") + body);
+      if (std::abs(sum - 1.0) > 1e-9) {
+        std::ostringstream os;
+        os.precision(17);
+        os << "the weights of body " << body << " must sum to 1 (to 1e-9), they sum to " << sum;
+        fail(file, line_no, os.str());
+      }
+      return nodes;
+    };
+    r.a = side(0, slots_a, header->a > 0, "a", "wa");
+    r.b = side(header->a ? 2 * slots_a : 1, slots_b, header->b > 0, "b", header->a ? "wb" : "w");
     r.area = v[geometry];
     if (!(r.area > 0.0)) fail(file, line_no, "the area must be positive");
     r.normal = {v[geometry + 1], v[geometry + 2], v[geometry + 3]};

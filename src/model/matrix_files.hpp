@@ -29,17 +29,18 @@ struct DofLabel {
 };
 [[nodiscard]] std::vector<DofLabel> read_calculix_dofs(const std::filesystem::path& file);
 
-/// One row of a contact-pair CSV. Two headers (docs/fe-models.md "Contact on a meshed interface"):
-///   node-to-node     `node_a,node_b,area,nx,ny,nz,tx,ty,tz`: b = {(node_b, 1)};
-///   node-to-surface  `node_a,node_b1,w1,...,node_bK,wK,area,nx,ny,nz,tx,ty,tz`, K >= 1 slots
-///                    (3, 4, 6 or 8 for the faces of linear and quadratic solids): the point
-///                    of a face of body b, sum_i w_i x_bi (an unused slot is node 0, weight 0),
-///                    so that g = n . (u_a - sum_i w_i u_bi).
-/// `b` holds the used slots (node, weight); the weights sum to 1, each in [-1/4, 1] (the range
-/// of the quadratic faces' shape functions; a linear face's are in [0, 1]).
+/// One row of a contact-pair CSV. Three headers (docs/fe-models.md "Contact on a meshed interface"):
+///   node to node        `node_a,node_b,area,nx,ny,nz,tx,ty,tz`: a = {(node_a, 1)}, b = {(node_b, 1)};
+///   node to surface     `node_a,node_b1,w1,...,node_bK,wK,area,nx,ny,nz,tx,ty,tz`, K >= 1 slots
+///                       (3, 4, 6 or 8 for the faces of linear and quadratic solids): the point
+///                       of a face of body b, sum_i w_i x_bi (an unused slot is node 0, weight 0);
+///   surface to surface  `node_a1,wa1,...,node_aJ,waJ,node_b1,wb1,...,node_bK,wbK,area,...`:
+///                       a point of a face of each body (the quadrature points of a's faces).
+/// So g = n . (sum_j wa_j u_aj - sum_i w_i u_bi). `a` and `b` hold the used slots (node,
+/// weight); each side's weights sum to 1, each in [-1/4, 1] (the range of the quadratic faces'
+/// shape functions; a linear face's are in [0, 1]).
 struct ContactPairRow {
-  long node_a = 0;
-  std::vector<std::pair<long, double>> b;
+  std::vector<std::pair<long, double>> a, b;
   double area = 0.0;
   Eigen::Vector3d normal, sliding;
   int line = 0;

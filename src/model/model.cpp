@@ -69,9 +69,10 @@ struct MatrixDef {
   Expression alpha, beta, friction, load_scale;
 };
 
-/// [[contact_pairs]]: contact on a meshed interface; per pair the gap g = a . q (a = n on
-/// node_a, -w_i n on the nodes b_i of body b: one node of weight 1, or a face's nodes with
-/// their shape-function weights) and the force area N(g) (normal + mu friction).
+/// [[contact_pairs]]: contact on a meshed interface; per pair the gap g = a . q (a = wa_j n
+/// on the nodes a_j of body a, -w_i n on the nodes b_i of body b: one node of weight 1, or a
+/// face's nodes with their shape-function weights) and the force area N(g) (normal + mu
+/// friction).
 struct PairContactDef {
   std::string name;
   int line = 0;
@@ -79,7 +80,7 @@ struct PairContactDef {
   Expression friction, unilateral;
   struct Pair {
     double area = 0.0;
-    SparseVector gap, normal, friction;  // a; -a; t on node_a and -w_i t on the nodes b_i
+    SparseVector gap, normal, friction;  // a; -a; wa_j t on the nodes a_j and -w_i t on the nodes b_i
   };
   std::vector<Pair> pairs;
 };
@@ -329,8 +330,8 @@ void parse_contact_pairs(const Reader& rd, const toml::table& t, Model::Definiti
   for (const auto& r : detail::read_contact_pairs(file)) {
     PairContactDef::Pair p;
     p.area = r.area;
-    // node a with weight 1, the nodes of b with minus their weights: g = n . (u_a - sum_i w_i u_bi)
-    std::vector<std::pair<long, double>> nodes{{r.node_a, 1.0}};
+    // the nodes of a with their weights, those of b with minus theirs: g = n . (sum_j wa_j u_aj - sum_i w_i u_bi)
+    std::vector<std::pair<long, double>> nodes = r.a;
     for (const auto& [node, w] : r.b) nodes.emplace_back(node, -w);
     bool any = false;
     for (int d = 0; d < 3; ++d)

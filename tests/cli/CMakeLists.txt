@@ -10,9 +10,9 @@ foreach(check errors hopf_reference simulate_vs_hb json trust)
 endforeach()
 # Finite-element models (docs/fe-models.md): Matrix Market files written by scipy, and the
 # generator's smallest FE brake (gmsh + CalculiX) against the scipy reference and CalculiX, and
-# its node-to-surface pairs on a non-matching pad mesh (surface_pairs), and the brake of
-# quadratic elements (quadratic).
-foreach(check matrix_market fe_brake surface_pairs quadratic)
+# its node-to-surface pairs on a non-matching pad mesh (surface_pairs), the brake of
+# quadratic elements (quadratic) and its surface-to-surface pairs (segment).
+foreach(check matrix_market fe_brake surface_pairs quadratic segment)
   add_test(NAME fe_${check}
            COMMAND ${WHIRL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fe.py ${check} $<TARGET_FILE:whirl_cli>
                    ${PROJECT_SOURCE_DIR})

@@ -18,6 +18,9 @@ usage: test_fe.py CHECK WHIRL_BINARY SOURCE_DIR
   quadratic      the brake of 20-node hexahedra (fe_brake.py --order 2): pairs of its 8-node faces
                  from the deck, on matching and non-matching meshes, its Hopf point against the scipy
                  reference, and the crossing's convergence under refinement (C3D8 locks).
+  segment        surface-to-surface pairs (fe_brake.py --segment) on that brake: consistent on both
+                 sides, positive contact stress, its Hopf point against the scipy reference, and the
+                 first crossing over all frequencies converging under refinement.
 """
 import json
 import math
@@ -32,6 +35,8 @@ import scipy.sparse as sp
 
 CHECK, WHIRL, SOURCE = sys.argv[1], sys.argv[2], sys.argv[3]
 PYTHON = "/usr/bin/python3"
+sys.path.insert(0, f"{SOURCE}/scripts")
+import contact_pairs  # noqa: E402  (scripts/contact_pairs.py)
 failures = []
 
 
@@ -287,13 +292,9 @@ def interface_pairs(d):
 
 def read_pairs(path):
     """(node_a, b nodes (pairs x K), weights (pairs x K), area, n, t) of a contact-pair CSV
-    of either header (K slots); a node-to-node pair is one node of weight 1."""
-    c = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    if c.shape[1] == 9:
-        b, w = c[:, 1:2], np.ones((len(c), 1))
-    else:
-        b, w = c[:, 1:-7:2], c[:, 2:-7:2]
-    return c[:, 0].astype(int), b.astype(int), w, c[:, -7], c[:, -6:-3], c[:, -3:]
+    with one node of a per pair (K slots); a node-to-node pair is one node of weight 1."""
+    a, _, b, w, area, n, t = contact_pairs.read_csv(path)
+    return a[:, 0], b, w, area, n, t
 
 
 def gaps(pairs, u):
@@ -567,8 +568,25 @@ def solid_faces_and_shapes(t, rng):
             normal = np.cross(dNa @ X, dNb @ X)
             p = N @ X + 0.02 * rng.standard_normal() * normal / np.linalg.norm(normal)
             worst[k] = max(worst.get(k, 0.0), np.abs(project(X, p) - xi0).max())
-    check("contact_pairs.py: the projection finds the foot on warped faces of 3, 6 and 8 nodes to 1e-12",
-          max(worst.values()) <= 1e-12, str(worst))
+            # the same face of a fine mesh, 1 mm across and 0.18 m from the origin (the round-off
+            # of the uncentred residual left 42 of these 150 projections unconverged)
+            xi = project(1e-3 * X + [0.15, 0.1, 0.02], 1e-3 * p + [0.15, 0.1, 0.02])
+            worst[k] = max(worst[k], np.abs(xi - xi0).max() if xi is not None else math.inf)
+    check("contact_pairs.py: the projection finds the foot on warped faces of 3, 6 and 8 nodes to 1e-12, "
+          "of unit size at the origin and of 1 mm far from it", max(worst.values()) <= 1e-12, str(worst))
+
+
+def deck_pairs(d, *extra):
+    """scripts/contact_pairs.py on the generator's deck in d, its interface's node sets: the CSV's path."""
+    subprocess.run([PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--a", "PAD1_CONTACT", "--b",
+                    "DISC_FACE1", "--out", f"{d}/deck.csv", *extra], check=True, capture_output=True, timeout=600)
+    return f"{d}/deck.csv"
+
+
+def band_hopf(d, band=True):
+    """whirl hopf on the brake in d, in the band 0-8000 Hz (else the first crossing over all
+    frequencies): its JSON."""
+    return json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q", *(("--band-max-hz", "8000") if band else ())).stdout)
 
 
 def quadratic():
@@ -590,12 +608,7 @@ def quadratic():
             return generate(d, "--order", "2", *extra)
 
         def tool(d, *extra):
-            subprocess.run([PYTHON, f"{SOURCE}/scripts/contact_pairs.py", f"{d}/brake.inp", "--a", "PAD1_CONTACT", "--b",
-                            "DISC_FACE1", "--out", f"{d}/deck.csv", *extra], check=True, capture_output=True, timeout=600)
-            return read_pairs(f"{d}/deck.csv")
-
-        def hopf(d):
-            return json.loads(run("hopf", "-m", f"{d}/model.toml", "--json", "-q", "--band-max-hz", "8000").stdout)
+            return read_pairs(deck_pairs(d, *extra))
 
         solid_faces_and_shapes(t, rng)
         free_disc_frequencies("C3D20 free disc", "--order", "2")
@@ -637,7 +650,7 @@ def quadratic():
         check("C3D20, non-matching mesh: areas positive, summing to the pad's footprint to 1e-12",
               area.min() > 0 and abs(area.sum() / exact - 1) <= 1e-12)
 
-        h = hopf(other)
+        h = band_hopf(other)
         ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", other, "--json"],
                                         check=True, capture_output=True, text=True, timeout=900).stdout)
         check("C3D20, non-matching brake (8-slot pairs): mu0 the scipy reference's to 1e-6",
@@ -648,7 +661,7 @@ def quadratic():
               "before, stalled at it)", eq["status"] == "converged" and eq["iterations"] <= 8,
               f"{eq['iterations']} iterations, |R| = {eq['residual_norm']:.2e} N")
         fine = brake(finer, "--dofs", "3000")
-        h1, h2 = hopf(match), hopf(finer)
+        h1, h2 = band_hopf(match), band_hopf(finer)
         mu1, mu2 = h1["critical_value"], h2["critical_value"]
         print(f"     C3D20: mu0 {mu1:.6f} at {h1['frequency_hz']:.2f} Hz on {gen['dofs']} DOFs, {mu2:.6f} at "
               f"{h2['frequency_hz']:.2f} Hz on {fine['dofs']} DOFs")
@@ -657,6 +670,56 @@ def quadratic():
               abs(h1["frequency_hz"] / h2["frequency_hz"] - 1) <= 0.05)
 
 
-{"matrix_market": matrix_market, "fe_brake": fe_brake, "surface_pairs": surface_pairs, "quadratic": quadratic}[CHECK]()
+def segment():
+    """Surface-to-surface pairs (contact_pairs.py --segment, fe_brake.py --segment) on the brake
+    of 20-node hexahedra: one per 2 x 2 Gauss point of the pad's faces, the deck's are the
+    generator's, both sides' weights give the same point (the meshes match), the areas sum to
+    the footprint; the static contact stress is positive everywhere, where nodal pairs on the
+    same mesh pull at the corners; whirl's Hopf point reads the two-sided CSV as the scipy
+    reference does; and the first crossing over all frequencies, which nodal pairs put at
+    mu 0.09 on 3913 DOFs and 0.14 on 9589, converges with them (docs/fe-convergence.md)."""
+    from fe_brake import GEOM
+    with tempfile.TemporaryDirectory() as t:
+        match, nodal, fine, finer = f"{t}/segment", f"{t}/nodal", f"{t}/fine", f"{t}/finer"
+        gen = generate(match, "--order", "2", "--dofs", "1000", "--segment")
+        generate(nodal, "--order", "2", "--dofs", "1000")
+        an, aw, bn, bw, area, n, _ = deck = contact_pairs.read_csv(deck_pairs(match, "--segment"))
+        mine = contact_pairs.read_csv(f"{match}/contact_pairs.csv")
+        xyz = deck_xyz(match, gen["nodes"])
+        nt, m, nr = gen["divisions"]["nt"], round(gen["pad_angle_deg"] * gen["divisions"]["nt"] / 360), gen["divisions"]["nr2"]
+        check("segment pairs: the deck's are the generator's, 4 per 8-node face of the pad",
+              all((x == y).all() for x, y in zip(deck[:4:2], mine[:4:2])) and
+              all(np.abs(x - y).max() <= 1e-12 for x, y in zip(deck[1::2], mine[1::2])) and
+              an.shape == (4 * nr * m, 8) and bn.shape[1] == 8, f"{len(an)} pairs")
+        pa, pb = np.einsum("pj,pjk->pk", aw, xyz[an - 1]), np.einsum("pi,pik->pk", bw, xyz[bn - 1])
+        exact = 0.5 * (GEOM["ro"] ** 2 - GEOM["rp"] ** 2) * m * math.sin(2 * math.pi / nt)
+        check("segment pairs: both sides' weights (sum 1, some negative) give the same point, the areas sum to "
+              "the footprint to 1e-12",
+              np.abs(pa - pb).max() <= 1e-12 * GEOM["ro"] and aw.min() < 0 and
+              np.abs(aw.sum(axis=1) - 1).max() <= 1e-13 and abs(area.sum() / exact - 1) <= 1e-12 and
+              np.abs(n[:, 2] + 1).max() <= 1e-12, f"worst {np.abs(pa - pb).max():.1e} m")
+        eq_s, eq_n = (json.loads(run("equilibrium", "-m", f"{d}/model.toml", "--json", "-q").stdout) for d in (match, nodal))
+        check("segment pairs: the static contact stress is positive at every point (nodal pairs pull at the corners)",
+              eq_s["status"] == "converged" and eq_s["min_contact_stress_pa"] > 0.3e6 and
+              eq_n["min_contact_stress_pa"] < 0, f"{eq_s['min_contact_stress_pa']:.4g} Pa, nodal "
+              f"{eq_n['min_contact_stress_pa']:.4g} Pa (pressure 1 MPa)")
+        h = band_hopf(match)
+        ref = json.loads(subprocess.run([PYTHON, f"{SOURCE}/scripts/reference/fe_brake_reference.py", match, "--json"],
+                                        check=True, capture_output=True, text=True, timeout=900).stdout)
+        check("segment pairs: mu0 the scipy reference's to 1e-6", h["status"] == "converged" and
+              abs(h["critical_value"] - ref["mu0"]) <= 1e-6, f"{h['critical_value']} vs {ref['mu0']}")
+        generate(fine, "--order", "2", "--dofs", "3000", "--segment")
+        generate(finer, "--order", "2", "--dofs", "10000", "--segment")
+        first = [band_hopf(d, band=False) for d in (fine, finer)]
+        mu, hz = [f["critical_value"] for f in first], [f["frequency_hz"] for f in first]
+        print(f"     segment pairs, first crossing over all frequencies: mu0 {mu[0]:.6f} at {hz[0]:.1f} Hz (3913 DOFs), "
+              f"{mu[1]:.6f} at {hz[1]:.1f} Hz (9589 DOFs)")
+        check("segment pairs: the first crossing over all frequencies moves by less than 2 % from 3913 to 9589 DOFs",
+              all(f["status"] == "converged" for f in first) and abs(mu[0] / mu[1] - 1) <= 0.02 and
+              abs(hz[0] / hz[1] - 1) <= 0.02 and min(mu) > 0.25)
+
+
+{"matrix_market": matrix_market, "fe_brake": fe_brake, "surface_pairs": surface_pairs, "quadratic": quadratic,
+ "segment": segment}[CHECK]()
 if failures:
     raise SystemExit(f"{len(failures)} check(s) failed: {failures}")

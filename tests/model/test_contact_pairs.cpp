@@ -2,8 +2,9 @@
 // node-to-surface CSV, whose second side is a point of a face of body b (its nodes and
 // shape-function weights), assembles to the gap and force vectors computed here by hand,
 // g = n . (u_a - sum_i w_i u_bi) and the forces on the b nodes with the same weights; the
-// node-to-node CSV is its one-node case; every malformed row is a ModelError naming the
-// file, the line and the problem.
+// node-to-node CSV is its one-node case; the surface-to-surface CSV weights body a's side
+// too, g = n . (sum_j wa_j u_aj - sum_i w_i u_bi); every malformed row is a ModelError
+// naming the file, the line and the problem.
 
 #include <gtest/gtest.h>
 
@@ -234,15 +235,82 @@ void expect_csv_error(const std::string& csv, std::initializer_list<std::string>
   }
 }
 
+/// The surface-to-surface header: `a` slots on body a, `b` on body b.
+std::string two_sided_header(int a, int b) {
+  std::string s;
+  for (int k = 1; k <= a; ++k) s += (k > 1 ? ",node_a" : "node_a") + std::to_string(k) + ",wa" + std::to_string(k);
+  for (int k = 1; k <= b; ++k) s += ",node_b" + std::to_string(k) + ",wb" + std::to_string(k);
+  return s + ",area,nx,ny,nz,tx,ty,tz\n";
+}
+
+TEST(SurfaceToSurfacePairs, BothSidesAssembleWithTheirWeights) {
+  // A quadrature point of a face of body a (nodes 1 and 9, weights 0.7 and 0.3) against a
+  // point of b's face 2-5: g = n . (0.7 u_1 + 0.3 u_9 - sum_i w_i u_bi), the forces on a
+  // spread with a's weights.
+  const PairModel files(two_sided_header(2, 4) + "1,0.7,9,0.3,2,0.1,3,0.2,4,0.3,5,0.4," + geometry() + "\n");
+  const whirl::SparseSystem s = files.load().assemble_sparse();
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(kDofs), t = Eigen::VectorXd::Zero(kDofs);
+  const std::vector<std::pair<int, double>> nodes{{1, 0.7}, {9, 0.3}, {2, -0.1}, {3, -0.2}, {4, -0.3}, {5, -0.4}};
+  for (const auto& [node, w] : nodes)
+    for (int d = 0; d < 3; ++d) {
+      a[row(node, d + 1)] = w * kNormal[d];
+      t[row(node, d + 1)] = w * kSliding[d];
+    }
+  ASSERT_EQ(s.elements[0].points.size(), 1u);
+  const whirl::ForcePoint& p = s.elements[0].points[0];
+  EXPECT_EQ(p.weight, kArea);
+  EXPECT_LE((dense(p.a, kDofs) - a).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LE((dense(p.b, kDofs) - (-a + kMu * t)).cwiseAbs().maxCoeff(), 1e-15);
+  // a rigid translation of body a (nodes 1 and 9) changes the gap by n . d, of both by nothing
+  const Eigen::Vector3d d(0.3, -1.1, 0.7);
+  Eigen::VectorXd qa = Eigen::VectorXd::Zero(kDofs), q = Eigen::VectorXd::Zero(kDofs);
+  for (int n = 1; n <= kNodes; ++n)
+    for (int k = 0; k < 3; ++k) {
+      if (n == 1 || n == 9) qa[row(n, k + 1)] = d[k];
+      q[row(n, k + 1)] = d[k];
+    }
+  EXPECT_NEAR(dense(p.a, kDofs).dot(qa), kNormal.dot(d), 1e-15);
+  EXPECT_NEAR(dense(p.a, kDofs).dot(q), 0.0, 1e-15);
+}
+
+TEST(SurfaceToSurfacePairs, OneSlotOfWeightOneOnEachSideIsTheNodeToNodePair) {
+  const PairModel two(two_sided_header(1, 1) + "1,1,3,1," + geometry() + "\n");
+  const PairModel node(std::string(kNodeHeader) + "1,3," + geometry() + "\n");
+  const whirl::SparseSystem s2 = two.load().assemble_sparse(), sn = node.load().assemble_sparse();
+  const auto& p2 = s2.elements[0].points[0];
+  const auto& pn = sn.elements[0].points[0];
+  EXPECT_EQ(dense(p2.a, kDofs), dense(pn.a, kDofs));
+  EXPECT_EQ(dense(p2.b, kDofs), dense(pn.b, kDofs));
+}
+
+TEST(SurfaceToSurfacePairs, MalformedRowsAreErrorsNamingTheProblem) {
+  const std::string h = two_sided_header(2, 2);
+  const std::string g = "," + geometry() + "\n";
+  expect_csv_error(h + "1,0.7,9,0.2,2,0.5,3,0.5" + g, {"pairs.csv:2", "weights of body a must sum to 1", "0.8999"});
+  expect_csv_error(h + "1,0.7,9,0.3,2,0.5,3,0.6" + g, {"pairs.csv:2", "weights of body b must sum to 1"});
+  expect_csv_error(h + "1,1.5,9,-0.5,2,0.5,3,0.5" + g, {"pairs.csv:2", "weight wa1 ('1.5') is outside [-0.25, 1]"});
+  expect_csv_error(h + "1,0.5,9,0.5,2,1.3,3,-0.3" + g, {"pairs.csv:2", "weight wb1 ('1.3') is outside"});
+  expect_csv_error(h + "1,0.5,9,0.5,2,0.5,3,-0.3" + g, {"pairs.csv:2", "weight wb2 ('-0.3') is outside"});
+  expect_csv_error(h + "1,0.5,9,0.5,9,0.5,3,0.5" + g, {"pairs.csv:2", "node 9 appears twice"});
+  expect_csv_error(h + "0,0,0,0,2,0.5,3,0.5" + g, {"pairs.csv:2", "no node on body a"});
+  expect_csv_error(h + "1,1,0,0,0,0,0,0" + g, {"pairs.csv:2", "no node on body b"});
+  expect_csv_error(h + "1,0.5,9,0.5,2,1" + g, {"pairs.csv:2", "expected 15 comma-separated values, got 13"});
+  for (const std::string header : {"node_a1,wa1,node_b1,w1,area,nx,ny,nz,tx,ty,tz\n",
+                                   "node_a1,wa1,node_a3,wa3,node_b1,wb1,area,nx,ny,nz,tx,ty,tz\n",
+                                   "node_a1,wa1,area,nx,ny,nz,tx,ty,tz\n", "node_a1,wa1,node_b,area,nx,ny,nz,tx,ty,tz\n"})
+    expect_csv_error(header + "1,1,3,1" + g, {"pairs.csv:1", "node_a1,wa1,...,node_aJ,waJ,node_b1,wb1"});
+}
+
+
 TEST(SurfacePairs, EveryMalformedRowIsAnErrorNamingFileAndLine) {
   const std::string h = kSurfaceHeader;
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"nan", "0.2", "0.3", "0.5"}),
                    {"pairs.csv:2", "value 3 ('nan') is not a finite number"});
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"inf", "0.2", "0.3", "0.5"}), {"pairs.csv:2", "not a finite number"});
-  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"1.5", "-0.5", "0", "0"}), {"pairs.csv:2", "weight 1 ('1.5') is outside [-0.25, 1]"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"1.5", "-0.5", "0", "0"}), {"pairs.csv:2", "weight w1 ('1.5') is outside [-0.25, 1]"});
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.5", "0.6", "-0.3", "0.2"}),
-                   {"pairs.csv:2", "weight 3 ('-0.3') is outside [-0.25, 1]"});
-  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.3"}), {"pairs.csv:2", "sum to 1 (to 1e-9), they sum to 0.9"});
+                   {"pairs.csv:2", "weight w3 ('-0.3') is outside [-0.25, 1]"});
+  expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.3"}), {"pairs.csv:2", "must sum to 1 (to 1e-9), they sum to 0.9"});
   expect_csv_error(h + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.400001"}), {"pairs.csv:2", "sum to 1"});
   expect_csv_error(h + surface_row() + surface_row({2, 3, 4, 5}, {"0.1", "0.2", "0.3", "0.4"}, "1.5"),
                    {"pairs.csv:3", "positive integers"});
@@ -279,12 +347,13 @@ TEST(SurfacePairs, MutatedFilesLoadOrEndInACleanError) {
   valid.append(surface_row()).append(surface_row({5, 4, 0, 0}, {"0.25", "0.75", "0", "0"})).append("# a comment\n");
   valid.append(surface_row({2, 3, 4, 5}, {"1", "0", "0", "0"}));
   for (const char* nodes : {"1,2,", "3,4,"}) node_valid.append(nodes).append(geometry()).append("\n");
+  const std::string two_valid = two_sided_header(2, 2) + "1,0.7,9,0.3,2,0.5,3,0.5," + geometry() + "\n";
   const PairModel files(valid);
   std::mt19937 rng(20261224);
   const std::string alphabet = "0123456789,.-+eEnaif \t\r\n#x";
   int read = 0, refused = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    std::string text = trial % 2 ? valid : node_valid;
+    std::string text = trial % 3 == 0 ? valid : trial % 3 == 1 ? node_valid : two_valid;
     for (int k = 0, edits = 1 + static_cast<int>(rng() % 4); k < edits; ++k) {
       const std::size_t at = rng() % text.size();
       const char c = rng() % 8 ? alphabet[rng() % alphabet.size()] : static_cast<char>(rng() % 256);

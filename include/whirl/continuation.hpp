@@ -159,7 +159,10 @@ struct ContinuationOptions {
   /// ~max_multiplier_step / 20), or when its chord crosses the unit circle twice.
   double max_multiplier_step = 0.15;
   int max_newton_iterations = 10;    ///< corrector iterations before the step is halved
-  int target_newton_iterations = 4;  ///< step adaptation: ds *= sqrt(target / iterations), in [1/2, 2]
+  /// Step adaptation: ds *= sqrt(target / iterations), in [1/2, 2]. The corrector's chord
+  /// iterations are 4 to 5 at any small step, so a target of 4 kept ds near initial_step
+  /// (docs/method.md section 12).
+  int target_newton_iterations = 5;
   /// Corrector converged when the weighted step norm ||dX||_W <= newton_tolerance
   /// and the relative HB residual ||R_hb|| / ||D(w) V|| <= 1e3 newton_tolerance.
   double newton_tolerance = 1e-10;

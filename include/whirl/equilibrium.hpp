@@ -43,7 +43,10 @@ struct EquilibriumResult {
   std::string message;
   Eigen::VectorXd q;          ///< the equilibrium displacements (SI, per DOF)
   double residual_norm = 0.0; ///< ||R(q)|| (N, N m mixed: the 2-norm of the residual vector)
-  int iterations = 0;         ///< Newton iterations in total
+  int iterations = 0;         ///< Newton iterations in total (each a factorisation of K_t)
+  /// Sparse path: chord steps on the last factorisation after a full Newton step, while
+  /// each divides ||R|| by at least 4 (docs/method.md section 2); 0 on the dense path.
+  int chord_steps = 0;
   int load_steps = 0;         ///< 0: direct Newton; otherwise the number of increments used
   [[nodiscard]] bool ok() const { return status == Status::Converged; }
   /// One line per DOF plus the solver summary.
@@ -53,8 +56,8 @@ struct EquilibriumResult {
 /// Solve the static equilibrium of `system`.
 [[nodiscard]] EquilibriumResult solve_equilibrium(const MechanicalSystem& system,
                                                   const EquilibriumOptions& options = {});
-/// The same Newton on the sparse form, each step a sparse LU (UMFPACK) of K_t(q); the chord
-/// steps first with options.tangent.
+/// The same Newton on the sparse form, each step a sparse LU (UMFPACK) of K_t(q), followed by
+/// chord steps on it while they contract fast; the chord steps first with options.tangent.
 [[nodiscard]] EquilibriumResult solve_equilibrium(const SparseSystem& system, const EquilibriumOptions& options = {});
 
 }  // namespace whirl

@@ -188,7 +188,9 @@ void bind_stability(py::module_& m) {
                                })
       .def_readonly("q", &EquilibriumResult::q, "the equilibrium displacements q0 (n,), m and rad by DOF")
       .def_readonly("residual_norm", &EquilibriumResult::residual_norm, "||R(q0)|| (N, N m mixed)")
-      .def_readonly("iterations", &EquilibriumResult::iterations, "Newton iterations in total")
+      .def_readonly("iterations", &EquilibriumResult::iterations, "Newton iterations in total (each a factorisation)")
+      .def_readonly("chord_steps", &EquilibriumResult::chord_steps,
+                    "sparse path: chord steps on the last factorisation after Newton's steps (0 on the dense path)")
       .def_readonly("load_steps", &EquilibriumResult::load_steps, "0: direct Newton; else the load increments used")
       .def_property_readonly(
           "system", dense_only<EquilibriumRun>([](const MechanicalSystem& s) -> const auto& { return s; }),

@@ -78,7 +78,7 @@ class Brake:
         # every header: a's nodes and weights, b's, area, n, t (contact_pairs.read_csv)
         an, aw, bn, bw, self.area, nv, tv = contact_pairs.read_csv(os.path.join(d, cp["file"]))
         self.npairs = len(self.area)
-        Di, Dj, Dv, Ni, Nj, Nv, Ti, Tj, Tv = ([] for _ in range(9))
+        Di, Dj, Dv, Ti, Tj, Tv = ([] for _ in range(6))
         for p in range(self.npairs):
             for k in range(3):
                 for node, sgn in (*zip(an[p], aw[p]), *zip(bn[p], -bw[p])):

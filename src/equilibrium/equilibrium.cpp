@@ -39,7 +39,10 @@ struct Newton {
   const System& s;
   const EquilibriumOptions& o;
   StepSolver solve_step;
-  int iterations = 0;
+  /// Optional: a solve on the last step's factorisation (the sparse path's kept LU), for
+  /// chord steps after a full Newton step.
+  std::function<Eigen::VectorXd(const Eigen::VectorXd& r)> chord;
+  int iterations = 0, chord_steps = 0;
 
   Eigen::VectorXd residual(const Eigen::VectorXd& q, double load_factor) const {
     return s.stiffness * q - load_factor * s.load - s.nonlinear_force(q);
@@ -47,6 +50,19 @@ struct Newton {
   double scale(const Eigen::VectorXd& q, double load_factor) const {
     return load_factor * s.load.norm() + s.nonlinear_force(q).norm() + (s.stiffness * q).norm() +
            std::numeric_limits<double>::min();
+  }
+
+  /// Chord steps on the last factorisation while each divides ||R|| by at least 4 and the
+  /// tolerance is not met: in Newton's quadratic phase they contract as fast as its steps,
+  /// at the cost of a solve instead of a factorisation.
+  void chord_phase(Eigen::VectorXd& q, Eigen::VectorXd& R, double& norm, double load_factor) {
+    for (int k = 0; k < 10 && norm > o.residual_tolerance * scale(q, load_factor); ++k) {
+      const Eigen::VectorXd trial = q + chord(-R);
+      Eigen::VectorXd next = residual(trial, load_factor);
+      if (!trial.allFinite() || !(next.norm() <= 0.25 * norm)) return;
+      q = trial, R = std::move(next), norm = R.norm();
+      ++chord_steps;
+    }
   }
 
   /// Newton with backtracking on ||R||; returns true when converged (q updated in place).
@@ -75,6 +91,7 @@ struct Newton {
       q = trial;
       R = residual(q, load_factor);
       norm = R.norm();
+      if (chord && t == 1.0) chord_phase(q, R, norm, load_factor);
       // A step at the solve's round-off (kRoundOffStep) leaves ||R|| at its own round-off,
       // which an ill-conditioned tangent (quadratic FE elements) keeps above the tolerance:
       // converged, within kStalledResidual of it. Before, Newton went on with steps of noise
@@ -88,7 +105,8 @@ struct Newton {
 
 template <class System>
 EquilibriumResult solve(const System& system, const EquilibriumOptions& options,
-                        typename Newton<System>::StepSolver solve_step) {
+                        typename Newton<System>::StepSolver solve_step,
+                        std::function<Eigen::VectorXd(const Eigen::VectorXd&)> chord = {}) {
   options.validate();
   EquilibriumResult out;
   const Eigen::Index n = system.size();
@@ -96,7 +114,7 @@ EquilibriumResult solve(const System& system, const EquilibriumOptions& options,
   if (q.size() != n)
     throw std::invalid_argument("solve_equilibrium: initial guess has " + std::to_string(q.size()) +
                                 " entries, the model has " + std::to_string(n) + " DOFs");
-  Newton<System> newton{system, options, std::move(solve_step)};
+  Newton<System> newton{system, options, std::move(solve_step), std::move(chord)};
   const Eigen::VectorXd start = q;
   bool ok = newton.solve(q, 1.0);
   if (!ok) {
@@ -125,6 +143,7 @@ EquilibriumResult solve(const System& system, const EquilibriumOptions& options,
   }
   out.q = q;
   out.iterations = newton.iterations;
+  out.chord_steps = newton.chord_steps;
   out.residual_norm = system.static_residual(q).norm();
   if (ok && q.allFinite() && system.has_contact() && system.mean_contact_stress(q) < 0.0) {
     // A contact in tension (e.g. a negative brake pressure pulling the discs apart) is
@@ -210,7 +229,7 @@ EquilibriumResult solve_equilibrium(const SparseSystem& system, const Equilibriu
   return solve(system, o, [f](const SparseSystem& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r) {
     if (!f->factorise(s.tangent_stiffness(q))) return Eigen::VectorXd(Eigen::VectorXd::Constant(r.size(), std::nan("")));
     return Eigen::VectorXd(f->lu.solve(r));
-  });
+  }, [f](const Eigen::VectorXd& r) { return Eigen::VectorXd(f->lu.solve(r)); });
 }
 
 std::string EquilibriumResult::report(const MechanicalSystem& system) const {

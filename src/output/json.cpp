@@ -225,6 +225,7 @@ Json to_json(const EquilibriumResult& eq, const MechanicalSystem& s, const Model
 Json to_json(const EquilibriumResult& eq, const SparseSystem& s, const Model& model) {
   return with_provenance({{"status", to_string(eq.status)}, {"message", eq.message}, {"model", model.name()},
                           {"residual_norm", eq.residual_norm}, {"iterations", eq.iterations},
+                          {"chord_steps", eq.chord_steps},
                           {"load_steps", eq.load_steps}, {"equilibrium", dof_vector(s.dof_names(), eq.q)},
                           {"min_contact_stress_pa", s.has_contact() ? Json(s.min_contact_stress(eq.q)) : Json()},
                           {"mean_contact_stress_pa", s.has_contact() ? Json(s.mean_contact_stress(eq.q)) : Json()}},

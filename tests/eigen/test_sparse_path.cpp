@@ -35,6 +35,22 @@ TEST(SparsePath, EquilibriumEqualsDense) {
   EXPECT_LE((sparse.q - dense.q).norm(), 1e-12 * dense.q.norm());
 }
 
+// After a full Newton step the sparse path takes chord steps on its LU while they contract
+// fourfold (docs/method.md section 2): fewer factorisations than the dense path's Newton for
+// the same equilibrium, at the same residual tolerance.
+TEST(SparsePath, ChordStepsReplaceNewtonsLastFactorisations) {
+  const whirl::Model model = brake();
+  const whirl::SparseSystem s = model.assemble_sparse();
+  const auto dense = whirl::solve_equilibrium(model.assemble());
+  const auto sparse = whirl::solve_equilibrium(s);
+  ASSERT_TRUE(dense.ok() && sparse.ok()) << sparse.message;
+  EXPECT_EQ(dense.chord_steps, 0);
+  EXPECT_GT(sparse.chord_steps, 0);
+  EXPECT_LT(sparse.iterations, dense.iterations);
+  EXPECT_LE(sparse.residual_norm, 1e-10 * s.load.norm());
+  EXPECT_LE((sparse.q - dense.q).norm(), 1e-12 * dense.q.norm());
+}
+
 // A kept tangent LU (EquilibriumOptions::tangent): the next equilibrium, at a nearby value,
 // is reached by chord steps on it, with no LU of its own, and equals a fresh solve; from far
 // off (another pressure, a zero guess), Newton finishes as without it.

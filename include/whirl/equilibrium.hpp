@@ -44,8 +44,8 @@ struct EquilibriumResult {
   Eigen::VectorXd q;          ///< the equilibrium displacements (SI, per DOF)
   double residual_norm = 0.0; ///< ||R(q)|| (N, N m mixed: the 2-norm of the residual vector)
   int iterations = 0;         ///< Newton iterations in total (each a factorisation of K_t)
-  /// Sparse path: chord steps on the last factorisation after a full Newton step, while
-  /// each divides ||R|| by at least 4 (docs/method.md section 2); 0 on the dense path.
+  /// Sparse path: chord steps, on a kept factorisation before Newton (options.tangent) and
+  /// on the last one after each full Newton step (docs/method.md section 2); 0 on the dense path.
   int chord_steps = 0;
   int load_steps = 0;         ///< 0: direct Newton; otherwise the number of increments used
   [[nodiscard]] bool ok() const { return status == Status::Converged; }

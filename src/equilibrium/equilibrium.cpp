@@ -52,14 +52,17 @@ struct Newton {
            std::numeric_limits<double>::min();
   }
 
-  /// Chord steps on the last factorisation while each divides ||R|| by at least 4 and the
-  /// tolerance is not met: in Newton's quadratic phase they contract as fast as its steps,
-  /// at the cost of a solve instead of a factorisation.
-  void chord_phase(Eigen::VectorXd& q, Eigen::VectorXd& R, double& norm, double load_factor) {
-    for (int k = 0; k < 10 && norm > o.residual_tolerance * scale(q, load_factor); ++k) {
+  /// Chord steps on the last factorisation while each divides ||R|| by at least 1 /
+  /// `contraction` (at most `max_steps`) and ||R|| is above `floor`. After a full Newton step
+  /// (4, 10, the tolerance) they contract, in its quadratic phase, as fast as its steps, at
+  /// the cost of a solve instead of a factorisation; from a kept LU of nearby parameters (2,
+  /// 8, to round-off) they often converge without one.
+  void chord_phase(Eigen::VectorXd& q, Eigen::VectorXd& R, double& norm, double load_factor, double contraction,
+                   int max_steps, double floor) {
+    for (int k = 0; k < max_steps && norm > floor; ++k) {
       const Eigen::VectorXd trial = q + chord(-R);
       Eigen::VectorXd next = residual(trial, load_factor);
-      if (!trial.allFinite() || !(next.norm() <= 0.25 * norm)) return;
+      if (!trial.allFinite() || !(next.norm() <= contraction * norm)) return;
       q = trial, R = std::move(next), norm = R.norm();
       ++chord_steps;
     }
@@ -91,7 +94,8 @@ struct Newton {
       q = trial;
       R = residual(q, load_factor);
       norm = R.norm();
-      if (chord && t == 1.0) chord_phase(q, R, norm, load_factor);
+      if (chord && t == 1.0)
+        chord_phase(q, R, norm, load_factor, 0.25, 10, o.residual_tolerance * scale(q, load_factor));
       // A step at the solve's round-off (kRoundOffStep) leaves ||R|| at its own round-off,
       // which an ill-conditioned tangent (quadratic FE elements) keeps above the tolerance:
       // converged, within kStalledResidual of it. Before, Newton went on with steps of noise
@@ -106,7 +110,7 @@ struct Newton {
 template <class System>
 EquilibriumResult solve(const System& system, const EquilibriumOptions& options,
                         typename Newton<System>::StepSolver solve_step,
-                        std::function<Eigen::VectorXd(const Eigen::VectorXd&)> chord = {}) {
+                        std::function<Eigen::VectorXd(const Eigen::VectorXd&)> chord = {}, bool chord_first = false) {
   options.validate();
   EquilibriumResult out;
   const Eigen::Index n = system.size();
@@ -115,6 +119,11 @@ EquilibriumResult solve(const System& system, const EquilibriumOptions& options,
     throw std::invalid_argument("solve_equilibrium: initial guess has " + std::to_string(q.size()) +
                                 " entries, the model has " + std::to_string(n) + " DOFs");
   Newton<System> newton{system, options, std::move(solve_step), std::move(chord)};
+  if (chord_first) {  // a factorisation kept from an earlier solve: chord steps from the guess first
+    Eigen::VectorXd R = newton.residual(q, 1.0);
+    double norm = R.norm();
+    newton.chord_phase(q, R, norm, 1.0, 0.5, 8, 0.0);
+  }
   const Eigen::VectorXd start = q;
   bool ok = newton.solve(q, 1.0);
   if (!ok) {
@@ -204,32 +213,14 @@ struct SparseTangentLU {
 
 std::shared_ptr<SparseTangentLU> make_sparse_tangent_lu() { return std::make_shared<SparseTangentLU>(); }
 
-namespace {
-
-/// Chord steps from q on the kept LU while each at least halves ||R|| (at most 8); q is the
-/// best point on return.
-void chord_steps(const SparseSystem& s, const SparseTangentLU& f, Eigen::VectorXd& q) {
-  Eigen::VectorXd r = s.static_residual(q);
-  double norm = r.norm();
-  for (int it = 0; it < 8 && norm > 0.0; ++it) {
-    const Eigen::VectorXd trial = q - f.lu.solve(r);
-    const Eigen::VectorXd next = s.static_residual(trial);
-    if (!trial.allFinite() || !(next.norm() <= 0.5 * norm)) return;
-    q = trial, r = next, norm = next.norm();
-  }
-}
-
-}  // namespace
-
 EquilibriumResult solve_equilibrium(const SparseSystem& system, const EquilibriumOptions& options) {
   const std::shared_ptr<SparseTangentLU> f = options.tangent ? options.tangent : make_sparse_tangent_lu();
-  EquilibriumOptions o = options;
-  if (f->factorised && f->K.rows() == system.size() && o.initial_guess && o.initial_guess->size() == system.size())
-    chord_steps(system, *f, *o.initial_guess);
-  return solve(system, o, [f](const SparseSystem& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r) {
+  const bool kept = f->factorised && f->K.rows() == system.size() && options.initial_guess &&
+                    options.initial_guess->size() == system.size();
+  return solve(system, options, [f](const SparseSystem& s, const Eigen::VectorXd& q, const Eigen::VectorXd& r) {
     if (!f->factorise(s.tangent_stiffness(q))) return Eigen::VectorXd(Eigen::VectorXd::Constant(r.size(), std::nan("")));
     return Eigen::VectorXd(f->lu.solve(r));
-  }, [f](const Eigen::VectorXd& r) { return Eigen::VectorXd(f->lu.solve(r)); });
+  }, [f](const Eigen::VectorXd& r) { return Eigen::VectorXd(f->lu.solve(r)); }, kept);
 }
 
 std::string EquilibriumResult::report(const MechanicalSystem& system) const {

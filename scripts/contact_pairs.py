@@ -286,8 +286,6 @@ def feet(xyz, points, labels, faces_b, outside, kind="node", candidates=16):
     index and its shape functions at the foot and their derivatives (f, N, dNa, dNb). A point
     farther than `outside` face sizes from every face is an error listing every such point
     (by its label; `kind` names them)."""
-    if not faces_b:
-        raise ValueError("no element face has all its nodes in body b's node set")
     faces = [np.array(q) for q, _ in faces_b]
     size = np.sqrt(np.linalg.norm(np.array([v for _, v in faces_b]), axis=1))
     centres = np.array([xyz[q - 1].mean(axis=0) for q in faces])
@@ -326,8 +324,10 @@ def b_side(xyz, faces_b, foot, slots):
     return [x for pair in zip(map(int, q), N) for x in pair] + [0, 0.0] * (slots - len(q)), n
 
 
-def slots(faces):
-    """The most nodes of the faces (from faces_on): a CSV side's slot count."""
+def slots(faces, body="b"):
+    """The most nodes of the faces (from faces_on) of `body`: a CSV side's slot count."""
+    if not faces:
+        raise ValueError(f"no element face has all its nodes in body {body}'s node set")
     return max(len(q) for q, _ in faces)
 
 
@@ -338,8 +338,9 @@ def surface_pairs(xyz, faces_a, faces_b, outside=0.05, axis=(0.0, 0.0, 1.0), ori
     area = a_areas(xyz, faces_a)
     nodes = sorted(area)
     rows = []
+    k = slots(faces_b)
     for na, foot in zip(nodes, feet(xyz, xyz[np.array(nodes) - 1], nodes, faces_b, outside)):
-        weights, n = b_side(xyz, faces_b, foot, slots(faces_b))
+        weights, n = b_side(xyz, faces_b, foot, k)
         rows.append((int(na), *weights, area[na], *n, *sliding(xyz[na - 1], n, axis, origin, direction, na)))
     return rows
 
@@ -359,22 +360,21 @@ def segment_pairs(xyz, faces_a, faces_b, outside=0.05, axis=(0.0, 0.0, 1.0), ori
     stress is then the law of the gap at each point, and its nodal forces are consistent on
     both sides (on a quadratic face the corners take their negative shares, where nodal pairs
     must pull)."""
-    if not faces_a:
-        raise ValueError("no element face has all its nodes in body a's node set")
     points, labels, sides = [], [], []
+    j, k = slots(faces_a, "a"), slots(faces_b)
     for q, _ in faces_a:
         X = xyz[np.array(q) - 1]
         for k, (xi, eta, w) in enumerate(CONTACT_RULES[len(q)]):
             N, dNa, dNb = shape(len(q), xi, eta)
             points.append(N @ X)
             labels.append(f"face {'-'.join(map(str, q))} point {k + 1}")
-            pad = [0, 0.0] * (slots(faces_a) - len(q))
+            pad = [0, 0.0] * (j - len(q))
             sides.append(([x for pair in zip(map(int, q), N) for x in pair] + pad,
                           w * np.linalg.norm(np.cross(dNa @ X, dNb @ X))))
     rows = []
     projected = feet(xyz, np.array(points), labels, faces_b, outside, "quadrature point")
     for p, label, (a_slots, area), foot in zip(points, labels, sides, projected):
-        weights, n = b_side(xyz, faces_b, foot, slots(faces_b))
+        weights, n = b_side(xyz, faces_b, foot, k)
         rows.append((*a_slots, *weights, area, *n, *sliding(p, n, axis, origin, direction, label)))
     return rows
 
@@ -526,7 +526,7 @@ def main():
             rows = pairs(xyz, faces_a, nsets[a.b.upper()], a.tolerance, a.axis, a.origin, a.direction)
     except (OSError, ValueError) as e:
         sys.exit(f"contact_pairs.py: {e}")
-    write_csv(a.out, rows, slots(faces_a) if a.segment else 0)
+    write_csv(a.out, rows, slots(faces_a, "a") if a.segment else 0)
     print(f"{len(rows)} pairs, total area {sum(r[-7] for r in rows):.6g} m^2 -> {a.out}")
 
 

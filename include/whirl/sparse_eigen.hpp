@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <functional>
+#include <memory>
 #include <string>
 #include <optional>
 
@@ -73,6 +74,11 @@ struct EigenvalueCondition {
                                                        const SparseMatrix& K, std::complex<double> lambda,
                                                        const Eigen::VectorXcd& u, const Eigen::VectorXcd& w);
 
+/// A sparse complex LU of a pencil Q(sigma), kept from one refine_quadratic_eigenpair to the
+/// next (opaque; make_pencil_lu() makes an empty one).
+struct PencilLU;
+[[nodiscard]] std::shared_ptr<PencilLU> make_pencil_lu();
+
 /// The eigenpair of Q(lambda) u = 0 (c^H u = 1, c = start) nearest the guess: residual inverse
 /// iteration on one sparse complex LU of Q(guess) (two solves a step: lambda += d, d =
 /// -c^H y / c^H z with y = Q(guess)^-1 Q(lambda) u and z = Q(guess)^-1 Q'(lambda) u, then
@@ -82,9 +88,13 @@ struct EigenvalueCondition {
 /// 1e-13 |lambda|. With `left`, also the left eigenvector, by inverse iteration with the
 /// adjoint of the last LU (a few solves: the LU is at lambda or near it from a nearby
 /// guess; else one more LU, near lambda), to a residual as `residual`'s of 1e-11 at least.
+/// With `kept`, the LU of an earlier call (its pencil at a nearby parameter) when it holds
+/// one: the iteration runs on it first (its fixed point Q(lambda) u = 0 is the same on any
+/// LU, only its speed is not), and from the start on a new LU of Q(guess) where it stalls;
+/// `kept` then holds the last LU.
 [[nodiscard]] QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent,
                                                             std::complex<double> guess, const Eigen::VectorXcd& start,
-                                                            bool left = false);
+                                                            bool left = false, std::shared_ptr<PencilLU> kept = nullptr);
 
 /// The modes_per_shift that covers every shift's share of `band` at once if `spectrum` (Im
 /// >= 0; an approximation such as a reduction's, reaching past the band's top) were the

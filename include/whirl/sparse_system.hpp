@@ -21,6 +21,13 @@
 namespace whirl {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;  ///< column-major, the form the factorisations take
+using RowMajorSparse = Eigen::SparseMatrix<double, Eigen::RowMajor>;  ///< for sparse_times
+
+/// A X for a dense X of many columns (a reduction basis), X taken 32 columns at a time as a
+/// row-major copy: each row of A then combines contiguous rows of the block. (Eigen's
+/// column-major A times a column-major X reads A once per column of X: a 99,090-DOF mass
+/// or stiffness times 473 columns took 2.2 s, against 0.6 s this way.)
+[[nodiscard]] Eigen::MatrixXd sparse_times(const RowMajorSparse& A, const Eigen::Ref<const Eigen::MatrixXd>& X);
 
 struct SparseSystem {
   std::shared_ptr<const std::vector<Dof>> dofs;

@@ -257,6 +257,95 @@ Eigen::VectorXd fourier_value(const Eigen::MatrixXd& c, double theta) {
   return y;
 }
 
+/// Whether jac = [[0, I], [P, Q]] exactly: a second-order system in its state (x, v).
+bool second_order_form(const Eigen::MatrixXd& jac) {
+  const Eigen::Index n = jac.rows(), m = n / 2;
+  if (n == 0 || n % 2 != 0) return false;
+  return (jac.topLeftCorner(m, m).array() == 0.0).all() &&
+         (jac.topRightCorner(m, m).array() == Eigen::MatrixXd::Identity(m, m).array()).all();
+}
+
+/// Steps of the 3-stage Gauss-Legendre collocation (order 6) of Phi' = J(t) Phi: c = 1/2 -
+/// s/10, 1/2, 1/2 + s/10 with s = sqrt(15), b = (5, 8, 5) / 18, the classical a_ij; the
+/// stages K_i = J_i (Phi + h sum_j a_ij K_j), then Phi += h sum_i b_i K_i.
+class GaussCollocation {
+ public:
+  static constexpr std::size_t kStages = 3;
+  static inline const double s15 = std::sqrt(15.0);
+  static inline const std::array<double, kStages> c{0.5 - s15 / 10.0, 0.5, 0.5 + s15 / 10.0};
+
+  explicit GaussCollocation(double h) : h_(h) {
+    for (std::size_t i = 0; i < kStages; ++i)
+      for (std::size_t l = 0; l < kStages; ++l) {
+        a2_[i][l] = 0.0;
+        for (std::size_t j = 0; j < kStages; ++j) a2_[i][l] += a_[i][j] * a_[j][l];
+        ba_[l] += b_[i] * a_[i][l];
+      }
+  }
+
+  /// One step of Phi at the stage Jacobians `jac`; true when it took the second-order form.
+  bool step(const std::array<Eigen::MatrixXd, kStages>& jac, Eigen::MatrixXd& phi) {
+    const bool second_order = std::all_of(jac.begin(), jac.end(), second_order_form);
+    if (second_order) velocity_stages(jac, phi);
+    else all_stages(jac, phi);
+    return second_order;
+  }
+
+ private:
+  /// The 3n stage system (I - h [a_ij J_i]) K = [J_i Phi].
+  void all_stages(const std::array<Eigen::MatrixXd, kStages>& jac, Eigen::MatrixXd& phi) {
+    const Eigen::Index n = phi.rows();
+    Eigen::MatrixXd stage(3 * n, 3 * n), rhs(3 * n, n);
+    for (std::size_t i = 0; i < kStages; ++i) {
+      const Eigen::Index r = static_cast<Eigen::Index>(i) * n;
+      for (std::size_t j = 0; j < kStages; ++j)
+        stage.block(r, static_cast<Eigen::Index>(j) * n, n, n) = -h_ * a_[i][j] * jac[i];
+      rhs.middleRows(r, n).noalias() = jac[i] * phi;
+    }
+    stage.diagonal().array() += 1.0;
+    lu_.compute(std::move(stage));
+    const Eigen::MatrixXd k = lu_.solve(std::move(rhs));
+    for (std::size_t i = 0; i < kStages; ++i) phi += h_ * b_[i] * k.middleRows(static_cast<Eigen::Index>(i) * n, n);
+  }
+
+  /// J_i = [[0, I], [P_i, Q_i]] (docs/method.md section 12): K_i = (X_i, V_i) with
+  /// X_i = Phi_v + h sum_l a_il V_l, so that the velocity stages solve the 3m system
+  /// V_i - sum_l (h^2 (a^2)_il P_i + h a_il Q_i) V_l = P_i (Phi_x + h c_i Phi_v) + Q_i Phi_v
+  /// (a quarter of the rows, an eighth of the factorisation), and the step is
+  /// Phi_x += h Phi_v + h^2 sum_l (b^T a)_l V_l, Phi_v += h sum_i b_i V_i.
+  void velocity_stages(const std::array<Eigen::MatrixXd, kStages>& jac, Eigen::MatrixXd& phi) {
+    const Eigen::Index n = phi.rows(), m = n / 2;
+    Eigen::MatrixXd stage(3 * m, 3 * m), rhs(3 * m, n);
+    const auto x = phi.topRows(m), v = phi.bottomRows(m);
+    for (std::size_t i = 0; i < kStages; ++i) {
+      const Eigen::Index r = static_cast<Eigen::Index>(i) * m;
+      const auto p = jac[i].bottomLeftCorner(m, m), q = jac[i].bottomRightCorner(m, m);
+      for (std::size_t l = 0; l < kStages; ++l)
+        stage.block(r, static_cast<Eigen::Index>(l) * m, m, m) = -h_ * h_ * a2_[i][l] * p - h_ * a_[i][l] * q;
+      rhs.middleRows(r, m).noalias() = p * (x + h_ * c[i] * v);
+      rhs.middleRows(r, m).noalias() += q * v;
+    }
+    stage.diagonal().array() += 1.0;
+    lu_.compute(std::move(stage));
+    const Eigen::MatrixXd k = lu_.solve(std::move(rhs));
+    phi.topRows(m) += h_ * phi.bottomRows(m);
+    for (std::size_t l = 0; l < kStages; ++l) {
+      const auto kl = k.middleRows(static_cast<Eigen::Index>(l) * m, m);
+      phi.topRows(m) += h_ * h_ * ba_[l] * kl;
+      phi.bottomRows(m) += h_ * b_[l] * kl;
+    }
+  }
+
+  double h_;
+  std::array<double, kStages> b_{5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
+  double a_[kStages][kStages] = {{5.0 / 36.0, 2.0 / 9.0 - s15 / 15.0, 5.0 / 36.0 - s15 / 30.0},
+                                 {5.0 / 36.0 + s15 / 24.0, 2.0 / 9.0, 5.0 / 36.0 - s15 / 24.0},
+                                 {5.0 / 36.0 + s15 / 30.0, 2.0 / 9.0 + s15 / 15.0, 5.0 / 36.0}};
+  double a2_[kStages][kStages]{};
+  std::array<double, kStages> ba_{};
+  DenseLU lu_;
+};
+
 }  // namespace
 
 FloquetResult floquet_on_orbit(const FirstOrderSystem& system, const Eigen::MatrixXd& coefficients, double omega_rad_s,
@@ -281,28 +370,15 @@ FloquetResult floquet_on_orbit(const FirstOrderSystem& system, const Eigen::Matr
     const double rho = eigen_decompose(j1, false).values.cwiseAbs().maxCoeff();
     steps = static_cast<int>(std::clamp(std::ceil(r.period_s * rho / 3.0), 48.0, double(kMaxCollocationSteps)));
   }
-  // 3-stage Gauss-Legendre (order 6): c = 1/2 - s/10, 1/2, 1/2 + s/10 with s = sqrt(15),
-  // b = (5, 8, 5) / 18, and the classical a_ij.
-  const double s15 = std::sqrt(15.0), h = r.period_s / steps;
-  const std::array<double, 3> c{0.5 - s15 / 10.0, 0.5, 0.5 + s15 / 10.0}, b{5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
-  const double a[3][3] = {{5.0 / 36.0, 2.0 / 9.0 - s15 / 15.0, 5.0 / 36.0 - s15 / 30.0},
-                          {5.0 / 36.0 + s15 / 24.0, 2.0 / 9.0, 5.0 / 36.0 - s15 / 24.0},
-                          {5.0 / 36.0 + s15 / 30.0, 2.0 / 9.0 + s15 / 15.0, 5.0 / 36.0}};
-  std::array<Eigen::MatrixXd, 3> jac{j1, j1, j1};
-  Eigen::MatrixXd phi = Eigen::MatrixXd::Identity(n, n), stage(3 * n, 3 * n), rhs(3 * n, n), kk(3 * n, n);
-  DenseLU lu;
+  const double h = r.period_s / steps;
+  GaussCollocation rule(h);
+  std::array<Eigen::MatrixXd, GaussCollocation::kStages> jac{j1, j1, j1};
+  Eigen::MatrixXd phi = Eigen::MatrixXd::Identity(n, n);
+  int second_order_steps = 0;
   for (int k = 0; k < steps; ++k) {
-    // K_i = J_i (Phi + h sum_j a_ij K_j): (I - h [a_ij J_i]) K = [J_i Phi].
-    for (int i = 0; i < 3; ++i) {
-      system.jacobian(fourier_value(coefficients, omega_rad_s * h * (k + c[static_cast<std::size_t>(i)])),
-                      jac[static_cast<std::size_t>(i)]);
-      for (int j = 0; j < 3; ++j) stage.block(i * n, j * n, n, n) = -h * a[i][j] * jac[static_cast<std::size_t>(i)];
-      rhs.middleRows(i * n, n).noalias() = jac[static_cast<std::size_t>(i)] * phi;
-    }
-    stage.diagonal().array() += 1.0;
-    lu.compute(stage);
-    kk = lu.solve(rhs);
-    for (int i = 0; i < 3; ++i) phi += h * b[static_cast<std::size_t>(i)] * kk.middleRows(i * n, n);
+    for (std::size_t i = 0; i < jac.size(); ++i)
+      system.jacobian(fourier_value(coefficients, omega_rad_s * h * (k + GaussCollocation::c[i])), jac[i]);
+    second_order_steps += rule.step(jac, phi) ? 1 : 0;
   }
   r.steps = steps;
   r.rhs_evaluations = 3L * steps;
@@ -319,7 +395,8 @@ FloquetResult floquet_on_orbit(const FirstOrderSystem& system, const Eigen::Matr
   for (Eigen::Index k = 0; k < n; ++k) r.exponents[k] = std::log(r.multipliers[k]) / r.period_s;
   r.status = Status::Converged;
   std::ostringstream os;
-  os << std::setprecision(3) << "3-stage Gauss collocation (" << steps << " steps): trivial multiplier off 1 by "
+  os << std::setprecision(3) << "3-stage Gauss collocation (" << steps << " steps"
+     << (second_order_steps == steps ? ", on the velocity stages" : "") << "): trivial multiplier off 1 by "
      << r.trivial_error << ", largest non-trivial modulus " << r.max_nontrivial_modulus
      << (r.stable ? " (stable)" : " (not stable)");
   r.message = os.str();

@@ -29,40 +29,51 @@ void BandOptions::validate() const {
     throw std::invalid_argument("modes per shift must be 1 to 500, got " + std::to_string(modes_per_shift));
 }
 
-namespace {
-
 using Complex = std::complex<double>;
 using ComplexSparse = Eigen::SparseMatrix<Complex>;
 
+/// A complex LU of a pencil Q(sigma) with the Q it factorises (Eigen's UmfPackLU solves with a
+/// reference to it): a QuadraticPencil's, or one kept from pencil to pencil (sparse_eigen.hpp).
+struct PencilLU {
+  AdjointUmfPackLU<ComplexSparse> lu;
+  ComplexSparse Q;
+  bool factorised = false;
+};
+
+std::shared_ptr<PencilLU> make_pencil_lu() { return std::make_shared<PencilLU>(); }
+
+namespace {
+
 /// Q(s) = s^2 M + s C + K_t and its LU, the symbolic analysis done once (the pattern is
-/// the union of those of M, C and K_t for every s).
+/// the union of those of M, C and K_t for every s). With `kept` holding an earlier pencil's
+/// LU, the solves are on it until this pencil factorises (kept() says so).
 class QuadraticPencil {
  public:
-  QuadraticPencil(const SparseSystem& s, const SparseMatrix& tangent)
-      : M_(s.mass), C_(s.damping), K_(tangent),
+  QuadraticPencil(const SparseSystem& s, const SparseMatrix& tangent, std::shared_ptr<PencilLU> kept = nullptr)
+      : M_(s.mass), C_(s.damping), K_(tangent), lu_(kept ? std::move(kept) : make_pencil_lu()),
         norm_M_(M_.cwiseAbs().sum()), norm_C_(C_.cwiseAbs().sum()), norm_K_(K_.cwiseAbs().sum()) {
-    configure(lu_);
+    configure(lu_->lu);
     configure(real_lu_);
   }
 
   /// Factorise Q(s); false if singular. The LU of the last s is kept: a shift whose Arnoldi
   /// is asked again for more eigenvalues reuses it.
   bool factorise(Complex s) {
-    if (factorised_ && s == factorised_at_) return lu_.info() == Eigen::Success;
-    // A member: Eigen's UmfPackLU solves with a reference to it.
-    Q_ = quadratic_pencil(M_, C_, K_, s);
-    Q_.makeCompressed();
+    if (factorised_ && s == factorised_at_) return lu_->lu.info() == Eigen::Success;
+    lu_->Q = quadratic_pencil(M_, C_, K_, s);
+    lu_->Q.makeCompressed();
     ++factorisations_;
-    if (!analysed_) lu_.analyzePattern(Q_);
-    analysed_ = true;
-    lu_.factorize(Q_);
-    factorised_ = true;
+    if (!factorised_) lu_->lu.analyzePattern(lu_->Q);  // a kept LU may be of another pattern
+    lu_->lu.factorize(lu_->Q);
+    lu_->factorised = factorised_ = true;
     factorised_at_ = s;
-    return lu_.info() == Eigen::Success;
+    return lu_->lu.info() == Eigen::Success;
   }
+  /// Whether the solves are on an earlier pencil's LU (this one has not factorised).
+  [[nodiscard]] bool kept() const { return !factorised_ && lu_->factorised && lu_->lu.info() == Eigen::Success; }
   [[nodiscard]] Eigen::VectorXcd solve(const Eigen::VectorXcd& b) const {
     ++solves_;
-    return lu_.solve(b);
+    return lu_->lu.solve(b);
   }
   /// Factorise Q(s) for a real s in real arithmetic, beside the complex LU (which it leaves
   /// as it is): half the memory of a complex LU, and its solves about twice as fast.
@@ -83,7 +94,7 @@ class QuadraticPencil {
   /// Q(s)^-H b, on the same LU.
   [[nodiscard]] Eigen::VectorXcd solve_adjoint(const Eigen::VectorXcd& b) const {
     ++solves_;
-    return lu_.solve_adjoint(b);
+    return lu_->lu.solve_adjoint(b);
   }
   [[nodiscard]] int factorisations() const { return factorisations_; }
   [[nodiscard]] long solves() const { return solves_; }
@@ -131,11 +142,10 @@ class QuadraticPencil {
 
   const SparseMatrix &M_, &C_;  // the system's, which outlives the pencil
   SparseMatrix K_, real_Q_;
-  ComplexSparse Q_;
+  std::shared_ptr<PencilLU> lu_;
   double norm_M_, norm_C_, norm_K_;  // entry-wise 1-norms, for the residuals
-  AdjointUmfPackLU<ComplexSparse> lu_;
   Eigen::UmfPackLU<SparseMatrix> real_lu_;
-  bool analysed_ = false, factorised_ = false, real_factorised_ = false;
+  bool factorised_ = false, real_factorised_ = false;
   Complex factorised_at_;
   double real_factorised_at_ = 0.0;
   int factorisations_ = 0;
@@ -244,7 +254,7 @@ class BandArnoldi : public Spectra::GenEigsBase<ShiftInvert, Spectra::IdentityBO
 /// stalls first (then (lambda, u) is the last iterate, for Newton to finish).
 bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen::VectorXcd& u,
                                 const Eigen::VectorXcd& c, int& iterations) {
-  if (!pencil.factorise(lambda)) return false;
+  if (!pencil.kept() && !pencil.factorise(lambda)) return false;
   double previous = std::numeric_limits<double>::infinity(), residual = previous;
   bool converged = false;  // lambda; then u is refined on the same LU
   for (int it = 0; it < 20; ++it) {
@@ -273,21 +283,26 @@ bool residual_inverse_iteration(QuadraticPencil& pencil, Complex& lambda, Eigen:
 
 /// Residual inverse iteration for the left vector of the eigenvalue lambda, on the
 /// pencil's LU at sigma: w <- w - Q(sigma)^-H Q(lambda)^H w, normalised, until the residual
-/// of Q(lambda)^H w (adjoint_residual) is below 1e-15 or no longer falls, at most 20 steps.
+/// of Q(lambda)^H w (adjoint_residual) no longer halves, at most 20 steps: to round-off. (It
+/// stopped below 1e-15 before; that measure divides by the entry-wise norms of the matrices,
+/// a few thousand times their operator norms on an FE model, and the first Lyapunov
+/// coefficient of the 9449-DOF brake then depended on the LU in its sixth digit.)
 /// Its fixed point is Q(lambda)^H w = 0 whatever sigma (plain inverse iteration on
 /// Q(sigma)^-H would stop O(|lambda - sigma|) away: a quadratic pencil's Q(sigma) does not
 /// share its eigenvectors); it converges at about |lambda - sigma| over the next
 /// eigenvalue's distance per step. Returns the residual.
 double adjoint_residual_iteration(const QuadraticPencil& pencil, Complex lambda, Eigen::VectorXcd& w) {
   double residual = pencil.adjoint_residual(lambda, w);
-  for (int it = 0; it < 20 && residual > 1e-15; ++it) {
+  for (int it = 0; it < 20 && residual > 0.0; ++it) {
     Eigen::VectorXcd next = w - pencil.solve_adjoint(pencil.apply_adjoint(lambda, w));
     if (!next.allFinite() || next.norm() == 0.0) break;
     next.normalize();
     const double r = pencil.adjoint_residual(lambda, next);
     if (!(r < residual)) break;
     w = std::move(next);
+    const bool halved = r < 0.5 * residual;
     residual = r;
+    if (!halved) break;
   }
   return residual;
 }
@@ -314,7 +329,13 @@ QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::
   Eigen::VectorXcd u = start;
   int iterations = 0;
   const int lus = pencil.factorisations();
-  out.converged = residual_inverse_iteration(pencil, lambda, u, c, iterations);
+  if (pencil.kept()) {  // on an earlier pencil's LU first; where it stalls, from the start on a new one
+    Complex l = lambda;
+    out.converged = residual_inverse_iteration(pencil, l, u, c, iterations);
+    if (out.converged) lambda = l;
+    else u = start;
+  }
+  if (!out.converged) out.converged = residual_inverse_iteration(pencil, lambda, u, c, iterations);
   out.iterations = iterations;
   // Else Newton on (lambda, u) with c^H u = 1, one LU per step.
   double previous = std::numeric_limits<double>::infinity();
@@ -506,8 +527,8 @@ EigenvalueCondition eigenvalue_condition(const SparseMatrix& M, const SparseMatr
 }
 
 QuadraticEigenpair refine_quadratic_eigenpair(const SparseSystem& system, const SparseMatrix& tangent, Complex guess,
-                                              const Eigen::VectorXcd& start, bool left) {
-  QuadraticPencil pencil(system, tangent);
+                                              const Eigen::VectorXcd& start, bool left, std::shared_ptr<PencilLU> kept) {
+  QuadraticPencil pencil(system, tangent, std::move(kept));
   return refine(pencil, guess, start, left);
 }
 

@@ -258,11 +258,13 @@ void DenseSearch::characterise(double p0) {
   os << "Hopf point at " << options.parameter << " = " << std::setprecision(10) << p0;
   out.message = os.str();
   // The quadratic's vectors: u = phi's displacements, and M^-H of psi's second half (psi = conj(w)).
+  // K_t is the dense system's (a reduction's contact vectors are dense: as triplets, its 432
+  // rank-one terms on 473 coordinates took 2 s and 1.5 GB).
   const SparseSystem sparse = SparseSystem::from_dense(op.system);
   const Eigen::VectorXcd left = w.tail(n).conjugate().cwiseQuotient(op.system.mass.cast<std::complex<double>>());
-  out.assess_condition(eigenvalue_condition(sparse.mass, sparse.damping, sparse.tangent_stiffness(op.equilibrium.q),
-                                            lambda, phi.head(n), left),
-                       lambda, {at_p0.data(), at_p0.data() + at_p0.size()});
+  const SparseMatrix tangent = op.system.tangent_stiffness(op.equilibrium.q).sparseView(0.0, 0.0);
+  out.assess_condition(eigenvalue_condition(sparse.mass, sparse.damping, tangent, lambda, phi.head(n), left), lambda,
+                       {at_p0.data(), at_p0.data() + at_p0.size()});
 }
 
 }  // namespace

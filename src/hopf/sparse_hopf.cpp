@@ -33,6 +33,11 @@ struct Tracker {
   double at = std::numeric_limits<double>::quiet_NaN();  ///< the parameter of the state above
   /// The last equilibrium's LU: the next, at a nearby value, starts with chord steps on it.
   std::shared_ptr<SparseTangentLU> tangent = make_sparse_tangent_lu();
+  /// The pair's last LU and the parameter of its pencil: a value within kNearValue of it
+  /// refines its pair on it (Newton's last values, a step of 1e-5 or less, skip their LUs).
+  std::shared_ptr<PencilLU> pencil_lu;
+  double pencil_at = std::numeric_limits<double>::quiet_NaN();
+  static constexpr double kNearValue = 1e-3;  ///< relative to |p|
 
   /// The sparse system and its equilibrium at p (warm-started from `guess`, updated).
   void settle(double p) {
@@ -51,8 +56,10 @@ struct Tracker {
     if (stage && *stage) (*stage)("Hopf: following the critical mode at " + parameter + " = " + std::to_string(p));
     ++evaluations;
     settle(p);
-    QuadraticEigenpair next =
-        refine_quadratic_eigenpair(system, system.tangent_stiffness(equilibrium.q), pair.value, pair.u, true);
+    if (!(std::abs(p - pencil_at) <= kNearValue * std::abs(p))) pencil_lu = make_pencil_lu();
+    QuadraticEigenpair next = refine_quadratic_eigenpair(system, system.tangent_stiffness(equilibrium.q), pair.value,
+                                                         pair.u, true, pencil_lu);
+    if (next.factorisations > 0) pencil_at = p;
     if (!next.converged) throw std::runtime_error("the critical eigenvalue could not be followed");
     pair = std::move(next);
     at = p;

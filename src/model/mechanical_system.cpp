@@ -326,6 +326,23 @@ Eigen::VectorXd SparseSystem::nonlinear_force(const Eigen::VectorXd& q) const {
   return f;
 }
 
+Eigen::MatrixXd sparse_times(const RowMajorSparse& A, const Eigen::Ref<const Eigen::MatrixXd>& X) {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  constexpr Eigen::Index kBlock = 32;
+  if (A.cols() != X.rows())
+    throw std::invalid_argument("sparse_times: A is " + std::to_string(A.rows()) + " x " + std::to_string(A.cols()) +
+                                ", X has " + std::to_string(X.rows()) + " rows");
+  Eigen::MatrixXd out(A.rows(), X.cols());
+  RowMajor block, product;
+  for (Eigen::Index first = 0; first < X.cols(); first += kBlock) {
+    const Eigen::Index width = std::min(kBlock, X.cols() - first);
+    block = X.middleCols(first, width);
+    product.noalias() = A * block;
+    out.middleCols(first, width) = product;
+  }
+  return out;
+}
+
 SparseMatrix SparseSystem::nonlinear_jacobian(const Eigen::VectorXd& q) const {
   std::vector<Eigen::Triplet<double>> t;
   nonlinear_jacobian_terms(elements, q, nullptr, [&](Eigen::Index i, Eigen::Index j, double v) { t.emplace_back(i, j, v); });

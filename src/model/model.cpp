@@ -1060,14 +1060,15 @@ Model Model::project(const Eigen::MatrixXd& T, const std::vector<std::string>& n
   auto def = std::make_shared<Definition>(d);
   def->description = description;
   MatrixDef& m = def->matrices;
-  const Eigen::MatrixXd MT = m.mass * T;
-  const Eigen::MatrixXd mass = T.transpose() * MT;
-  const double off = (mass - Eigen::MatrixXd::Identity(T.cols(), T.cols())).cwiseAbs().maxCoeff();
+  const auto congruence = [&](const SparseMatrix& a) -> Eigen::MatrixXd {
+    return T.transpose() * sparse_times(RowMajorSparse(a), T);
+  };
+  const double off = (congruence(m.mass) - Eigen::MatrixXd::Identity(T.cols(), T.cols())).cwiseAbs().maxCoeff();
   if (!(off <= 1e-9))
     throw std::invalid_argument("project: the basis is not mass-orthonormal (|T^T M T - I| = " + std::to_string(off) + ")");
   const auto project_matrix = [&](const SparseMatrix& a) -> SparseMatrix {
     if (a.size() == 0) return a;
-    return Eigen::MatrixXd(T.transpose() * (a * T)).sparseView(0.0, 0.0);
+    return congruence(a).sparseView(0.0, 0.0);
   };
   m.mass = Eigen::MatrixXd::Identity(T.cols(), T.cols()).sparseView();  // T^T M T = I to the tolerance above
   m.stiffness = project_matrix(m.stiffness);

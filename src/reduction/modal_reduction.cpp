@@ -78,11 +78,12 @@ std::pair<Eigen::VectorXd, Eigen::MatrixXd> lowest_modes(CholeskyShiftInvert& op
 std::vector<bool> append_orthonormal(Eigen::MatrixXd& T, Eigen::MatrixXd& MT, Eigen::Index& used,
                                      const SparseMatrix& M, const Eigen::MatrixXd& X) {
   constexpr Eigen::Index kBlock = 32;
+  const RowMajorSparse rows(M);
   std::vector<bool> kept;
   for (Eigen::Index first = 0; first < X.cols(); first += kBlock) {
     Eigen::MatrixXd Y = X.middleCols(first, std::min(kBlock, X.cols() - first));
     const Eigen::VectorXd norm0 =
-        Y.cwiseProduct(M * Y).colwise().sum().transpose().cwiseMax(0.0).cwiseSqrt();
+        Y.cwiseProduct(sparse_times(rows, Y)).colwise().sum().transpose().cwiseMax(0.0).cwiseSqrt();
     for (int pass = 0; pass < 2 && used > 0; ++pass)
       Y -= T.leftCols(used) * (MT.leftCols(used).transpose() * Y);
     const Eigen::Index start = used;
@@ -90,7 +91,7 @@ std::vector<bool> append_orthonormal(Eigen::MatrixXd& T, Eigen::MatrixXd& MT, Ei
       Eigen::VectorXd v = Y.col(j);
       const auto B = T.middleCols(start, used - start), MB = MT.middleCols(start, used - start);
       for (int pass = 0; pass < 2; ++pass) v -= B * (MB.transpose() * v);
-      const Eigen::VectorXd Mv = M * v;
+      const Eigen::VectorXd Mv = rows * v;
       const double norm = std::sqrt(v.dot(Mv));
       kept.push_back(norm0[j] > 0.0 && norm > 1e-8 * norm0[j]);
       if (!kept.back()) continue;

@@ -159,24 +159,34 @@ TEST(Floquet, CollocationOnTheExactCyclesOfTheFoldForm) {
   }
 }
 
-TEST(Floquet, CollocationAgreesWithTheMonodromyIntegrationOnTheBrake) {
-  // The brake's cycle at 1.1 mu0 (10 bar) by full HB with H = 15, where the orbit is
-  // exact to ~1e-7: multipliers along the HB orbit against ARKODE's integration of
-  // the orbit and its variational equations from y*(0).
+/// The brake's cycle at 1.1 mu0 (10 bar) by full HB with H = 15, where the orbit is exact
+/// to ~1e-7: its state system and Fourier coefficients (y = (q, q')).
+struct BrakeCycle {
   Model model = load_model(std::string(WHIRL_TEST_MODELS_DIR) + "/brake-sinou2004.toml");
-  LimitCycleOptions lo;
-  lo.harmonics = 15;
-  lo.convergence_check = false;
-  const LimitCycleResult lc = compute_limit_cycle(model, lo);
-  ASSERT_TRUE(lc.ok()) << lc.message;
-  model.set("mu", lc.value);
-  const StateSpaceSystem sys(model.assemble());
-  const Eigen::Index n = lc.displacements.cols();
-  Eigen::MatrixXd y(2 * n, lc.displacements.rows());
-  y << lc.displacements.transpose(), lc.velocities.transpose();
-  const Eigen::MatrixXd c = samples_to_fourier(y, 15);
-  const FloquetResult g = floquet_on_orbit(sys, c, lc.omega_rad_s);
-  const FloquetResult m = floquet_multipliers(sys, fourier_to_samples(c, 64).col(0), 2 * std::numbers::pi / lc.omega_rad_s);
+  LimitCycleResult lc;
+  Eigen::MatrixXd coefficients;
+  BrakeCycle() {
+    LimitCycleOptions lo;
+    lo.harmonics = 15;
+    lo.convergence_check = false;
+    lc = compute_limit_cycle(model, lo);
+    model.set("mu", lc.value);
+    const Eigen::Index n = lc.displacements.cols();
+    Eigen::MatrixXd y(2 * n, lc.displacements.rows());
+    y << lc.displacements.transpose(), lc.velocities.transpose();
+    coefficients = samples_to_fourier(y, 15);
+  }
+};
+
+TEST(Floquet, CollocationAgreesWithTheMonodromyIntegrationOnTheBrake) {
+  // Multipliers along the HB orbit against ARKODE's integration of the orbit and its
+  // variational equations from y*(0).
+  const BrakeCycle b;
+  ASSERT_TRUE(b.lc.ok()) << b.lc.message;
+  const StateSpaceSystem sys(b.model.assemble());
+  const Eigen::MatrixXd& c = b.coefficients;
+  const FloquetResult g = floquet_on_orbit(sys, c, b.lc.omega_rad_s);
+  const FloquetResult m = floquet_multipliers(sys, fourier_to_samples(c, 64).col(0), 2 * std::numbers::pi / b.lc.omega_rad_s);
   ASSERT_EQ(g.status, Status::Converged) << g.message;
   ASSERT_EQ(m.status, Status::Converged) << m.message;
   EXPECT_LT(g.trivial_error, kBrakeCollocationTol);
@@ -189,6 +199,51 @@ TEST(Floquet, CollocationAgreesWithTheMonodromyIntegrationOnTheBrake) {
   }
   EXPECT_EQ(g.stable, m.stable);
   EXPECT_TRUE(g.stable);  // the 1.1 mu0 cycle is stable (README; the reference shooting agrees)
+}
+
+/// `inner` with its state in reverse order (y = R x): the same monodromy up to the
+/// permutation, but its Jacobian is no longer [[0, I], [P, Q]].
+class ReversedState final : public FirstOrderSystem {
+ public:
+  explicit ReversedState(const FirstOrderSystem& inner) : inner_(inner) {}
+  [[nodiscard]] Eigen::Index dimension() const override { return inner_.dimension(); }
+  void rhs(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> dydt) const override {
+    Eigen::VectorXd f(y.size());
+    inner_.rhs(y.reverse(), f);
+    dydt = f.reverse();
+  }
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::MatrixXd> jac) const override {
+    Eigen::MatrixXd j(y.size(), y.size());
+    inner_.jacobian(y.reverse(), j);
+    jac = j.reverse();  // R J R, R the reversal
+  }
+
+ private:
+  const FirstOrderSystem& inner_;
+};
+
+TEST(Floquet, CollocationOnTheVelocityStagesEqualsTheFullStageSystem) {
+  // A mechanical system's Jacobian [[0, I], [P, Q]] lets the collocation solve for the
+  // velocity stages alone (docs/method.md section 12); the same system with its state
+  // reversed takes the full 3n stage system. Both are the same collocation: the
+  // multipliers agree to round-off.
+  const BrakeCycle b;
+  ASSERT_TRUE(b.lc.ok()) << b.lc.message;
+  const StateSpaceSystem sys(b.model.assemble());
+  const ReversedState reversed(sys);
+  const FloquetResult g = floquet_on_orbit(sys, b.coefficients, b.lc.omega_rad_s);
+  const FloquetResult r = floquet_on_orbit(reversed, b.coefficients.colwise().reverse(), b.lc.omega_rad_s);
+  ASSERT_EQ(g.status, Status::Converged) << g.message;
+  ASSERT_EQ(r.status, Status::Converged) << r.message;
+  EXPECT_NE(g.message.find("on the velocity stages"), std::string::npos) << g.message;
+  EXPECT_EQ(r.message.find("on the velocity stages"), std::string::npos) << r.message;
+  EXPECT_EQ(g.steps, r.steps);
+  ASSERT_EQ(g.multipliers.size(), r.multipliers.size());
+  for (Eigen::Index k = 0; k < g.multipliers.size(); ++k) {
+    const double nearest = (r.multipliers.array() - g.multipliers[k]).abs().minCoeff();
+    EXPECT_LT(nearest, 1e-10 * std::max(1.0, g.moduli[k])) << "k = " << k << ": " << g.multipliers[k];
+  }
+  EXPECT_EQ(g.stable, r.stable);
 }
 
 TEST(Floquet, InvalidInputThrows) {

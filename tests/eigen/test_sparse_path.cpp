@@ -236,6 +236,68 @@ TEST(SparsePath, FollowedPairsLeftEigenvectorSolvesTheAdjoint) {
   EXPECT_EQ(whirl::refine_quadratic_eigenpair(s, s.tangent_stiffness(q), l, pair.u).left.size(), 0);  // not asked
 }
 
+/// The least stable band eigenpair at mu = 0.45 refined at `mu` (with its left vector), on
+/// the LU `kept` holds when it holds one; with `Q`, also Q(lambda) there (dense).
+whirl::QuadraticEigenpair refine_at(double mu, const std::shared_ptr<whirl::PencilLU>& kept, Eigen::MatrixXcd* Q = nullptr) {
+  whirl::Model model = brake();
+  whirl::BandOptions band;
+  band.max_hz = 2000.0;
+  const whirl::StabilityResult at = whirl::analyse_stability_sparse(model, band);
+  const whirl::Mode& start = at.modes[at.least_stable];
+  model.set("mu", mu);
+  const whirl::SparseSystem s = model.assemble_sparse();
+  const Eigen::VectorXd q = whirl::solve_equilibrium(s).q;
+  const whirl::QuadraticEigenpair pair = whirl::refine_quadratic_eigenpair(
+      s, s.tangent_stiffness(q), start.eigenvalue, start.state_vector.head(s.size()), true, kept);
+  if (Q) {
+    const std::complex<double> l = pair.value;
+    *Q = (l * l) * Eigen::MatrixXd(s.mass).cast<std::complex<double>>() +
+         l * Eigen::MatrixXd(s.damping).cast<std::complex<double>>() +
+         Eigen::MatrixXd(s.tangent_stiffness(q)).cast<std::complex<double>>();
+  }
+  return pair;
+}
+
+// The Hopf search's last Newton values refine their pair on the LU of the value before
+// (sparse_hopf.cpp): on an LU from a nearby parameter the pair takes no factorisation and is
+// the one a new LU gives, its left vector too, to round-off; on one from far away the
+// iteration stalls and a new LU is made, to the same pair. (The left vector's iteration
+// once stopped at a residual of 1e-15 in entry-wise norms: its vector then depended on the
+// LU, and the 9449-DOF brake's first Lyapunov coefficient moved in its sixth digit.)
+TEST(SparsePath, APairOnAnEarlierPencilsLuIsTheSamePair) {
+  const auto kept = whirl::make_pencil_lu();
+  (void)refine_at(0.451, kept);
+  Eigen::MatrixXcd Q;
+  const whirl::QuadraticEigenpair on_kept = refine_at(0.4511, kept, &Q);
+  const whirl::QuadraticEigenpair fresh = refine_at(0.4511, nullptr);
+  ASSERT_TRUE(on_kept.converged && fresh.converged);
+  EXPECT_EQ(on_kept.factorisations, 0);
+  EXPECT_EQ(fresh.factorisations, 1);
+  EXPECT_LE(std::abs(on_kept.value - fresh.value), 1e-13 * std::abs(fresh.value));
+  ASSERT_EQ(on_kept.left.size(), fresh.left.size());
+  for (const auto* pair : {&on_kept, &fresh})
+    EXPECT_LE((Q.adjoint() * pair->left).norm(), 1e-15 * Q.norm() * pair->left.norm());
+  // The same scale (w^H Q' u = 1 with c^H u = 1 for the same c): the same vectors.
+  EXPECT_LE((on_kept.left - fresh.left).norm(), 1e-10 * fresh.left.norm());
+  EXPECT_LE((on_kept.u - fresh.u).norm(), 1e-10 * fresh.u.norm());
+  const auto far = whirl::make_pencil_lu();
+  (void)refine_at(0.7, far);
+  const whirl::QuadraticEigenpair stalled = refine_at(0.4511, far);
+  ASSERT_TRUE(stalled.converged);
+  EXPECT_GE(stalled.factorisations, 1);
+  EXPECT_LE(std::abs(stalled.value - fresh.value), 1e-12 * std::abs(fresh.value));
+}
+
+// sparse_times (the reduction's products with its basis, 32 columns at a time) is A X.
+TEST(SparsePath, SparseTimesIsTheProduct) {
+  const whirl::SparseSystem s = brake().assemble_sparse();
+  const Eigen::MatrixXd X = Eigen::MatrixXd::Random(s.size(), 70);  // two full blocks and a part
+  const whirl::SparseMatrix A = s.stiffness + s.mass;
+  const Eigen::MatrixXd product = whirl::sparse_times(whirl::RowMajorSparse(A), X);
+  EXPECT_LE((product - Eigen::MatrixXd(A) * X).norm(), 1e-14 * (Eigen::MatrixXd(A).norm() * X.norm()));
+  EXPECT_THROW((void)whirl::sparse_times(whirl::RowMajorSparse(A), X.topRows(3)), std::invalid_argument);
+}
+
 TEST(SparsePath, HopfPointEqualsDense) {
   const whirl::Model model = brake();
   const whirl::HopfResult dense = whirl::find_hopf(model);

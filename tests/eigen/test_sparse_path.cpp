@@ -176,13 +176,19 @@ struct Followed {
   std::complex<double> dense;
 };
 
-Followed follow_to(double mu, double guess_shift) {
+/// The least stable band eigenpair at `mu` (0-2000 Hz): the followed pairs' start.
+whirl::Mode band_start(double mu) {
   whirl::Model model = brake();
-  model.set("mu", 0.45);
+  model.set("mu", mu);
   whirl::BandOptions band;
   band.max_hz = 2000.0;
   const whirl::StabilityResult at = whirl::analyse_stability_sparse(model, band);
-  const whirl::Mode& start = at.modes[at.least_stable];
+  return at.modes[at.least_stable];
+}
+
+Followed follow_to(double mu, double guess_shift) {
+  whirl::Model model = brake();
+  const whirl::Mode start = band_start(0.45);
   model.set("mu", mu);
   const whirl::SparseSystem system = model.assemble_sparse();
   const auto eq = whirl::solve_equilibrium(system);
@@ -236,14 +242,11 @@ TEST(SparsePath, FollowedPairsLeftEigenvectorSolvesTheAdjoint) {
   EXPECT_EQ(whirl::refine_quadratic_eigenpair(s, s.tangent_stiffness(q), l, pair.u).left.size(), 0);  // not asked
 }
 
-/// The least stable band eigenpair at mu = 0.45 refined at `mu` (with its left vector), on
+/// The least stable band eigenpair at mu = 0.3 refined at `mu` (with its left vector), on
 /// the LU `kept` holds when it holds one; with `Q`, also Q(lambda) there (dense).
 whirl::QuadraticEigenpair refine_at(double mu, const std::shared_ptr<whirl::PencilLU>& kept, Eigen::MatrixXcd* Q = nullptr) {
   whirl::Model model = brake();
-  whirl::BandOptions band;
-  band.max_hz = 2000.0;
-  const whirl::StabilityResult at = whirl::analyse_stability_sparse(model, band);
-  const whirl::Mode& start = at.modes[at.least_stable];
+  const whirl::Mode start = band_start(0.3);
   model.set("mu", mu);
   const whirl::SparseSystem s = model.assemble_sparse();
   const Eigen::VectorXd q = whirl::solve_equilibrium(s).q;

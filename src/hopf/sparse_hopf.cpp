@@ -35,7 +35,7 @@ struct Tracker {
   std::shared_ptr<SparseTangentLU> tangent = make_sparse_tangent_lu();
   /// The pair's last LU and the parameter of its pencil: a value within kNearValue of it
   /// refines its pair on it (Newton's last values, a step of 1e-5 or less, skip their LUs).
-  std::shared_ptr<PencilLU> pencil_lu;
+  std::shared_ptr<PencilLU> pencil_lu{};
   double pencil_at = std::numeric_limits<double>::quiet_NaN();
   static constexpr double kNearValue = 1e-3;  ///< relative to |p|
 
@@ -50,6 +50,11 @@ struct Tracker {
     equilibrium = solve_equilibrium(system, eo);
     if (!equilibrium.ok()) throw std::runtime_error("equilibrium at " + parameter + " = " + std::to_string(p) + ": " + equilibrium.message);
     guess = equilibrium.q;
+  }
+
+  void release_pencil() {
+    pencil_lu.reset();
+    pencil_at = std::numeric_limits<double>::quiet_NaN();
   }
 
   double operator()(double p) {
@@ -320,6 +325,7 @@ struct Search {
                            out.iterations, noise);
         if (track.at != p0) (void)track(p0);
       }
+      track.release_pencil();  // its complex LU's memory, before the band's own LU
       // The followed mode must be the least stable one of the band at p0.
       at_p0 = analyse_stability(track.system, track.equilibrium,
                                 predictor ? sized_band(*predictor, options.parameter, p0, band) : band);

@@ -333,7 +333,7 @@ QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::
     Complex l = lambda;
     out.converged = residual_inverse_iteration(pencil, l, u, c, iterations);
     if (out.converged) lambda = l;
-    else u = start;
+    else u = start, (void)pencil.factorise(lambda);  // a singular Q(guess) fails the next step's test
   }
   if (!out.converged) out.converged = residual_inverse_iteration(pencil, lambda, u, c, iterations);
   out.iterations = iterations;

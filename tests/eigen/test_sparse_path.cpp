@@ -287,7 +287,7 @@ TEST(SparsePath, APairOnAnEarlierPencilsLuIsTheSamePair) {
   (void)refine_at(0.7, far);
   const whirl::QuadraticEigenpair stalled = refine_at(0.4511, far);
   ASSERT_TRUE(stalled.converged);
-  EXPECT_GE(stalled.factorisations, 1);
+  EXPECT_EQ(stalled.factorisations, fresh.factorisations);  // one new LU, as without the kept one
   EXPECT_LE(std::abs(stalled.value - fresh.value), 1e-12 * std::abs(fresh.value));
 }
 

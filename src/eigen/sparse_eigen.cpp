@@ -131,9 +131,7 @@ class QuadraticPencil {
 
   template <class LU>
   static void configure(LU& lu) {
-    // No iterative refinement in the solves: Arnoldi needs no more than the LU's accuracy, and
-    // the eigenpair Newton corrects its own errors (refinement tripled the cost of a solve).
-    lu.umfpackControl()(UMFPACK_IRSTEP) = 0;
+    without_refinement(lu);  // Arnoldi needs the LU's accuracy only; the pair's iterations correct themselves
     // Q is structurally symmetric (FE matrices): the symmetric strategy orders by AMD on
     // the pattern of Q + Q^T and keeps the diagonal as pivots (far less fill than COLAMD).
     lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
@@ -333,7 +331,10 @@ QuadraticEigenpair refine(QuadraticPencil& pencil, Complex lambda, const Eigen::
     Complex l = lambda;
     out.converged = residual_inverse_iteration(pencil, l, u, c, iterations);
     if (out.converged) lambda = l;
-    else u = start, (void)pencil.factorise(lambda);  // a singular Q(guess) fails the next step's test
+    else {
+      u = start;
+      (void)pencil.factorise(lambda);  // a singular Q(guess) fails the next iteration's test
+    }
   }
   if (!out.converged) out.converged = residual_inverse_iteration(pencil, lambda, u, c, iterations);
   out.iterations = iterations;

@@ -202,11 +202,9 @@ struct SparseTangentLU {
     K = std::move(next);
     if (!same) {
       use_fill_reducing_ordering(lu);
-      // No iterative refinement in the solves: Newton and its chord steps correct their own
-      // errors against the true residual, and UMFPACK's two refinement steps made each solve
-      // three (at 99,090 DOFs, 3 LUs and 10 chord steps: 17.3 s to 14.3 s, the same steps
-      // and residual).
-      lu.umfpackControl()(UMFPACK_IRSTEP) = 0;
+      // Newton and its chord steps correct against the true residual (at 99,090 DOFs, 3 LUs
+      // and 10 chord steps: 17.3 s to 14.3 s without refinement, the same steps and residual).
+      without_refinement(lu);
       lu.analyzePattern(K);
       analysed = true;
     }

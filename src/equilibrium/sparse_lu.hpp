@@ -18,6 +18,15 @@ void use_fill_reducing_ordering(Eigen::UmfPackLU<Matrix>& lu) {
   lu.umfpackControl()(UMFPACK_ORDERING) = UMFPACK_ORDERING_CHOLMOD;
 }
 
+/// Turns off UMFPACK's iterative refinement of the solves (by default up to two steps, each
+/// a residual and one more solve): for the callers that correct their own errors against the
+/// true residual (Newton, chord steps, residual inverse iteration) or need no more than the
+/// LU's accuracy (Arnoldi). The refinement made each solve about three.
+template <class Matrix>
+void without_refinement(Eigen::UmfPackLU<Matrix>& lu) {
+  lu.umfpackControl()(UMFPACK_IRSTEP) = 0;
+}
+
 /// UMFPACK's LU with the solve of the adjoint system A^H x = b on the same factors
 /// (UMFPACK_At), which Eigen's wrapper does not offer: a left eigenvector then takes no LU
 /// of its own. A failed solve is NaN, as a failed factorisation's step is in the equilibrium:
